@@ -1,0 +1,109 @@
+// hairdeform: command-line front end. Parses options, calls io/core, reports errors as one
+// line on stderr naming the file and element, and exits non-zero on any error.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "hair/check.h"
+#include "hair/io/error.h"
+#include "hair/io/formats.h"
+#include "hair/io/params_io.h"
+#include "hair/params.h"
+#include "info.h"
+
+namespace {
+
+void print_warnings(const hair::io::Warnings& warnings) {
+  for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+}
+
+int run_info(const std::string& file, bool as_json) {
+  hair::io::Warnings warnings;
+  const std::string text = hair::app::describe_file(file, as_json, warnings);
+  std::fwrite(text.data(), 1, text.size(), stdout);
+  if (!as_json) print_warnings(warnings);
+  return 0;
+}
+
+int run_convert(const std::string& in, const std::string& out) {
+  if (!hair::io::can_write_geometry(out)) {
+    throw hair::io::IoError(out, "cannot write this format (writable: " +
+                                     hair::io::writable_suffixes() + ")");
+  }
+  hair::io::Warnings warnings;
+  const hair::io::Geometry geometry = hair::io::read_geometry(in, &warnings);
+  hair::io::write_geometry(out, geometry, &warnings);
+  print_warnings(warnings);
+  std::fprintf(stderr, "wrote %s (%lld points, %d primitives)\n", out.c_str(),
+               static_cast<long long>(geometry.points_num()), geometry.prims_num());
+  return 0;
+}
+
+int run_params(const std::string& params_file, const std::vector<std::string>& overrides) {
+  hair::Params params;
+  if (!params_file.empty()) hair::io::apply_params_file(params_file, params);
+  for (const std::string& o : overrides) hair::io::apply_param_override(o, params);
+  if (const std::string error = hair::validate(params); !error.empty()) {
+    throw std::invalid_argument(error);
+  }
+  const std::string json = hair::io::params_to_json(params);
+  std::fwrite(json.data(), 1, json.size(), stdout);
+  for (const std::string& w : hair::param_warnings(params)) {
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"hairdeform " HAIR_VERSION
+               ": deforms a dense hair groom from animated guide curves"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "hairdeform " HAIR_VERSION);
+
+  std::string info_file;
+  bool info_json = false;
+  CLI::App* info = app.add_subcommand("info", "Describe a geometry file: counts, bounds, attributes");
+  info->add_option("FILE", info_file, "File to describe (" + hair::io::readable_suffixes() + " .pc2)")
+      ->required();
+  info->add_flag("--json", info_json, "Print JSON instead of text");
+
+  std::string convert_in;
+  std::string convert_out;
+  CLI::App* convert = app.add_subcommand("convert", "Convert geometry between file formats");
+  convert->add_option("IN", convert_in, "Input (" + hair::io::readable_suffixes() + ")")->required();
+  convert->add_option("OUT", convert_out, "Output (" + hair::io::writable_suffixes() + ")")->required();
+
+  std::string params_file;
+  std::vector<std::string> params_set;
+  CLI::App* params = app.add_subcommand(
+      "params", "Print every deformer parameter with its value (defaults unless changed) as JSON");
+  params->add_option("--params", params_file, "JSON parameter file to apply first");
+  params->add_option("--set", params_set, "Override one parameter: key=value")->take_all();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    if (*info) return run_info(info_file, info_json);
+    if (*convert) return run_convert(convert_in, convert_out);
+    if (*params) return run_params(params_file, params_set);
+  } catch (const hair::io::IoError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const hair::ContractError& e) {
+    std::fprintf(stderr, "internal error (please report): %s\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

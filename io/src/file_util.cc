@@ -1,0 +1,102 @@
+#include "hair/io/file_util.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <unistd.h>
+
+#include "hair/io/error.h"
+
+namespace hair::io {
+namespace fs = std::filesystem;
+
+std::vector<std::uint8_t> read_file_bytes(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw IoError(path, "no such file");
+  if (fs::is_directory(path, ec)) throw IoError(path, "is a folder, expected a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path, std::string("cannot open: ") + std::strerror(errno));
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw IoError(path, "cannot determine the file size");
+  in.seekg(0);
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+  if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size)) {
+    throw IoError(path, "read failed");
+  }
+  return bytes;
+}
+
+namespace {
+
+fs::path temporary_beside(const fs::path& path) {
+  // Unique per process and call so that parallel writers never share a temporary name.
+  static thread_local std::mt19937_64 rng(std::random_device{}() ^ static_cast<unsigned>(getpid()));
+  char suffix[32];
+  std::snprintf(suffix, sizeof(suffix), ".tmp%08llx",
+                static_cast<unsigned long long>(rng() & 0xffffffffULL));
+  fs::path tmp = path;
+  tmp += suffix;
+  return tmp;
+}
+
+void ensure_parent(const fs::path& path) {
+  const fs::path parent = path.parent_path();
+  if (parent.empty()) return;
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec) throw IoError(path, "cannot create folder " + parent.string() + ": " + ec.message());
+}
+
+}  // namespace
+
+void write_via_temporary(const fs::path& path,
+                         const std::function<void(const fs::path&)>& write) {
+  ensure_parent(path);
+  const fs::path tmp = temporary_beside(path);
+  try {
+    write(tmp);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw IoError(path, "cannot move the finished file into place: " + ec.message());
+  }
+}
+
+void write_file_atomic(const fs::path& path, std::span<const std::uint8_t> bytes) {
+  write_via_temporary(path, [&](const fs::path& tmp) {
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (f == nullptr) throw IoError(path, std::string("cannot write: ") + std::strerror(errno));
+    const bool ok = bytes.empty() || std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+    const bool closed = std::fclose(f) == 0;
+    if (!ok || !closed) throw IoError(path, std::string("write failed: ") + std::strerror(errno));
+  });
+}
+
+void write_file_atomic(const fs::path& path, const std::string& text) {
+  write_file_atomic(path, std::span<const std::uint8_t>(
+                              reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+}
+
+std::string format_suffix(const fs::path& path) {
+  std::string name = path.filename().string();
+  std::transform(name.begin(), name.end(), name.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (const char* dbl : {".bgeo.sc", ".geo.sc", ".bgeo.gz", ".geo.gz"}) {
+    const std::string d = dbl;
+    if (name.size() > d.size() && name.compare(name.size() - d.size(), d.size(), d) == 0) return d;
+  }
+  const std::size_t dot = name.rfind('.');
+  return dot == std::string::npos ? std::string() : name.substr(dot);
+}
+
+}  // namespace hair::io

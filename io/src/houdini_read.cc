@@ -1,0 +1,707 @@
+// Reading Houdini .geo / .bgeo / .bgeo.sc into Geometry. The document is first parsed into an
+// hjson::Value tree (packed numeric arrays), then interpreted here. Every failure names the
+// file and the element: attribute, primitive or vertex.
+#include <algorithm>
+#include <numeric>
+#include <optional>
+
+#include "hair/io/file_util.h"
+#include "hair/io/houdini.h"
+#include "hjson.h"
+#include "scf.h"
+
+namespace hair::io {
+namespace {
+
+using hjson::Numbers;
+using hjson::Value;
+
+class Reader {
+ public:
+  Reader(const std::filesystem::path& path, Warnings* warnings) : path_(path), warnings_(warnings) {}
+
+  Geometry read(const Value& root);
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const { throw IoError(path_, what); }
+  void warn(const std::string& what) const {
+    if (warnings_ != nullptr) warnings_->push_back(path_.string() + ": " + what);
+  }
+
+  const Value& need(const Value& block, std::string_view key, std::string_view where) const {
+    const Value* v = block.find(key);
+    if (v == nullptr) fail(std::string(where) + ": missing '" + std::string(key) + "'");
+    return *v;
+  }
+  const Value* find_either(const Value& block, std::string_view a, std::string_view b) const {
+    const Value* v = block.find(a);
+    return v != nullptr ? v : block.find(b);
+  }
+  std::int64_t need_count(const Value& block, std::string_view key, std::string_view where) const {
+    const Value& v = need(block, key, where);
+    if (!v.is_int() || v.as_int() < 0 || v.as_int() > (std::int64_t{1} << 31) - 1) {
+      fail(std::string(where) + ": '" + std::string(key) + "' must be a count, got " +
+           std::string(v.kind_name()));
+    }
+    return v.as_int();
+  }
+  std::string need_string(const Value& block, std::string_view key, std::string_view where) const {
+    const Value& v = need(block, key, where);
+    if (!v.is_string()) fail(std::string(where) + ": '" + std::string(key) + "' must be a string");
+    return v.as_string();
+  }
+
+  /// Copies `count` numbers starting at `first` of a sequence into `dst`.
+  template <class T>
+  void copy_numbers(const Value& seq, std::size_t first, std::size_t count, T* dst,
+                    const std::string& where) const;
+  template <class T>
+  std::vector<T> numbers_of(const Value& seq, const std::string& where) const {
+    if (!seq.is_sequence()) fail(where + ": expected an array of numbers");
+    std::vector<T> out(seq.sequence_size());
+    copy_numbers(seq, 0, out.size(), out.data(), where);
+    return out;
+  }
+  std::vector<std::uint8_t> bools_of(const Value& seq, const std::string& where) const;
+
+  /// Decodes a values block (tuples / arrays / rawpagedata) of `n` elements of `k` components.
+  template <class T>
+  std::vector<T> decode_values(const Value& block, std::int64_t n, int k,
+                               const std::string& where) const;
+
+  void read_attributes(const Value& list, AttrDomain domain, AttributeSet& r_set);
+  void read_attribute(const Value& entry, AttrDomain domain, AttributeSet& r_set);
+  void read_numeric(const Value& data, const std::string& name, const std::string& qualifier,
+                    AttributeSet& r_set, const std::string& where);
+  void read_string(const Value& data, const std::string& name, AttributeSet& r_set,
+                   const std::string& where);
+  void read_arraydata(const Value& data, const std::string& name, const std::string& qualifier,
+                      bool strings, AttributeSet& r_set, const std::string& where);
+
+  void read_primitives(const Value& list, std::int64_t vertex_count);
+  void read_groups(const Value& list, AttrDomain domain, std::int64_t count);
+
+  const std::filesystem::path& path_;
+  Warnings* warnings_;
+  // Primitives as read: vertex lists (start + count for runs, explicit otherwise).
+  struct PrimVertices {
+    std::int64_t start = 0;
+    std::int64_t count = 0;
+    std::vector<std::int64_t> explicit_vertices;  // used when non-empty or when is_explicit
+    bool is_explicit = false;
+    bool closed = false;
+  };
+  std::vector<PrimVertices> prims_;
+  Geometry geometry_;
+};
+
+template <class T>
+void Reader::copy_numbers(const Value& seq, std::size_t first, std::size_t count, T* dst,
+                          const std::string& where) const {
+  if (first + count > seq.sequence_size()) fail(where + ": fewer values than expected");
+  if (seq.is_numbers()) {
+    std::visit(
+        [&](const auto& v) {
+          for (std::size_t i = 0; i < count; ++i) dst[i] = static_cast<T>(v[first + i]);
+        },
+        seq.as_numbers().data);
+    return;
+  }
+  const hjson::Array& items = seq.as_array();
+  for (std::size_t i = 0; i < count; ++i) {
+    const Value& item = items[first + i];
+    if (item.is_int()) {
+      dst[i] = static_cast<T>(item.as_int());
+    } else if (item.is_real()) {
+      dst[i] = static_cast<T>(item.as_number());
+    } else if (item.is_bool()) {
+      dst[i] = static_cast<T>(item.as_bool() ? 1 : 0);
+    } else {
+      fail(where + ": expected a number, got " + std::string(item.kind_name()));
+    }
+  }
+}
+
+std::vector<std::uint8_t> Reader::bools_of(const Value& seq, const std::string& where) const {
+  return numbers_of<std::uint8_t>(seq, where);
+}
+
+template <class T>
+std::vector<T> Reader::decode_values(const Value& block, std::int64_t n, int k,
+                                     const std::string& where) const {
+  std::vector<T> out(static_cast<std::size_t>(n) * k);
+  if (const Value* tuples = block.find("tuples")) {
+    if (!tuples->is_sequence() || static_cast<std::int64_t>(tuples->sequence_size()) != n) {
+      fail(where + ": 'tuples' holds " + std::to_string(tuples->sequence_size()) +
+           " entries, expected " + std::to_string(n));
+    }
+    if (tuples->is_numbers()) {  // scalars written without the inner brackets
+      if (k != 1) fail(where + ": 'tuples' entries must be arrays of " + std::to_string(k));
+      copy_numbers(*tuples, 0, n, out.data(), where);
+      return out;
+    }
+    const hjson::Array& items = tuples->as_array();
+    for (std::int64_t e = 0; e < n; ++e) {
+      const Value& t = items[e];
+      if (t.is_number() && k == 1) {
+        out[e] = static_cast<T>(t.as_number());
+        continue;
+      }
+      if (!t.is_sequence() || static_cast<int>(t.sequence_size()) != k) {
+        fail(where + ": element " + std::to_string(e) + " is not a tuple of " + std::to_string(k));
+      }
+      copy_numbers(t, 0, k, out.data() + e * k, where);
+    }
+    return out;
+  }
+  if (const Value* arrays = block.find("arrays")) {
+    if (!arrays->is_array() || static_cast<int>(arrays->sequence_size()) != k) {
+      fail(where + ": 'arrays' must hold one array per component (" + std::to_string(k) + ")");
+    }
+    std::vector<T> column(n);
+    for (int c = 0; c < k; ++c) {
+      const Value& col = arrays->as_array()[c];
+      if (!col.is_sequence() || static_cast<std::int64_t>(col.sequence_size()) != n) {
+        fail(where + ": component " + std::to_string(c) + " holds " +
+             std::to_string(col.sequence_size()) + " values, expected " + std::to_string(n));
+      }
+      copy_numbers(col, 0, n, column.data(), where);
+      for (std::int64_t e = 0; e < n; ++e) out[e * k + c] = column[e];
+    }
+    return out;
+  }
+  if (const Value* raw = block.find("rawpagedata")) {
+    if (!raw->is_sequence()) fail(where + ": 'rawpagedata' must be an array");
+    std::int64_t page_size = 1024;
+    if (const Value* ps = block.find("pagesize")) {
+      if (!ps->is_int() || ps->as_int() <= 0) fail(where + ": bad 'pagesize'");
+      page_size = ps->as_int();
+    }
+    std::vector<int> packing{k};
+    if (const Value* pk = block.find("packing")) {
+      packing = numbers_of<int>(*pk, where + " packing");
+      if (packing.empty() || std::any_of(packing.begin(), packing.end(), [](int p) { return p <= 0; }) ||
+          std::accumulate(packing.begin(), packing.end(), 0) != k) {
+        fail(where + ": 'packing' does not add up to the tuple size " + std::to_string(k));
+      }
+    }
+    const std::int64_t pages = (n + page_size - 1) / page_size;
+    std::vector<std::vector<std::uint8_t>> constant(packing.size());
+    if (const Value* flags = block.find("constantpageflags")) {
+      if (!flags->is_array() || flags->sequence_size() != packing.size()) {
+        fail(where + ": 'constantpageflags' must hold one list per packing entry");
+      }
+      for (std::size_t j = 0; j < packing.size(); ++j) {
+        constant[j] = bools_of(flags->as_array()[j], where + " constantpageflags");
+        if (!constant[j].empty() && static_cast<std::int64_t>(constant[j].size()) != pages) {
+          fail(where + ": 'constantpageflags' has " + std::to_string(constant[j].size()) +
+               " pages, expected " + std::to_string(pages));
+        }
+      }
+    }
+    const std::size_t available = raw->sequence_size();
+    std::size_t cursor = 0;
+    std::vector<T> scratch(static_cast<std::size_t>(page_size) * k);
+    for (std::int64_t page = 0; page < pages; ++page) {
+      const std::int64_t e0 = page * page_size;
+      const std::int64_t m = std::min(page_size, n - e0);
+      int c0 = 0;
+      for (std::size_t j = 0; j < packing.size(); ++j) {
+        const int kj = packing[j];
+        const bool is_constant = !constant[j].empty() && constant[j][page] != 0;
+        const std::size_t need_values = is_constant ? kj : static_cast<std::size_t>(m) * kj;
+        if (cursor + need_values > available) {
+          fail(where + ": 'rawpagedata' holds " + std::to_string(available) +
+               " values, fewer than its pages need");
+        }
+        copy_numbers(*raw, cursor, need_values, scratch.data(), where);
+        cursor += need_values;
+        for (std::int64_t e = 0; e < m; ++e) {
+          const T* src = is_constant ? scratch.data() : scratch.data() + e * kj;
+          for (int c = 0; c < kj; ++c) out[(e0 + e) * k + c0 + c] = src[c];
+        }
+        c0 += kj;
+      }
+    }
+    if (cursor != available) {
+      fail(where + ": 'rawpagedata' holds " + std::to_string(available) + " values, expected " +
+           std::to_string(cursor));
+    }
+    return out;
+  }
+  fail(where + ": values are neither 'tuples', 'arrays' nor 'rawpagedata'");
+}
+
+AttrType storage_type(const std::string& storage, bool& r_ok) {
+  r_ok = true;
+  if (storage == "fpreal32" || storage == "fpreal16") return AttrType::Float32;
+  if (storage == "fpreal64") return AttrType::Float64;
+  if (storage == "int32" || storage == "int16" || storage == "int8" || storage == "uint8" ||
+      storage == "uint16") {
+    return AttrType::Int32;
+  }
+  if (storage == "int64") return AttrType::Int64;
+  r_ok = false;
+  return AttrType::Float32;
+}
+
+void Reader::read_numeric(const Value& data, const std::string& name, const std::string& qualifier,
+                          AttributeSet& r_set, const std::string& where) {
+  const std::int64_t k = need_count(data, "size", where);
+  if (k < 1 || k > 4096) fail(where + ": bad tuple size " + std::to_string(k));
+  const std::string storage = need_string(data, "storage", where);
+  bool ok = false;
+  const AttrType type = storage_type(storage, ok);
+  if (!ok) fail(where + ": unsupported storage '" + storage + "'");
+  const Value& values = need(data, "values", where);
+  Attribute attr(name, type, static_cast<int>(k), false, r_set.size());
+  attr.set_qualifier(qualifier);
+  if (const Value* defaults = data.find("defaults")) {
+    if (const Value* dv = defaults->find("values")) attr.set_defaults(numbers_of<double>(*dv, where));
+  }
+  const std::int64_t n = r_set.size();
+  switch (type) {
+    case AttrType::Float32: attr.set_values(decode_values<float>(values, n, int(k), where)); break;
+    case AttrType::Float64: attr.set_values(decode_values<double>(values, n, int(k), where)); break;
+    case AttrType::Int32:
+      attr.set_values(decode_values<std::int32_t>(values, n, int(k), where));
+      break;
+    case AttrType::Int64:
+      attr.set_values(decode_values<std::int64_t>(values, n, int(k), where));
+      break;
+    case AttrType::String: break;
+  }
+  r_set.add(std::move(attr));
+}
+
+void Reader::read_string(const Value& data, const std::string& name, AttributeSet& r_set,
+                         const std::string& where) {
+  const std::int64_t k = need_count(data, "size", where);
+  if (k < 1 || k > 4096) fail(where + ": bad tuple size " + std::to_string(k));
+  const Value& strings = need(data, "strings", where);
+  std::vector<std::string> table;
+  if (strings.is_array()) {
+    for (const Value& s : strings.as_array()) {
+      if (!s.is_string()) fail(where + ": 'strings' must hold strings");
+      table.push_back(s.as_string());
+    }
+  } else if (!(strings.is_numbers() && strings.sequence_size() == 0)) {
+    fail(where + ": 'strings' must be an array of strings");
+  }
+  const Value& indices = need(data, "indices", where);
+  const std::int64_t n = r_set.size();
+  const std::vector<std::int64_t> index = decode_values<std::int64_t>(indices, n, int(k), where);
+  std::vector<std::string> values(index.size());
+  for (std::size_t i = 0; i < index.size(); ++i) {
+    if (index[i] < -1 || index[i] >= static_cast<std::int64_t>(table.size())) {
+      fail(where + ": element " + std::to_string(i / k) + " names string " +
+           std::to_string(index[i]) + " of " + std::to_string(table.size()));
+    }
+    if (index[i] >= 0) values[i] = table[index[i]];
+  }
+  Attribute attr(name, AttrType::String, static_cast<int>(k), false, n);
+  attr.set_values(std::move(values));
+  r_set.add(std::move(attr));
+}
+
+void Reader::read_arraydata(const Value& data, const std::string& name,
+                            const std::string& qualifier, bool strings, AttributeSet& r_set,
+                            const std::string& where) {
+  const std::int64_t k = need_count(data, "size", where);
+  if (k < 1 || k > 4096) fail(where + ": bad tuple size " + std::to_string(k));
+  const std::string storage = need_string(data, "storage", where);
+  const std::int64_t n = r_set.size();
+  // Numeric arrays keep their numbers under "values"; string arrays keep a string table under
+  // "strings" and per element an array of indices into it under "indices".
+  const Value& values = need(data, strings ? "indices" : "values", where);
+  if (!values.is_array() || static_cast<std::int64_t>(values.sequence_size()) != n) {
+    fail(where + ": '" + (strings ? "indices" : "values") +
+         "' must hold one array per element (" + std::to_string(n) + ")");
+  }
+  std::vector<std::int64_t> offsets{0};
+  offsets.reserve(n + 1);
+  for (const Value& e : values.as_array()) {
+    if (!e.is_sequence()) fail(where + ": element arrays must be arrays");
+    if (e.sequence_size() % k != 0) {
+      fail(where + ": element " + std::to_string(offsets.size() - 1) + " holds " +
+           std::to_string(e.sequence_size()) + " values, not a multiple of " + std::to_string(k));
+    }
+    offsets.push_back(offsets.back() + static_cast<std::int64_t>(e.sequence_size()));
+  }
+  const auto gather = [&](auto tag) {
+    using T = decltype(tag);
+    std::vector<T> flat(offsets.back());
+    std::size_t at = 0;
+    for (const Value& e : values.as_array()) {
+      copy_numbers(e, 0, e.sequence_size(), flat.data() + at, where);
+      at += e.sequence_size();
+    }
+    return flat;
+  };
+  const auto add = [&](auto flat) {
+    using T = typename decltype(flat)::value_type;
+    Attribute attr(name, attr_type_of<T>(), static_cast<int>(k), true, n);
+    attr.set_qualifier(qualifier);
+    attr.set_arrays(offsets, std::move(flat));
+    r_set.add(std::move(attr));
+  };
+  if (strings) {
+    std::vector<std::string> table;
+    if (const Value* t = data.find("strings"); t != nullptr && t->is_array()) {
+      for (const Value& x : t->as_array()) {
+        if (!x.is_string()) fail(where + ": 'strings' must hold strings");
+        table.push_back(x.as_string());
+      }
+    }
+    const std::vector<std::int64_t> index = gather(std::int64_t{});
+    std::vector<std::string> flat(index.size());
+    for (std::size_t i = 0; i < index.size(); ++i) {
+      if (index[i] < -1 || index[i] >= static_cast<std::int64_t>(table.size())) {
+        fail(where + ": names string " + std::to_string(index[i]) + " of " +
+             std::to_string(table.size()));
+      }
+      if (index[i] >= 0) flat[i] = table[index[i]];
+    }
+    add(std::move(flat));
+    return;
+  }
+  bool ok = false;
+  const AttrType type = storage_type(storage, ok);
+  if (!ok) fail(where + ": unsupported storage '" + storage + "'");
+  switch (type) {
+    case AttrType::Float32: add(gather(float{})); break;
+    case AttrType::Float64: add(gather(double{})); break;
+    case AttrType::Int32: add(gather(std::int32_t{})); break;
+    case AttrType::Int64: add(gather(std::int64_t{})); break;
+    case AttrType::String: break;
+  }
+}
+
+void Reader::read_attribute(const Value& entry, AttrDomain domain, AttributeSet& r_set) {
+  const std::string domain_where = std::string(domain_name(domain)) + " attribute";
+  if (!entry.is_array() || entry.as_array().size() != 2) fail(domain_where + ": malformed entry");
+  const Value& def = entry.as_array()[0];
+  const Value& data = entry.as_array()[1];
+  const std::string name = need_string(def, "name", domain_where);
+  const std::string where = domain_where + " '" + name + "'";
+  const std::string type = need_string(def, "type", where);
+  std::string qualifier;
+  if (const Value* options = def.find("options")) {
+    if (const Value* t = options->find("type")) {
+      if (const Value* v = t->find("value"); v != nullptr && v->is_string()) qualifier = v->as_string();
+    }
+  }
+  if (r_set.contains(name)) fail(where + ": defined twice");
+  if (type == "numeric") {
+    read_numeric(data, name, qualifier, r_set, where);
+  } else if (type == "string") {
+    read_string(data, name, r_set, where);
+  } else if (type == "arraydata") {
+    read_arraydata(data, name, qualifier, false, r_set, where);
+  } else if (type == "stringarray") {
+    read_arraydata(data, name, qualifier, true, r_set, where);
+  } else {
+    warn(where + " has type '" + type + "', which hairdeform does not read; skipped");
+  }
+}
+
+void Reader::read_attributes(const Value& list, AttrDomain domain, AttributeSet& r_set) {
+  if (!list.is_array()) {
+    if (list.sequence_size() == 0) return;
+    fail(std::string(domain_name(domain)) + " attributes: expected a list");
+  }
+  for (const Value& entry : list.as_array()) read_attribute(entry, domain, r_set);
+}
+
+void Reader::read_primitives(const Value& list, std::int64_t vertex_count) {
+  if (!list.is_array()) {
+    if (list.sequence_size() == 0) return;
+    fail("primitives: expected a list");
+  }
+  const auto add_run = [&](std::int64_t start, const std::vector<std::int64_t>& counts, bool closed,
+                           const std::string& where) {
+    std::int64_t at = start;
+    for (const std::int64_t c : counts) {
+      if (c < 0) fail(where + ": negative vertex count");
+      PrimVertices p;
+      p.start = at;
+      p.count = c;
+      p.closed = closed;
+      at += c;
+      if (at > vertex_count) fail(where + ": uses vertices past the vertex count " + std::to_string(vertex_count));
+      prims_.push_back(std::move(p));
+    }
+  };
+  const auto add_explicit = [&](const Value& vertices, bool closed, const std::string& where) {
+    PrimVertices p;
+    p.is_explicit = true;
+    p.explicit_vertices = numbers_of<std::int64_t>(vertices, where + " vertex");
+    for (const std::int64_t v : p.explicit_vertices) {
+      if (v < 0 || v >= vertex_count) fail(where + ": vertex " + std::to_string(v) + " out of range");
+    }
+    p.count = static_cast<std::int64_t>(p.explicit_vertices.size());
+    p.closed = closed;
+    prims_.push_back(std::move(p));
+  };
+
+  for (const Value& entry : list.as_array()) {
+    const std::string where = "primitive " + std::to_string(prims_.size());
+    if (!entry.is_array() || entry.as_array().size() != 2) fail(where + ": malformed entry");
+    const Value& head = entry.as_array()[0];
+    const Value& body = entry.as_array()[1];
+    const std::string type = need_string(head, "type", where);
+    if (type == "PolygonCurve_run" || type == "c_r" || type == "Polygon_run" || type == "p_r") {
+      const bool closed = type == "Polygon_run" || type == "p_r";
+      const Value* start = find_either(body, "startvertex", "s_v");
+      const Value* count = find_either(body, "nprimitives", "n_p");
+      if (start == nullptr || !start->is_int() || start->as_int() < 0) fail(where + ": bad 'startvertex'");
+      std::vector<std::int64_t> counts;
+      if (const Value* rle = find_either(body, "nvertices_rle", "r_v")) {
+        const auto pairs = numbers_of<std::int64_t>(*rle, where + " nvertices_rle");
+        if (pairs.size() % 2 != 0) fail(where + ": 'nvertices_rle' must hold count/repeat pairs");
+        for (std::size_t i = 0; i < pairs.size(); i += 2) {
+          if (pairs[i + 1] < 0 || pairs[i + 1] > vertex_count + 1) fail(where + ": bad repeat count");
+          counts.insert(counts.end(), pairs[i + 1], pairs[i]);
+        }
+      } else if (const Value* nv = find_either(body, "nvertices", "n_v")) {
+        counts = numbers_of<std::int64_t>(*nv, where + " nvertices");
+      } else {
+        fail(where + ": run has neither 'nvertices_rle' nor 'nvertices'");
+      }
+      if (count != nullptr && (!count->is_int() || count->as_int() != static_cast<std::int64_t>(counts.size()))) {
+        fail(where + ": 'nprimitives' disagrees with the vertex counts");
+      }
+      add_run(start->as_int(), counts, closed, where);
+    } else if (type == "run") {
+      const std::string runtype = need_string(head, "runtype", where);
+      if (runtype != "Poly") {
+        fail(where + ": run of '" + runtype + "' primitives is not supported (only polygons and polylines)");
+      }
+      std::vector<std::string> fields;
+      if (const Value* vf = head.find("varyingfields"); vf != nullptr && vf->is_array()) {
+        for (const Value& f : vf->as_array()) fields.push_back(f.is_string() ? f.as_string() : "");
+      }
+      bool uniform_closed = false;
+      if (const Value* uf = head.find("uniformfields")) {
+        if (const Value* c = uf->find("closed"); c != nullptr && c->is_bool()) uniform_closed = c->as_bool();
+      }
+      if (!body.is_array()) fail(where + ": run data must be a list");
+      for (const Value& prim : body.as_array()) {
+        const std::string pwhere = "primitive " + std::to_string(prims_.size());
+        if (!prim.is_array() || prim.as_array().size() != fields.size()) fail(pwhere + ": malformed run entry");
+        bool closed = uniform_closed;
+        const Value* vertices = nullptr;
+        for (std::size_t f = 0; f < fields.size(); ++f) {
+          if (fields[f] == "vertex") vertices = &prim.as_array()[f];
+          if (fields[f] == "closed" && prim.as_array()[f].is_bool()) closed = prim.as_array()[f].as_bool();
+        }
+        if (vertices == nullptr) fail(pwhere + ": run entry without vertices");
+        add_explicit(*vertices, closed, pwhere);
+      }
+    } else if (type == "Poly" || type == "Polygon") {
+      bool closed = true;
+      if (const Value* c = body.find("closed"); c != nullptr && c->is_bool()) closed = c->as_bool();
+      add_explicit(need(body, "vertex", where), closed, where);
+    } else {
+      fail(where + " is of type '" + type +
+           "', which hairdeform does not support (only polygons and polylines)");
+    }
+  }
+}
+
+void Reader::read_groups(const Value& list, AttrDomain domain, std::int64_t count) {
+  if (!list.is_array()) return;
+  for (const Value& entry : list.as_array()) {
+    if (!entry.is_array() || entry.as_array().size() != 2) {
+      warn(std::string(domain_name(domain)) + " group: malformed entry; skipped");
+      continue;
+    }
+    const Value* name = entry.as_array()[0].find("name");
+    const std::string group_name = name != nullptr && name->is_string() ? name->as_string() : "?";
+    const std::string where = std::string(domain_name(domain)) + " group '" + group_name + "'";
+    const Value* selection = entry.as_array()[1].find("selection");
+    Group g{domain, group_name, std::vector<std::uint8_t>(count, 0)};
+    bool parsed = false;
+    if (selection != nullptr) {
+      if (const Value* unordered = selection->find("unordered")) {
+        if (const Value* rle = unordered->find("boolRLE")) {
+          std::int64_t at = 0;
+          if (rle->is_array()) {
+            const hjson::Array& items = rle->as_array();
+            parsed = items.size() % 2 == 0;
+            for (std::size_t i = 0; parsed && i < items.size(); i += 2) {
+              if (!items[i].is_int() || !(items[i + 1].is_bool() || items[i + 1].is_int())) {
+                parsed = false;
+                break;
+              }
+              const std::int64_t n = items[i].as_int();
+              const bool on = items[i + 1].is_bool() ? items[i + 1].as_bool() : items[i + 1].as_int() != 0;
+              if (n < 0 || at + n > count) {
+                parsed = false;
+                break;
+              }
+              std::fill_n(g.members.begin() + at, n, on ? 1 : 0);
+              at += n;
+            }
+          } else if (rle->is_numbers()) {
+            const auto v = numbers_of<std::int64_t>(*rle, where);
+            parsed = v.size() % 2 == 0;
+            for (std::size_t i = 0; parsed && i < v.size(); i += 2) {
+              if (v[i] < 0 || at + v[i] > count) {
+                parsed = false;
+                break;
+              }
+              std::fill_n(g.members.begin() + at, v[i], v[i + 1] ? 1 : 0);
+              at += v[i];
+            }
+          }
+        } else if (const Value* i8 = unordered->find("i8")) {
+          const auto v = numbers_of<std::int64_t>(*i8, where);
+          parsed = static_cast<std::int64_t>(v.size()) == count;
+          for (std::size_t i = 0; parsed && i < v.size(); ++i) g.members[i] = v[i] != 0;
+        }
+      } else if (const Value* ordered = selection->find("ordered")) {
+        const auto v = numbers_of<std::int64_t>(*ordered, where);
+        parsed = true;
+        for (const std::int64_t i : v) {
+          if (i < 0 || i >= count) {
+            parsed = false;
+            break;
+          }
+          g.members[i] = 1;
+        }
+        if (parsed) warn(where + ": the order of an ordered group is not kept");
+      }
+    }
+    if (!parsed) {
+      warn(where + ": selection layout not understood; skipped");
+      continue;
+    }
+    geometry_.groups.push_back(std::move(g));
+  }
+}
+
+Geometry Reader::read(const Value& root) {
+  if (!root.is_array()) fail("not a Houdini geometry file (top level is " + std::string(root.kind_name()) + ")");
+  const std::int64_t point_count = need_count(root, "pointcount", "file");
+  const std::int64_t vertex_count = need_count(root, "vertexcount", "file");
+  const std::int64_t prim_count = need_count(root, "primitivecount", "file");
+
+  std::vector<std::int64_t> vertex_points;
+  if (const Value* topology = root.find("topology")) {
+    const Value* pointref = topology->find("pointref");
+    const Value* indices = pointref != nullptr ? pointref->find("indices") : nullptr;
+    if (indices == nullptr) {
+      if (vertex_count > 0) fail("topology: missing 'pointref' indices");
+    } else {
+      vertex_points = numbers_of<std::int64_t>(*indices, "topology indices");
+    }
+  } else if (vertex_count > 0) {
+    fail("missing 'topology'");
+  }
+  if (static_cast<std::int64_t>(vertex_points.size()) != vertex_count) {
+    fail("topology holds " + std::to_string(vertex_points.size()) + " vertices, 'vertexcount' is " +
+         std::to_string(vertex_count));
+  }
+  for (std::size_t v = 0; v < vertex_points.size(); ++v) {
+    if (vertex_points[v] < 0 || vertex_points[v] >= point_count) {
+      fail("vertex " + std::to_string(v) + " names point " + std::to_string(vertex_points[v]) +
+           " of " + std::to_string(point_count));
+    }
+  }
+
+  geometry_.points = AttributeSet(point_count);
+  AttributeSet vertex_attrs(vertex_count);
+  geometry_.prims = AttributeSet(prim_count);
+  if (const Value* attributes = root.find("attributes")) {
+    if (const Value* a = attributes->find("pointattributes")) read_attributes(*a, AttrDomain::Point, geometry_.points);
+    if (const Value* a = attributes->find("vertexattributes")) read_attributes(*a, AttrDomain::Vertex, vertex_attrs);
+    if (const Value* a = attributes->find("primitiveattributes")) read_attributes(*a, AttrDomain::Primitive, geometry_.prims);
+    if (const Value* a = attributes->find("globalattributes")) read_attributes(*a, AttrDomain::Detail, geometry_.detail);
+  }
+
+  if (const Value* primitives = root.find("primitives")) read_primitives(*primitives, vertex_count);
+  if (static_cast<std::int64_t>(prims_.size()) != prim_count) {
+    fail("file lists " + std::to_string(prims_.size()) + " primitives, 'primitivecount' is " +
+         std::to_string(prim_count));
+  }
+
+  // Lay vertices out primitive after primitive (the canonical order); most files already are.
+  std::vector<std::int64_t> order;
+  order.reserve(vertex_count);
+  bool in_order = true;
+  for (const PrimVertices& p : prims_) {
+    for (std::int64_t i = 0; i < p.count; ++i) {
+      const std::int64_t v = p.is_explicit ? p.explicit_vertices[i] : p.start + i;
+      in_order = in_order && v == static_cast<std::int64_t>(order.size());
+      order.push_back(v);
+    }
+  }
+  if (!in_order || static_cast<std::int64_t>(order.size()) != vertex_count) {
+    std::vector<std::uint8_t> used(vertex_count, 0);
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      if (used[order[i]]) fail("vertex " + std::to_string(order[i]) + " is used by two primitives");
+      used[order[i]] = 1;
+    }
+    if (static_cast<std::int64_t>(order.size()) != vertex_count) {
+      warn(std::to_string(vertex_count - static_cast<std::int64_t>(order.size())) +
+           " vertices belong to no primitive; dropped");
+    }
+  }
+  geometry_.prim_offsets.assign(1, 0);
+  for (const PrimVertices& p : prims_) {
+    geometry_.prim_offsets.push_back(geometry_.prim_offsets.back() + static_cast<int>(p.count));
+    geometry_.prim_closed.push_back(p.closed ? 1 : 0);
+  }
+  geometry_.vertex_points.resize(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) geometry_.vertex_points[i] = static_cast<int>(vertex_points[order[i]]);
+  const bool vertex_identity = in_order && static_cast<std::int64_t>(order.size()) == vertex_count;
+  geometry_.vertices = vertex_identity ? std::move(vertex_attrs) : vertex_attrs.gather(order);
+
+  if (const Value* g = root.find("pointgroups")) read_groups(*g, AttrDomain::Point, point_count);
+  if (const Value* g = root.find("primitivegroups")) read_groups(*g, AttrDomain::Primitive, prim_count);
+  if (const Value* g = root.find("vertexgroups")) {
+    if (vertex_identity) {
+      read_groups(*g, AttrDomain::Vertex, vertex_count);
+    } else if (g->sequence_size() > 0) {
+      warn("vertex groups of re-ordered vertices are not read; skipped");
+    }
+  }
+  if (const Value* g = root.find("edgegroups"); g != nullptr && g->sequence_size() > 0) {
+    warn(std::to_string(g->sequence_size()) + " edge group(s) are not read; skipped");
+  }
+  validate_geometry(geometry_, path_);
+  return std::move(geometry_);
+}
+
+}  // namespace
+
+Geometry read_houdini_bytes(std::span<const std::uint8_t> bytes, const std::filesystem::path& path,
+                            Warnings* r_warnings) {
+  std::vector<std::uint8_t> expanded;
+  std::span<const std::uint8_t> json = bytes;
+  if (scf::is_scf(bytes)) {
+    try {
+      expanded = scf::decompress(bytes);
+    } catch (const std::runtime_error& e) {
+      throw IoError(path, std::string("bad .sc container: ") + e.what());
+    }
+    json = expanded;
+  }
+  if (json.empty()) throw IoError(path, "file is empty");
+  hjson::Value root;
+  try {
+    root = hjson::is_binary(json) ? hjson::parse_binary(json) : hjson::parse_ascii(json);
+  } catch (const hjson::ParseError& e) {
+    throw IoError(path, (scf::is_scf(bytes) ? "decompressed byte " : "byte ") +
+                            std::to_string(e.offset) + ": " + e.message);
+  }
+  return Reader(path, r_warnings).read(root);
+}
+
+Geometry read_houdini(const std::filesystem::path& path, Warnings* r_warnings) {
+  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
+  return read_houdini_bytes(bytes, path, r_warnings);
+}
+
+}  // namespace hair::io

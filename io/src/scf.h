@@ -1,0 +1,23 @@
+// Private to hair::io: the SideFX "scf1" container of .bgeo.sc files (blosc-compressed blocks
+// of 1 MiB with a block index and footer).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace hair::io::scf {
+
+/// Whether `bytes` start with the scf1 header.
+bool is_scf(std::span<const std::uint8_t> bytes);
+
+/// Returns the decompressed payload; throws std::runtime_error with a byte offset on a bad or
+/// truncated container.
+std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes);
+
+/// Compresses `payload` the way Houdini writes .sc files: 1 MiB blocks, blosc with LZ4,
+/// byte shuffle with type size 4, followed by the block index and footer.
+std::vector<std::uint8_t> compress(std::span<const std::uint8_t> payload);
+
+}  // namespace hair::io::scf

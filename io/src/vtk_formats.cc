@@ -1,0 +1,210 @@
+// VTK XML PolyData (.vtp) and ParaView collections (.pvd).
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkFloatArray.h>
+#include <vtkIdTypeArray.h>
+#include <vtkIntArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkStringArray.h>
+#include <vtkTypeInt64Array.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "hair/io/file_util.h"
+#include "hair/io/formats.h"
+
+namespace hair::io {
+namespace {
+
+template <class VtkArray, class T>
+vtkSmartPointer<vtkAbstractArray> numeric_array(const Attribute& a, std::span<const std::int64_t> order) {
+  auto array = vtkSmartPointer<VtkArray>::New();
+  array->SetName(a.name().c_str());
+  const auto values = a.values<T>();
+  if (!a.is_array()) {
+    const int k = a.tuple_size();
+    array->SetNumberOfComponents(k);
+    array->SetNumberOfTuples(static_cast<vtkIdType>(order.size()));
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      for (int c = 0; c < k; ++c) array->SetTypedComponent(vtkIdType(i), c, values[order[i] * k + c]);
+    }
+    return array;
+  }
+  // Variable-length arrays: pad to the longest element.
+  const auto offsets = a.array_offsets();
+  std::int64_t width = 1;
+  for (std::int64_t e = 0; e < a.size(); ++e) width = std::max(width, offsets[e + 1] - offsets[e]);
+  T pad;
+  if constexpr (std::is_floating_point_v<T>) pad = std::numeric_limits<T>::quiet_NaN();
+  else pad = T(-1);
+  array->SetNumberOfComponents(static_cast<int>(width));
+  array->SetNumberOfTuples(static_cast<vtkIdType>(order.size()));
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const std::int64_t e = order[i];
+    for (std::int64_t c = 0; c < width; ++c) {
+      const std::int64_t at = offsets[e] + c;
+      array->SetTypedComponent(vtkIdType(i), int(c), at < offsets[e + 1] ? values[at] : pad);
+    }
+  }
+  return array;
+}
+
+/// Converts one attribute; returns the array(s) to add (two for array attributes).
+std::vector<vtkSmartPointer<vtkAbstractArray>> to_vtk(const Attribute& a,
+                                                      std::span<const std::int64_t> order) {
+  std::vector<vtkSmartPointer<vtkAbstractArray>> out;
+  switch (a.type()) {
+    case AttrType::Float32: out.push_back(numeric_array<vtkFloatArray, float>(a, order)); break;
+    case AttrType::Float64: out.push_back(numeric_array<vtkDoubleArray, double>(a, order)); break;
+    case AttrType::Int32: out.push_back(numeric_array<vtkIntArray, std::int32_t>(a, order)); break;
+    case AttrType::Int64:
+      out.push_back(numeric_array<vtkTypeInt64Array, std::int64_t>(a, order));
+      break;
+    case AttrType::String: {
+      auto array = vtkSmartPointer<vtkStringArray>::New();
+      array->SetName(a.name().c_str());
+      const auto values = a.values<std::string>();
+      if (a.is_array()) {
+        const auto offsets = a.array_offsets();
+        array->SetNumberOfValues(static_cast<vtkIdType>(order.size()));
+        for (std::size_t i = 0; i < order.size(); ++i) {
+          std::string joined;
+          for (std::int64_t v = offsets[order[i]]; v < offsets[order[i] + 1]; ++v) {
+            joined += (joined.empty() ? "" : ",") + values[v];
+          }
+          array->SetValue(vtkIdType(i), joined);
+        }
+      } else {
+        const int k = a.tuple_size();
+        array->SetNumberOfComponents(k);
+        array->SetNumberOfTuples(static_cast<vtkIdType>(order.size()));
+        for (std::size_t i = 0; i < order.size(); ++i) {
+          for (int c = 0; c < k; ++c) array->SetValue(vtkIdType(i * k + c), values[order[i] * k + c]);
+        }
+      }
+      out.push_back(array);
+      break;
+    }
+  }
+  if (a.is_array()) {
+    auto count = vtkSmartPointer<vtkIntArray>::New();
+    count->SetName((a.name() + "_count").c_str());
+    count->SetNumberOfTuples(static_cast<vtkIdType>(order.size()));
+    const auto offsets = a.array_offsets();
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      count->SetValue(vtkIdType(i), static_cast<int>((offsets[order[i] + 1] - offsets[order[i]]) / a.tuple_size()));
+    }
+    out.push_back(count);
+  }
+  return out;
+}
+
+}  // namespace
+
+void write_vtp(const std::filesystem::path& path, const Geometry& g, double time,
+               Warnings* r_warnings) {
+  validate_geometry(g, path);
+  const std::vector<Vec3f> positions = positions_of(g, path);
+  vtkNew<vtkPolyData> poly;
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToFloat();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(positions.size()));
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    points->SetPoint(vtkIdType(i), positions[i].x(), positions[i].y(), positions[i].z());
+  }
+  poly->SetPoints(points);
+  // VTK orders cells as lines, then polygons: cell data follows that order.
+  vtkNew<vtkCellArray> lines;
+  vtkNew<vtkCellArray> polys;
+  std::vector<std::int64_t> cell_order;
+  for (const bool closed : {false, true}) {
+    for (int prim = 0; prim < g.prims_num(); ++prim) {
+      if ((g.prim_closed[prim] != 0) != closed) continue;
+      vtkCellArray* cells = closed ? polys.Get() : lines.Get();
+      cells->InsertNextCell(g.prim_offsets[prim + 1] - g.prim_offsets[prim]);
+      for (int v = g.prim_offsets[prim]; v < g.prim_offsets[prim + 1]; ++v) {
+        cells->InsertCellPoint(g.vertex_points[v]);
+      }
+      cell_order.push_back(prim);
+    }
+  }
+  poly->SetLines(lines);
+  poly->SetPolys(polys);
+
+  std::vector<std::int64_t> point_order(g.points_num());
+  for (std::int64_t i = 0; i < g.points_num(); ++i) point_order[i] = i;
+  for (const Attribute& a : g.points.all()) {
+    if (a.name() == "P") continue;
+    for (auto& array : to_vtk(a, point_order)) poly->GetPointData()->AddArray(array);
+  }
+  if (!g.vertices.empty()) {
+    if (g.has_identity_topology()) {
+      for (const Attribute& a : g.vertices.all()) {
+        if (poly->GetPointData()->HasArray(a.name().c_str())) continue;
+        for (auto& array : to_vtk(a, point_order)) poly->GetPointData()->AddArray(array);
+      }
+    } else if (r_warnings != nullptr) {
+      r_warnings->push_back(path.string() +
+                            ": VTK has no vertex attributes for shared points; vertex attributes "
+                            "not written");
+    }
+  }
+  for (const Attribute& a : g.prims.all()) {
+    for (auto& array : to_vtk(a, cell_order)) poly->GetCellData()->AddArray(array);
+  }
+  const std::int64_t one = 0;
+  for (const Attribute& a : g.detail.all()) {
+    for (auto& array : to_vtk(a, std::span<const std::int64_t>(&one, 1))) {
+      poly->GetFieldData()->AddArray(array);
+    }
+  }
+  vtkNew<vtkDoubleArray> time_value;
+  time_value->SetName("TimeValue");
+  time_value->SetNumberOfTuples(1);
+  time_value->SetValue(0, time);
+  poly->GetFieldData()->AddArray(time_value);
+
+  write_via_temporary(path, [&](const std::filesystem::path& tmp) {
+    vtkNew<vtkXMLPolyDataWriter> writer;
+    writer->SetFileName(tmp.c_str());
+    writer->SetInputData(poly);
+    writer->SetDataModeToAppended();
+    writer->SetCompressorTypeToZLib();
+    writer->SetHeaderTypeToUInt64();
+    if (writer->Write() != 1) throw IoError(path, "VTK could not write the file");
+  });
+}
+
+void write_pvd(const std::filesystem::path& path, std::span<const PvdEntry> entries) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "<?xml version=\"1.0\"?>\n"
+         "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+         "  <Collection>\n";
+  for (const PvdEntry& e : entries) {
+    std::string file;
+    for (const char c : e.file) {
+      switch (c) {
+        case '&': file += "&amp;"; break;
+        case '<': file += "&lt;"; break;
+        case '>': file += "&gt;"; break;
+        case '"': file += "&quot;"; break;
+        default: file += c;
+      }
+    }
+    out << "    <DataSet timestep=\"" << e.time << "\" group=\"\" part=\"0\" file=\"" << file
+        << "\"/>\n";
+  }
+  out << "  </Collection>\n</VTKFile>\n";
+  write_file_atomic(path, out.str());
+}
+
+}  // namespace hair::io
