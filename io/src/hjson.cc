@@ -402,7 +402,8 @@ class BinaryParser {
   Value parse_uniform() {
     const std::uint8_t type = read<std::uint8_t>();
     const std::uint64_t n = read_length();
-    if (n > bytes_.size()) fail("uniform array longer than the file");
+    // Bools take a bit each; everything else at least a byte.
+    if ((type == kBool ? n / 8 : n) > bytes_.size()) fail("uniform array longer than the file");
     switch (type) {
       case kInt8: return packed<std::int8_t, std::int32_t>(n);
       case kInt16: return packed<std::int16_t, std::int32_t>(n);

@@ -18,7 +18,8 @@ using hjson::Value;
 
 class Reader {
  public:
-  Reader(const std::filesystem::path& path, Warnings* warnings) : path_(path), warnings_(warnings) {}
+  Reader(const std::filesystem::path& path, Warnings* warnings, std::size_t document_bytes)
+      : path_(path), warnings_(warnings), max_elements_(64 * document_bytes + 4096) {}
 
   Geometry read(const Value& root);
 
@@ -83,6 +84,9 @@ class Reader {
 
   const std::filesystem::path& path_;
   Warnings* warnings_;
+  /// Element counts above this cannot come from a real file of this size (even with every
+  /// page constant); they are rejected before anything is allocated for them.
+  std::size_t max_elements_;
   // Primitives as read: vertex lists (start + count for runs, explicit otherwise).
   struct PrimVertices {
     std::int64_t start = 0;
@@ -129,12 +133,13 @@ std::vector<std::uint8_t> Reader::bools_of(const Value& seq, const std::string& 
 template <class T>
 std::vector<T> Reader::decode_values(const Value& block, std::int64_t n, int k,
                                      const std::string& where) const {
-  std::vector<T> out(static_cast<std::size_t>(n) * k);
+  std::vector<T> out;
   if (const Value* tuples = block.find("tuples")) {
     if (!tuples->is_sequence() || static_cast<std::int64_t>(tuples->sequence_size()) != n) {
       fail(where + ": 'tuples' holds " + std::to_string(tuples->sequence_size()) +
            " entries, expected " + std::to_string(n));
     }
+    out.resize(static_cast<std::size_t>(n) * k);
     if (tuples->is_numbers()) {  // scalars written without the inner brackets
       if (k != 1) fail(where + ": 'tuples' entries must be arrays of " + std::to_string(k));
       copy_numbers(*tuples, 0, n, out.data(), where);
@@ -158,13 +163,17 @@ std::vector<T> Reader::decode_values(const Value& block, std::int64_t n, int k,
     if (!arrays->is_array() || static_cast<int>(arrays->sequence_size()) != k) {
       fail(where + ": 'arrays' must hold one array per component (" + std::to_string(k) + ")");
     }
-    std::vector<T> column(n);
     for (int c = 0; c < k; ++c) {
       const Value& col = arrays->as_array()[c];
       if (!col.is_sequence() || static_cast<std::int64_t>(col.sequence_size()) != n) {
         fail(where + ": component " + std::to_string(c) + " holds " +
              std::to_string(col.sequence_size()) + " values, expected " + std::to_string(n));
       }
+    }
+    out.resize(static_cast<std::size_t>(n) * k);
+    std::vector<T> column(n);
+    for (int c = 0; c < k; ++c) {
+      const Value& col = arrays->as_array()[c];
       copy_numbers(col, 0, n, column.data(), where);
       for (std::int64_t e = 0; e < n; ++e) out[e * k + c] = column[e];
     }
@@ -200,8 +209,23 @@ std::vector<T> Reader::decode_values(const Value& block, std::int64_t n, int k,
       }
     }
     const std::size_t available = raw->sequence_size();
+    // Count what the pages need before allocating anything, so a corrupt count cannot ask for
+    // more memory than the data can fill.
+    std::size_t needed = 0;
+    for (std::int64_t page = 0; page < pages; ++page) {
+      const std::int64_t m = std::min(page_size, n - page * page_size);
+      for (std::size_t j = 0; j < packing.size(); ++j) {
+        const bool is_constant = !constant[j].empty() && constant[j][page] != 0;
+        needed += is_constant ? packing[j] : static_cast<std::size_t>(m) * packing[j];
+      }
+    }
+    if (needed != available) {
+      fail(where + ": 'rawpagedata' holds " + std::to_string(available) + " values, expected " +
+           std::to_string(needed));
+    }
+    out.resize(static_cast<std::size_t>(n) * k);
     std::size_t cursor = 0;
-    std::vector<T> scratch(static_cast<std::size_t>(page_size) * k);
+    std::vector<T> scratch(static_cast<std::size_t>(std::min(page_size, std::max<std::int64_t>(n, 1))) * k);
     for (std::int64_t page = 0; page < pages; ++page) {
       const std::int64_t e0 = page * page_size;
       const std::int64_t m = std::min(page_size, n - e0);
@@ -222,10 +246,6 @@ std::vector<T> Reader::decode_values(const Value& block, std::int64_t n, int k,
         }
         c0 += kj;
       }
-    }
-    if (cursor != available) {
-      fail(where + ": 'rawpagedata' holds " + std::to_string(available) + " values, expected " +
-           std::to_string(cursor));
     }
     return out;
   }
@@ -586,6 +606,14 @@ Geometry Reader::read(const Value& root) {
   const std::int64_t point_count = need_count(root, "pointcount", "file");
   const std::int64_t vertex_count = need_count(root, "vertexcount", "file");
   const std::int64_t prim_count = need_count(root, "primitivecount", "file");
+  for (const auto& [key, count] : {std::pair{"pointcount", point_count},
+                                   std::pair{"vertexcount", vertex_count},
+                                   std::pair{"primitivecount", prim_count}}) {
+    if (static_cast<std::size_t>(count) > max_elements_) {
+      fail(std::string("'") + key + "' " + std::to_string(count) +
+           " is implausible for a file of this size (corrupt header?)");
+    }
+  }
 
   std::vector<std::int64_t> vertex_points;
   if (const Value* topology = root.find("topology")) {
@@ -696,7 +724,7 @@ Geometry read_houdini_bytes(std::span<const std::uint8_t> bytes, const std::file
     throw IoError(path, (scf::is_scf(bytes) ? "decompressed byte " : "byte ") +
                             std::to_string(e.offset) + ": " + e.message);
   }
-  return Reader(path, r_warnings).read(root);
+  return Reader(path, r_warnings, json.size()).read(root);
 }
 
 Geometry read_houdini(const std::filesystem::path& path, Warnings* r_warnings) {

@@ -1,0 +1,85 @@
+// Corrupt input never crashes, hangs or misreads: truncations and byte flips of real files end
+// in a clean IoError (or, for harmless flips, a geometry that passes validation). Registered
+// under the ctest label "corrupt" and run again in an AddressSanitizer build.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "hair/io/file_util.h"
+#include "hair/io/formats.h"
+#include "hair/io/houdini.h"
+#include "scf.h"
+#include "shared_data.h"
+
+namespace hair::io {
+namespace {
+
+using Reader = std::function<void(std::span<const std::uint8_t>)>;
+
+/// Feeds `reader` damaged copies of `bytes`; anything but success or IoError fails the test.
+void hammer(const std::string& name, const std::vector<std::uint8_t>& bytes, const Reader& reader,
+            std::uint32_t seed) {
+  SCOPED_TRACE(name + " (seed " + std::to_string(seed) + ")");
+  std::mt19937 rng(seed);
+  const auto attempt = [&](std::span<const std::uint8_t> damaged, const std::string& how) {
+    try {
+      reader(damaged);
+    } catch (const IoError&) {
+      // The expected outcome for most damage.
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << how << ": escaped as " << typeid(e).name() << ": " << e.what();
+    }
+  };
+  // Truncations: near the start, evenly spread, and just before the end.
+  std::vector<std::size_t> cuts{0, 1, 4, 5, 11, 12, 16, 31};
+  for (int i = 1; i < 24; ++i) cuts.push_back(bytes.size() * i / 24);
+  for (std::size_t back = 1; back <= 16; back *= 2) cuts.push_back(bytes.size() - back);
+  for (const std::size_t cut : cuts) {
+    if (cut >= bytes.size()) continue;
+    attempt(std::span<const std::uint8_t>(bytes.data(), cut), "truncated at " + std::to_string(cut));
+  }
+  // Byte flips.
+  std::uniform_int_distribution<std::size_t> where(0, bytes.size() - 1);
+  std::uniform_int_distribution<int> value(1, 255);
+  for (int i = 0; i < 48; ++i) {
+    std::vector<std::uint8_t> damaged = bytes;
+    const std::size_t at = where(rng);
+    damaged[at] ^= static_cast<std::uint8_t>(value(rng));
+    attempt(damaged, "byte " + std::to_string(at) + " flipped");
+  }
+}
+
+Reader houdini_reader(const std::string& name) {
+  return [name](std::span<const std::uint8_t> b) {
+    const Geometry g = read_houdini_bytes(b, name);
+    validate_geometry(g, name);
+  };
+}
+
+TEST(Corrupt, HoudiniFixturesFailCleanly) {
+  const char* files[] = {"spiral.1.bgeo.sc", "edge_group_to_curve.1.bgeo.sc", "star.1.bgeo.sc",
+                         "path_deform.1.bgeo.sc", "uv_unitize.1.bgeo.sc", "wfc.1.bgeo.sc"};
+  std::uint32_t seed = 1;
+  for (const char* f : files) {
+    const auto bytes = read_file_bytes(test::shared_path(std::string("fixtures/houdini/") + f));
+    hammer(f, bytes, houdini_reader(f), seed++);
+    // The decompressed binary JSON and its ASCII form too: there a flip hits the document itself.
+    const auto binary = scf::decompress(bytes);
+    hammer(std::string(f) + " (bgeo)", binary, houdini_reader(f), seed++);
+    const auto ascii = encode_houdini(read_houdini_bytes(bytes, f), HoudiniEncoding::Ascii);
+    hammer(std::string(f) + " (geo)", ascii, houdini_reader(f), seed++);
+  }
+}
+
+TEST(Corrupt, HairFormatsFailCleanly) {
+  const auto tfx = read_file_bytes(test::shared_path("data/tressfx_ponytail/tail.tfx"));
+  hammer("tail.tfx", tfx, [](std::span<const std::uint8_t> b) { read_tressfx_bytes(b, "tail.tfx"); }, 101);
+  const auto tfx4 = read_file_bytes(test::shared_path("data/sintel/GEO-sintel_hair_emit.001-sintel_hair.tfx"));
+  hammer("sintel.tfx", tfx4, [](std::span<const std::uint8_t> b) { read_tressfx_bytes(b, "sintel.tfx"); }, 102);
+  auto pc2 = read_file_bytes(test::shared_path("data/tressfx_bear/bear_body_walk_41f.pc2"));
+  pc2.resize(32 + 21481 * 12 * 2);  // keep it small: the header still claims 41 samples
+  hammer("walk.pc2", pc2, [](std::span<const std::uint8_t> b) { read_pc2_bytes(b, "walk.pc2"); }, 103);
+}
+
+}  // namespace
+}  // namespace hair::io

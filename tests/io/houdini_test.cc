@@ -1,0 +1,266 @@
+#include "hair/io/houdini.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "hair/io/file_util.h"
+#include "hair/io/formats.h"
+#include "hjson.h"
+#include "scf.h"
+#include "shared_data.h"
+
+namespace hair::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::uint8_t> bytes_of(const std::string& text) { return {text.begin(), text.end()}; }
+
+Geometry read_text(const std::string& text, Warnings* warnings = nullptr) {
+  return read_houdini_bytes(bytes_of(text), "test.geo", warnings);
+}
+
+std::vector<fs::path> all_fixtures() {
+  std::vector<fs::path> files;
+  const fs::path dir = test::shared_path("fixtures/houdini");
+  if (!fs::exists(dir)) return files;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (format_suffix(e.path()) == ".bgeo.sc") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// Files with primitive types a hair tool does not use, and the type each must name.
+const std::map<std::string, std::string> kUnsupported = {
+    {"hf_insert_mask.1.bgeo.sc", "Volume"},
+    {"physics_painter.1.bgeo.sc", "PackedGeometry"},
+    {"physics_painter.2.bgeo.sc", "PackedGeometry"},
+    {"retime.10.bgeo.sc", "PackedFragment"},
+    {"retime.11.bgeo.sc", "PackedFragment"},
+};
+
+TEST(Houdini, EveryFixtureLoadsOrNamesTheUnsupportedConstruct) {
+  const auto files = all_fixtures();
+  ASSERT_EQ(files.size(), 60u) << "expected the 60 Houdini fixtures";
+  for (const fs::path& f : files) {
+    SCOPED_TRACE(f.filename().string());
+    const auto unsupported = kUnsupported.find(f.filename().string());
+    if (unsupported == kUnsupported.end()) {
+      Geometry g;
+      ASSERT_NO_THROW(g = read_houdini(f));
+      EXPECT_TRUE(g.points.contains("P"));
+      EXPECT_NO_THROW(validate_geometry(g, f));
+    } else {
+      try {
+        read_houdini(f);
+        ADD_FAILURE() << "expected an error";
+      } catch (const IoError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find(unsupported->second), std::string::npos) << what;
+        EXPECT_NE(what.find(f.filename().string()), std::string::npos) << what;
+      }
+    }
+  }
+}
+
+TEST(Houdini, KnownFixtureContents) {
+  const Geometry spiral = read_houdini(test::shared_path("fixtures/houdini/spiral.1.bgeo.sc"));
+  EXPECT_EQ(spiral.prims_num(), 4);
+  EXPECT_EQ(spiral.points_num(), 188);
+  for (int p = 0; p < spiral.prims_num(); ++p) EXPECT_EQ(spiral.prim_closed[p], 0);
+
+  const Geometry branches = read_houdini(test::shared_path("fixtures/houdini/curve_branches.1.bgeo.sc"));
+  ASSERT_EQ(branches.prims_num(), 1036);
+  // 1035 curves of 11 vertices and one of 2 (nvertices_rle [11,1035,2,1]).
+  EXPECT_EQ(branches.prim_offsets[1035], 1035 * 11);
+  EXPECT_EQ(branches.prim_offsets[1036] - branches.prim_offsets[1035], 2);
+  EXPECT_EQ(branches.points.find("Cd")->qualifier(), "color");
+  EXPECT_EQ(branches.points.find("N")->qualifier(), "normal");
+
+  const Geometry splatter = read_houdini(test::shared_path("fixtures/houdini/splatter.15.bgeo.sc"));
+  const Attribute* neighbors = splatter.points.find("neighbors");
+  ASSERT_NE(neighbors, nullptr);
+  EXPECT_TRUE(neighbors->is_array());
+  EXPECT_EQ(neighbors->size(), 13883);
+
+  const Geometry repair = read_houdini(test::shared_path("fixtures/houdini/repair.1.bgeo.sc"));
+  const Attribute* names = repair.detail.find("capt_names");
+  ASSERT_NE(names, nullptr);
+  EXPECT_EQ(names->type(), AttrType::String);
+  EXPECT_TRUE(names->is_array());
+  EXPECT_EQ(names->values<std::string>()[0], "pelvis");
+}
+
+class HoudiniRoundTrip : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(HoudiniRoundTrip, EveryValueSurvivesAllThreeEncodings) {
+  const fs::path source = test::shared_path("fixtures/houdini/" + GetParam());
+  const Geometry original = read_houdini(source);
+  for (const HoudiniEncoding enc :
+       {HoudiniEncoding::Ascii, HoudiniEncoding::Binary, HoudiniEncoding::BinaryCompressed}) {
+    const auto bytes = encode_houdini(original, enc);
+    const Geometry back = read_houdini_bytes(bytes, "roundtrip");
+    test::expect_same_geometry(original, back, GetParam() + " encoding " + std::to_string(int(enc)));
+    // And a second generation is byte-identical to the first: output is deterministic.
+    EXPECT_EQ(encode_houdini(back, enc), bytes);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Fixtures, HoudiniRoundTrip,
+                         ::testing::Values("spiral.1.bgeo.sc", "curve_branches.1.bgeo.sc",
+                                           "edge_group_to_curve.1.bgeo.sc", "path_deform.1.bgeo.sc",
+                                           "path_deform.2.bgeo.sc", "splatter.15.bgeo.sc",
+                                           "repair.1.bgeo.sc"),
+                         [](const auto& info) {
+                           std::string n = info.param.substr(0, info.param.find(".bgeo"));
+                           for (char& c : n) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+                           return n;
+                         });
+
+// The hair layout of the format notes: two curves, point v, prim guides/weights arrays.
+const char* kHairGeo = R"([
+ "fileversion","18.5.506","hasindex",false,"pointcount",6,"vertexcount",6,"primitivecount",2,
+ "info",{"software":"test"},
+ "topology",["pointref",["indices",[0,1,2,3,4,5]]],
+ "attributes",["pointattributes",[
+    [["scope","public","type","numeric","name","P","options",{"type":{"type":"string","value":"point"}}],
+     ["size",3,"storage","fpreal32","values",["size",3,"storage","fpreal32","tuples",[[0,0,0],[0,1,0],[0,2,0],[1,0,0],[1,1,0],[1,2,0]]]]],
+    [["scope","public","type","numeric","name","v","options",{"type":{"type":"string","value":"vector"}}],
+     ["size",3,"storage","fpreal32","values",["size",3,"storage","fpreal32","arrays",[[1,2,3,4,5,6],[0,0,0,0,0,0],[-1,-1,-1,-1,-1,-0.5]]]]]],
+  "primitiveattributes",[
+    [["scope","public","type","arraydata","name","guides","options",{}],["storage","int32","size",1,"values",[[0,3],[3]]]],
+    [["scope","public","type","arraydata","name","weights","options",{}],["storage","fpreal32","size",1,"values",[[0.7,0.3],[1.0]]]],
+    [["scope","public","type","string","name","name","options",{}],["size",1,"storage","int32","strings",["a","b"],"indices",["size",1,"storage","int32","arrays",[[1,-1]]]]]]],
+ "primitives",[[["type","PolygonCurve_run"],["startvertex",0,"nprimitives",2,"nvertices_rle",[3,2]]]]
+])";
+
+TEST(Houdini, ReadsTheHairLayoutWithKnownValues) {
+  const Geometry g = read_text(kHairGeo);
+  ASSERT_EQ(g.prims_num(), 2);
+  EXPECT_EQ(g.prim_offsets, (std::vector<int>{0, 3, 6}));
+  const auto p = positions_of(g, "t");
+  EXPECT_EQ(p[5], Vec3f(1, 2, 0));
+  const Attribute* v = g.points.find("v");
+  EXPECT_EQ(v->qualifier(), "vector");
+  EXPECT_EQ(v->values<float>()[3 * 5 + 0], 6.0f);
+  EXPECT_EQ(v->values<float>()[3 * 5 + 2], -0.5f);
+  const Attribute* guides = g.prims.find("guides");
+  ASSERT_TRUE(guides->is_array());
+  EXPECT_EQ(std::vector<std::int64_t>(guides->array_offsets().begin(), guides->array_offsets().end()),
+            (std::vector<std::int64_t>{0, 2, 3}));
+  EXPECT_EQ(guides->values<std::int32_t>()[1], 3);
+  EXPECT_FLOAT_EQ(g.prims.find("weights")->values<float>()[0], 0.7f);
+  EXPECT_EQ(g.prims.find("name")->values<std::string>()[0], "b");
+  EXPECT_EQ(g.prims.find("name")->values<std::string>()[1], "");
+  const CurveSet curves = to_curves(g, "t");
+  EXPECT_EQ(curves.curves_num(), 2);
+  EXPECT_FALSE(curves.point_attributes().contains("P"));
+}
+
+TEST(Houdini, ReadsOldRunsAndSinglePolys) {
+  const char* text = R"(["pointcount",4,"vertexcount",7,"primitivecount",3,
+   "topology",["pointref",["indices",[0,1,2,3,0,1,2]]],
+   "attributes",["pointattributes",[[["scope","public","type","numeric","name","P"],
+      ["size",4,"storage","fpreal32","values",["size",4,"storage","fpreal32","tuples",[[0,0,0,1],[1,0,0,1],[1,1,0,1],[0,1,0,1]]]]]]],
+   "primitives",[
+     [["type","run","runtype","Poly","varyingfields",["vertex"],"uniformfields",{"closed":true}],[[[0,1,2]],[[4,5,6]]]],
+     [["type","Poly"],["vertex",[3],"closed",false]]]])";
+  const Geometry g = read_text(text);
+  EXPECT_EQ(g.prims_num(), 3);
+  EXPECT_EQ(g.prim_closed, (std::vector<std::uint8_t>{1, 1, 0}));
+  // Vertices are laid out primitive after primitive: 0 1 2 | 4 5 6 | 3.
+  EXPECT_EQ(g.vertex_points, (std::vector<int>{0, 1, 2, 0, 1, 2, 3}));
+  EXPECT_EQ(positions_of(g, "t")[2], Vec3f(1, 1, 0));
+}
+
+TEST(Houdini, DecodesPagedValuesWithPackingAndConstantPages) {
+  // 3 points, page size 2: page 0 stores xyz per point; w is constant in both pages.
+  const char* text = R"(["pointcount",3,"vertexcount",0,"primitivecount",0,
+   "attributes",["pointattributes",[[["scope","public","type","numeric","name","P"],
+     ["size",4,"storage","fpreal32","values",["size",4,"storage","fpreal32","pagesize",2,
+       "packing",[3,1],"constantpageflags",[[false,true],[true,true]],
+       "rawpagedata",[0,1,2, 3,4,5, 1, 6,7,8, 1]]]]]]])";
+  const Geometry g = read_text(text);
+  const auto v = g.points.find("P")->values<float>();
+  EXPECT_EQ(std::vector<float>(v.begin(), v.end()),
+            (std::vector<float>{0, 1, 2, 1, 3, 4, 5, 1, 6, 7, 8, 1}));
+  const char* short_data = R"(["pointcount",3,"vertexcount",0,"primitivecount",0,
+   "attributes",["pointattributes",[[["scope","public","type","numeric","name","P"],
+     ["size",3,"storage","fpreal32","values",["size",3,"storage","fpreal32","pagesize",2,
+       "rawpagedata",[0,1,2,3,4,5,6,7]]]]]]])";
+  EXPECT_THROW(read_text(short_data), IoError);
+}
+
+TEST(Houdini, ErrorsNameTheElement) {
+  const auto message = [](const char* text) {
+    try {
+      read_text(text);
+    } catch (const IoError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(R"(["pointcount",1,"vertexcount",1,"primitivecount",1,
+      "topology",["pointref",["indices",[3]]]])").find("vertex 0 names point 3"), std::string::npos);
+  EXPECT_NE(message(R"(["pointcount",1,"vertexcount",1,"primitivecount",1,
+      "topology",["pointref",["indices",[0]]],
+      "primitives",[[["type","NURBCurve"],["vertex",[0]]]]])").find("'NURBCurve'"), std::string::npos);
+  EXPECT_NE(message(R"(["pointcount",2,"vertexcount",0,"primitivecount",0,
+      "attributes",["pointattributes",[[["scope","public","type","numeric","name","w"],
+      ["size",1,"storage","fpreal32","values",["size",1,"storage","fpreal32","tuples",[[1]]]]]]]])")
+                .find("point attribute 'w'"), std::string::npos);
+  EXPECT_NE(message("[\"pointcount\",").find("test.geo: byte"), std::string::npos);
+}
+
+TEST(Houdini, WritesHoudiniStyleNamesPerEncoding) {
+  const Geometry g = read_text(kHairGeo);
+  const auto ascii = encode_houdini(g, HoudiniEncoding::Ascii);
+  const std::string text(ascii.begin(), ascii.end());
+  EXPECT_NE(text.find("\"PolygonCurve_run\""), std::string::npos);
+  EXPECT_NE(text.find("\"nvertices_rle\""), std::string::npos);
+  EXPECT_NE(text.find("\"arraydata\""), std::string::npos);
+  EXPECT_EQ(text.find("hostname"), std::string::npos);
+  const auto binary = encode_houdini(g, HoudiniEncoding::Binary);
+  const hjson::Value root = hjson::parse_binary(binary);
+  const hjson::Value* prims = root.find("primitives");
+  ASSERT_NE(prims, nullptr);
+  const hjson::Value& head = prims->as_array()[0].as_array()[0];
+  EXPECT_EQ(head.find("type")->as_string(), "c_r");
+  EXPECT_NE(prims->as_array()[0].as_array()[1].find("r_v"), nullptr);
+  const auto& p_values = *root.find("attributes")->find("pointattributes")->as_array()[0].as_array()[1].find("values");
+  EXPECT_NE(p_values.find("rawpagedata"), nullptr);
+}
+
+TEST(Houdini, ScContainerSplitsIntoMegabyteBlocks) {
+  std::vector<std::uint8_t> payload(2'500'000);
+  for (std::size_t i = 0; i < payload.size(); ++i) payload[i] = static_cast<std::uint8_t>((i * 7) ^ (i >> 9));
+  const auto packed = scf::compress(payload);
+  EXPECT_EQ(std::string(packed.begin(), packed.begin() + 4), "scf1");
+  EXPECT_EQ(std::string(packed.end() - 4, packed.end()), "1fcs");
+  EXPECT_EQ(scf::decompress(packed), payload);
+  // Index: compressed sizes of the first two blocks, the block size, the last block's size.
+  std::uint64_t index_len = 0;
+  for (int i = 0; i < 8; ++i) index_len = (index_len << 8) | packed[packed.size() - 12 + i];
+  EXPECT_EQ(index_len, 4u * 8u);
+}
+
+TEST(Houdini, WriteIsAtomic) {
+  test::TempDir dir;
+  const Geometry g = read_text(kHairGeo);
+  write_houdini(dir / "out.bgeo.sc", g, HoudiniEncoding::BinaryCompressed);
+  int files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir.path())) ++files;
+  EXPECT_EQ(files, 1);
+  Geometry bad = g;
+  bad.points.find_for_write("P")->values_for_write<float>()[0] = NAN;
+  EXPECT_THROW(write_houdini(dir / "bad.geo", bad, HoudiniEncoding::Ascii), IoError);
+  EXPECT_FALSE(fs::exists(dir / "bad.geo"));
+  files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir.path())) ++files;
+  EXPECT_EQ(files, 1) << "a failed write left a temporary file";
+}
+
+}  // namespace
+}  // namespace hair::io
