@@ -1,17 +1,18 @@
-add_library(hair_io
-  src/file_util.cc
-  src/formats.cc
-  src/frames.cc
-  src/geometry.cc
-  src/hair_formats.cc
-  src/hjson.cc
-  src/houdini_read.cc
-  src/houdini_write.cc
-  src/params_io.cc
-  src/scf.cc
-  src/text_formats.cc
-  src/vtk_formats.cc
-)
+set(HAIR_IO_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/file_util.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/formats.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/frames.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/geometry.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/hair_formats.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/hjson.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/houdini_read.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/houdini_write.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/params_io.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/scf.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/text_formats.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/vtk_formats.cc
+  CACHE INTERNAL "hair::io sources (also compiled into the sanitizer test build)")
+add_library(hair_io ${HAIR_IO_SOURCES})
 add_library(hair::io ALIAS hair_io)
 target_include_directories(hair_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

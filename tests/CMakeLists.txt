@@ -32,3 +32,34 @@ gtest_discover_tests(corrupt_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "corru
 add_executable(hjson_dump test_support/hjson_dump.cc)
 target_include_directories(hjson_dump PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
 target_link_libraries(hjson_dump PRIVATE hair::io)
+
+# The corrupt-input tests again under AddressSanitizer + UBSan, with core and io compiled with
+# the sanitizers too (label "asan").
+option(HAIR_ASAN_TESTS "Also build the corrupt-input tests with AddressSanitizer" ON)
+if(HAIR_ASAN_TESTS AND NOT HAIR_SANITIZE)
+  set(hair_asan_flags -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_library(hair_asan_lib STATIC ${HAIR_CORE_SOURCES} ${HAIR_IO_SOURCES} test_support/shared_data.cc)
+  target_include_directories(hair_asan_lib PUBLIC ${PROJECT_SOURCE_DIR}/core/include
+                             ${PROJECT_SOURCE_DIR}/io/include ${PROJECT_SOURCE_DIR}/io/src test_support)
+  target_compile_definitions(hair_asan_lib PUBLIC HAIR_VERSION="${PROJECT_VERSION}"
+                             HAIR_SHARED_DIR="${HAIR_SHARED_DIR}")
+  target_compile_options(hair_asan_lib PUBLIC ${hair_asan_flags})
+  target_link_options(hair_asan_lib PUBLIC ${hair_asan_flags})
+  target_link_libraries(hair_asan_lib PUBLIC Eigen3::Eigen GTest::gtest PkgConfig::BLOSC
+                        nlohmann_json::nlohmann_json VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+  add_executable(corrupt_tests_asan io/corrupt_test.cc)
+  target_link_libraries(corrupt_tests_asan PRIVATE hair_asan_lib GTest::gtest_main)
+  gtest_discover_tests(corrupt_tests_asan DISCOVERY_TIMEOUT 120 TEST_SUFFIX ".asan"
+                       PROPERTIES LABELS "asan")
+endif()
+
+# End-to-end checks through the command line and real third-party clients.
+find_program(HAIR_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+add_test(NAME cli.end_to_end
+         COMMAND ${HAIR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_test.py
+                 $<TARGET_FILE:hairdeform> ${HAIR_SHARED_DIR})
+set_tests_properties(cli.end_to_end PROPERTIES LABELS "cli")
+add_test(NAME python.vtk_reads_vtp_and_pvd
+         COMMAND ${HAIR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_vtp.py
+                 $<TARGET_FILE:hairdeform> ${HAIR_SHARED_DIR} ${CMAKE_CURRENT_BINARY_DIR}/vtp_check)
+set_tests_properties(python.vtk_reads_vtp_and_pvd PROPERTIES LABELS "client")

@@ -2,11 +2,15 @@
 // line on stderr naming the file and element, and exits non-zero on any error.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
 
 #include "hair/check.h"
 #include "hair/io/error.h"
 #include "hair/io/formats.h"
+#include "hair/io/file_util.h"
+#include "hair/io/frames.h"
 #include "hair/io/params_io.h"
 #include "hair/params.h"
 #include "info.h"
@@ -25,17 +29,68 @@ int run_info(const std::string& file, bool as_json) {
   return 0;
 }
 
-int run_convert(const std::string& in, const std::string& out) {
+/// The collection file beside a .vtp sequence: the pattern with its frame token (and the
+/// separator before it) removed, e.g. out/groom.$F4.vtp -> out/groom.pvd.
+std::filesystem::path pvd_path_for(const std::string& pattern) {
+  const std::string marker = "\x01";
+  std::string stripped = pattern;
+  for (const char* token : {"$F9", "$F8", "$F7", "$F6", "$F5", "$F4", "$F3", "$F2", "$F1", "$F"}) {
+    for (std::size_t at; (at = stripped.find(token)) != std::string::npos;) {
+      stripped.replace(at, std::strlen(token), marker);
+    }
+  }
+  for (std::size_t at; (at = stripped.find('#')) != std::string::npos;) {
+    std::size_t end = at;
+    while (end < stripped.size() && stripped[end] == '#') ++end;
+    stripped.replace(at, end - at, marker);
+  }
+  for (std::size_t at; (at = stripped.find(marker)) != std::string::npos;) {
+    const bool dot_before = at > 0 && (stripped[at - 1] == '.' || stripped[at - 1] == '_');
+    stripped.erase(dot_before ? at - 1 : at, dot_before ? 2 : 1);
+  }
+  std::filesystem::path path(stripped);
+  return path.replace_extension(".pvd");
+}
+
+int run_convert(const std::string& in, const std::string& out, const std::string& frames_text,
+                double fps) {
   if (!hair::io::can_write_geometry(out)) {
     throw hair::io::IoError(out, "cannot write this format (writable: " +
                                      hair::io::writable_suffixes() + ")");
   }
-  hair::io::Warnings warnings;
-  const hair::io::Geometry geometry = hair::io::read_geometry(in, &warnings);
-  hair::io::write_geometry(out, geometry, &warnings);
-  print_warnings(warnings);
-  std::fprintf(stderr, "wrote %s (%lld points, %d primitives)\n", out.c_str(),
-               static_cast<long long>(geometry.points_num()), geometry.prims_num());
+  std::vector<int> frames;
+  if (!frames_text.empty()) {
+    frames = hair::io::parse_frame_range(frames_text);
+    if (!hair::io::has_frame_token(in) || !hair::io::has_frame_token(out)) {
+      throw std::invalid_argument("--frames needs a frame token ($F, $F4 or ####) in IN and OUT");
+    }
+  } else if (hair::io::has_frame_token(out)) {
+    throw std::invalid_argument("OUT has a frame token; give --frames");
+  }
+  const bool sequence = !frames.empty();
+  if (!sequence) frames.push_back(0);
+  std::vector<hair::io::PvdEntry> collection;
+  for (const int frame : frames) {
+    const std::string in_path = sequence ? hair::io::expand_frame_path(in, frame) : in;
+    const std::string out_path = sequence ? hair::io::expand_frame_path(out, frame) : out;
+    hair::io::Warnings warnings;
+    const hair::io::Geometry geometry = hair::io::read_geometry(in_path, &warnings);
+    const double time = sequence ? frame / fps : 0.0;
+    if (hair::io::format_suffix(out_path) == ".vtp") {
+      hair::io::write_vtp(out_path, geometry, time, &warnings);
+      collection.push_back({time, std::filesystem::path(out_path).filename().string()});
+    } else {
+      hair::io::write_geometry(out_path, geometry, &warnings);
+    }
+    print_warnings(warnings);
+    std::fprintf(stderr, "wrote %s (%lld points, %d primitives)\n", out_path.c_str(),
+                 static_cast<long long>(geometry.points_num()), geometry.prims_num());
+  }
+  if (sequence && hair::io::format_suffix(out) == ".vtp") {
+    const std::filesystem::path pvd = pvd_path_for(out);
+    hair::io::write_pvd(pvd, collection);
+    std::fprintf(stderr, "wrote %s (%zu frames)\n", pvd.c_str(), collection.size());
+  }
   return 0;
 }
 
@@ -74,6 +129,14 @@ int main(int argc, char** argv) {
   CLI::App* convert = app.add_subcommand("convert", "Convert geometry between file formats");
   convert->add_option("IN", convert_in, "Input (" + hair::io::readable_suffixes() + ")")->required();
   convert->add_option("OUT", convert_out, "Output (" + hair::io::writable_suffixes() + ")")->required();
+  std::string convert_frames;
+  double convert_fps = 24.0;
+  convert->add_option("--frames", convert_frames,
+                      "Convert a sequence: A-B or A-BxS, with $F/$F4/#### in IN and OUT (a .vtp "
+                      "sequence also gets a .pvd collection)");
+  convert->add_option("--fps", convert_fps, "Frames per second for the .pvd time values")
+      ->check(CLI::PositiveNumber)
+      ->default_val(24.0);
 
   std::string params_file;
   std::vector<std::string> params_set;
@@ -90,7 +153,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*info) return run_info(info_file, info_json);
-    if (*convert) return run_convert(convert_in, convert_out);
+    if (*convert) return run_convert(convert_in, convert_out, convert_frames, convert_fps);
     if (*params) return run_params(params_file, params_set);
   } catch (const hair::io::IoError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

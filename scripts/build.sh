@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Release build of the tools into build/release (after installing what is missing).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DHAIR_BUILD_TESTS=OFF >/dev/null
+cmake --build build/release
