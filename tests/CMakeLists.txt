@@ -9,10 +9,13 @@ target_link_libraries(hair_test_support PUBLIC hair::io GTest::gtest)
 # One test program per module; `io` tests may use io's private headers.
 add_executable(core_tests
   core/attributes_test.cc
+  core/capture_test.cc
   core/curves_test.cc
+  core/deform_test.cc
+  core/guides_test.cc
   core/params_test.cc
 )
-target_link_libraries(core_tests PRIVATE hair::core hair_test_support GTest::gtest_main)
+target_link_libraries(core_tests PRIVATE hair::core hair_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "core")
 
 add_executable(io_tests

@@ -17,6 +17,14 @@ class ContractError : public std::logic_error {
   using std::logic_error::logic_error;
 };
 
+/// Thrown by the core when the data it is given is invalid (an existing `guides` attribute
+/// naming a missing guide, topology that differs between frames, a NaN): not a bug, but bad
+/// input. The message names the element (curve, guide, point, attribute); apps add the file.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 namespace detail {
 
 [[noreturn]] void throw_contract_error(const char* file, int line, const std::string& what);

@@ -1,0 +1,58 @@
+/// \file
+/// Displacement (SPEC §3, §5): every captured curve follows its blended guide — `translate`,
+/// `swing_pinned` or `swing_slide` — then root attachment, follow-the-leader length
+/// preservation and guide tightening. `bind_groom` runs once (per point rest arc length and
+/// offset from the blended rest guide); `deform_groom` runs per frame, parallel over curves,
+/// allocation-free after the first frame and bit-identical for any thread count.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "hair/capture.h"
+#include "hair/guides.h"
+
+namespace hair {
+
+/// Per groom point and curve rest quantities, computed once.
+struct Binding {
+  /// Per point: rest arc length from the root.
+  std::vector<float> arc_length;
+  /// Per point: rest position minus the blended rest guide at the same arc length.
+  std::vector<Vec3f> offset;
+  /// Per curve: rest length L_c and blended guide length L_B = sum w_i L_i.
+  std::vector<float> curve_length;
+  std::vector<float> blended_length;
+};
+
+/// Computes the binding of `groom_rest` to the rest guides through `capture`.
+Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const GuideRest& guides,
+                   const Params& params);
+
+struct DeformStats {
+  /// Largest |segment length - rest segment length| / rest segment length over the output.
+  double max_segment_error = 0.0;
+  /// Largest distance a point was moved by guide tightening.
+  double max_tightening_move = 0.0;
+};
+
+/// Deforms every captured curve of `groom_rest` to the guides' state `anim` into
+/// `r_positions` (`groom_rest.points_num()` entries); uncaptured curves are copied at rest.
+/// `root_targets`, when not empty, holds per curve the animated skin attachment point its root
+/// is moved to (SPEC §5.1).
+void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Binding& binding,
+                  const GuideRest& guides, const GuideState& anim, const Params& params,
+                  std::span<const Vec3f> root_targets, std::span<Vec3f> r_positions,
+                  DeformStats* r_stats = nullptr);
+
+/// The blended guide of one curve, sampled at its points (for debug output and tests):
+/// positions at rest and in `anim`, and per point whether any guide was read past its tip.
+struct BlendedGuide {
+  std::vector<Vec3f> rest;
+  std::vector<Vec3f> anim;
+  std::vector<std::uint8_t> extended;
+};
+BlendedGuide blended_guide(const Capture& capture, const Binding& binding, const GuideRest& guides,
+                           const GuideState& anim, const CurveSet& groom_rest, int curve_i);
+
+}  // namespace hair

@@ -1,0 +1,113 @@
+/// \file
+/// Guide preparation (SPEC §3–4): rotation-minimising frames along every guide, the animated
+/// root frame from the best-fit rotation of each guide's neighbourhood (or an `orient`
+/// attribute), per-point rest->anim rotations, and the extension of each guide past its tip.
+/// Rest data is computed once; the animated state once per guide per frame (parallel over
+/// guides), never per curve. Curves then read guides through `sample_guide`.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "hair/capture.h"
+#include "hair/curves.h"
+#include "hair/params.h"
+
+namespace hair {
+
+using Quatf = Eigen::Quaternionf;
+
+/// A guide's continuation past its tip in one state: x(σ) = tip + bσ + cσ² for σ >= 0, read by
+/// arc length through a table of σ(e) samples (linear extensions have c = 0 and |b| = 1).
+struct GuideExtension {
+  Vec3f tip = Vec3f::Zero();
+  Vec3f b = Vec3f::Zero();
+  Vec3f c = Vec3f::Zero();
+  /// The state's own guide length; the extension at u > 1 has arc length (u - 1) * length.
+  float length = 0.0f;
+  /// Arc length between table entries (0: no table, σ = e).
+  float step = 0.0f;
+  int table_offset = 0;
+  int table_size = 0;
+};
+
+/// All guides at one time: per point position, unit tangent, rotation rest -> this state and
+/// twist (this state minus rest, radians; empty when the guides have no `twist`); per guide its
+/// extension.
+struct GuideState {
+  std::vector<Vec3f> positions;
+  std::vector<Vec3f> tangents;
+  std::vector<Quatf> rotations;
+  std::vector<float> twist;
+  std::vector<GuideExtension> extensions;
+  /// Extension tables: (σ, dσ/de) pairs.
+  std::vector<Eigen::Vector2f> sigma_table;
+};
+
+/// Rest data of all guides, computed once.
+struct GuideRest {
+  std::vector<int> offsets;
+  /// Per point: rest arc length over rest length (0 at the root, 1 at the tip).
+  std::vector<float> u;
+  /// Per guide: rest length; degenerate flag (no part in anything).
+  std::vector<float> length;
+  std::vector<std::uint8_t> degenerate;
+  /// Per point: rest rotation-minimising frame (columns T, N, B).
+  std::vector<Eigen::Matrix3d> frames;
+  /// Per guide: frame neighbours and their mean root distance.
+  std::vector<int> neighbor_offsets;
+  std::vector<int> neighbors;
+  std::vector<double> neighbor_spacing;
+  /// Per guide: largest u a curve reads (sizes the extension tables).
+  std::vector<float> max_u;
+  /// Per point `orient` (x, y, z, w) at rest, when the guides carry it.
+  std::vector<Quatf> orient;
+  /// Per point `twist` at rest (radians), when the rest guides carry it.
+  std::vector<float> twist;
+  /// The rest state itself (identity rotations).
+  GuideState state;
+
+  int guides_num() const { return static_cast<int>(offsets.size()) - 1; }
+  IndexRange points(int g) const { return {offsets[g], offsets[g + 1] - offsets[g]}; }
+};
+
+/// Computes the rest data. `capture` supplies frame neighbours, degenerate flags and max u.
+GuideRest prepare_guides_rest(const CurveSet& guides_rest, const Capture& capture,
+                              const Params& params);
+
+/// Throws InputError naming the first guide (and point, attribute) where `guides_anim` cannot
+/// be the animated state of the rest guides: other curve or point counts, non-finite `P`, `v`,
+/// `accel`, `twist` or `twist_rate`, an `orient` on only one of them.
+void check_guides_anim(const CurveSet& guides_rest, const CurveSet& guides_anim);
+
+/// Computes the animated state of every guide into `r_state` (reused across frames: no
+/// allocation after the first). Warnings (degenerate neighbourhoods, aliasing) are appended.
+void prepare_guides_anim(const GuideRest& rest, const CurveSet& guides_anim, const Params& params,
+                         GuideState& r_state, std::vector<std::string>* r_warnings = nullptr);
+
+/// Same for any positions of the guides' points (used for the reconstructed neighbouring times
+/// of the velocity pass). `orient` and `twist` may be empty.
+void prepare_guides_state(const GuideRest& rest, std::span<const Vec3f> positions,
+                          std::span<const Quatf> orient, std::span<const float> twist,
+                          const Params& params, GuideState& r_state,
+                          std::vector<std::string>* r_warnings = nullptr);
+
+/// Position and unit tangent of guide `g`'s extension at arc length `e >= 0` past its tip.
+void extension_point(const GuideState& state, int g, float e, Vec3f& r_position, Vec3f& r_tangent);
+
+/// One reading of a guide.
+struct GuideSample {
+  Vec3f position;
+  Quatf rotation;
+  Vec3f tangent;
+  float twist;
+  /// Whether the reading lies past the tip.
+  bool extended;
+};
+
+/// Reads guide `g` of `state` at normalised rest parameter `u >= 0` (past 1: the extension).
+GuideSample sample_guide(const GuideRest& rest, const GuideState& state, int g, float u);
+
+}  // namespace hair

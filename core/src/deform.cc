@@ -1,0 +1,318 @@
+#include "hair/deform.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "parallel.h"
+
+namespace hair {
+namespace {
+
+/// Reads one guide along a curve whose parameters only grow: the segment is found by walking.
+class GuideWalker {
+ public:
+  GuideWalker(const GuideRest& rest, const GuideState& state, int g)
+      : rest_(rest), state_(state), g_(g), a_(rest.offsets[g]), last_(rest.offsets[g + 1] - 1) {}
+
+  /// Position, rotation (as xyzw coefficients), tangent and twist at u.
+  void read(float u, Vec3f& r_pos, Eigen::Vector4f& r_rot, Vec3f& r_tan, float& r_twist) {
+    if (u >= 1.0f || a_ >= last_) {
+      r_rot = state_.rotations[last_].coeffs();
+      r_twist = state_.twist.empty() ? 0.0f : state_.twist[last_];
+      if (u > 1.0f) {
+        extension_point(state_, g_, (u - 1.0f) * state_.extensions[g_].length, r_pos, r_tan);
+      } else {
+        r_pos = state_.positions[last_];
+        r_tan = state_.tangents[last_];
+      }
+      return;
+    }
+    while (a_ + 1 < last_ && u >= rest_.u[a_ + 1]) ++a_;
+    const float u0 = rest_.u[a_];
+    const float span = rest_.u[a_ + 1] - u0;
+    const float f = span > 0.0f ? std::clamp((u - u0) / span, 0.0f, 1.0f) : 0.0f;
+    r_pos = state_.positions[a_] + f * (state_.positions[a_ + 1] - state_.positions[a_]);
+    r_tan = state_.tangents[a_] + f * (state_.tangents[a_ + 1] - state_.tangents[a_]);
+    const Eigen::Vector4f q0 = state_.rotations[a_].coeffs();
+    r_rot = q0 + f * (state_.rotations[a_ + 1].coeffs() - q0);
+    r_rot *= 1.0f / r_rot.norm();
+    r_twist = state_.twist.empty() ? 0.0f
+                                   : state_.twist[a_] + f * (state_.twist[a_ + 1] - state_.twist[a_]);
+  }
+
+  /// Twist attribute at the tip.
+  float tip_twist() const { return state_.twist.empty() ? 0.0f : state_.twist[last_]; }
+
+ private:
+  const GuideRest& rest_;
+  const GuideState& state_;
+  int g_;
+  int a_;
+  int last_;
+};
+
+/// Per-thread buffers, grown to the longest curve once and then reused.
+struct Scratch {
+  std::vector<Vec3f> blend;
+  std::vector<Eigen::Vector4f> rotation;
+  std::vector<Eigen::Vector4f> reference;
+  std::vector<Vec3f> tangent;
+  std::vector<float> twist;
+  std::vector<Vec3f> before;
+
+  void reserve(int n) {
+    if (static_cast<int>(blend.size()) >= n) return;
+    blend.resize(n);
+    rotation.resize(n);
+    reference.resize(n);
+    tangent.resize(n);
+    twist.resize(n);
+    before.resize(n);
+  }
+};
+
+Scratch& thread_scratch() {
+  thread_local Scratch scratch;
+  return scratch;
+}
+
+/// Blends the curve's guides at its points into the scratch buffers.
+void blend_curve(const Capture& capture, const Binding& binding, const GuideRest& guides,
+                 const GuideState& state, const Params& params, int curve_i, IndexRange pts,
+                 Scratch& s, bool want_frames) {
+  const int n = pts.size;
+  for (int j = 0; j < n; ++j) {
+    s.blend[j].setZero();
+    s.rotation[j].setZero();
+    s.tangent[j].setZero();
+    s.twist[j] = 0.0f;
+  }
+  const auto ids = capture.guides_of(curve_i);
+  const auto weights = capture.weights_of(curve_i);
+  const float curve_length = binding.curve_length[curve_i];
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const int g = ids[i];
+    const float w = weights[i];
+    const float inv_length = 1.0f / guides.length[g];
+    GuideWalker walker(guides, state, g);
+    Vec3f pos, tan;
+    Eigen::Vector4f rot;
+    float tw = 0.0f;
+    for (int j = 0; j < n; ++j) {
+      const float u = binding.arc_length[pts.start + j] * inv_length;
+      walker.read(u, pos, rot, tan, tw);
+      s.blend[j] += w * pos;
+      if (!want_frames) continue;
+      if (i == 0) {
+        s.reference[j] = rot;
+      } else if (rot.dot(s.reference[j]) < 0.0f) {
+        rot = -rot;
+      }
+      s.rotation[j] += w * rot;
+      s.tangent[j] += w * tan;
+      if (!state.twist.empty()) {
+        // The twist attribute past the tip follows twist_extension (SPEC §5).
+        float value = tw;
+        if (params.twist_extension == TwistExtension::Normalize) {
+          const float un = binding.arc_length[pts.start + j] /
+                           std::max(curve_length, guides.length[g]);
+          GuideWalker again(guides, state, g);
+          Vec3f p2, t2;
+          Eigen::Vector4f r2;
+          again.read(un, p2, r2, t2, value);
+        } else if (u > 1.0f) {
+          value = params.twist_extension == TwistExtension::Extrapolate ? walker.tip_twist() * u
+                                                                        : walker.tip_twist();
+        }
+        s.twist[j] += w * value;
+      }
+    }
+  }
+}
+
+/// Rotates v right-handedly about the unit axis by angle.
+Vec3f rotate_about(const Vec3f& v, const Vec3f& axis, float angle) {
+  const float c = std::cos(angle);
+  const float sn = std::sin(angle);
+  return v * c + axis.cross(v) * sn + axis * (axis.dot(v) * (1.0f - c));
+}
+
+}  // namespace
+
+Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const GuideRest& guides,
+                   const Params& params) {
+  Binding b;
+  const int points_num = groom_rest.points_num();
+  const int curves_num = groom_rest.curves_num();
+  b.arc_length.assign(points_num, 0.0f);
+  b.offset.assign(points_num, Vec3f::Zero());
+  b.curve_length.assign(curves_num, 0.0f);
+  b.blended_length.assign(curves_num, 0.0f);
+  const auto positions = groom_rest.positions();
+  parallel_for(curves_num, 256, [&](int begin, int end) {
+    Scratch& s = thread_scratch();
+    for (int c = begin; c < end; ++c) {
+      const IndexRange pts = groom_rest.points(c);
+      double arc = 0.0;
+      for (int j = 0; j < pts.size; ++j) {
+        if (j > 0) arc += (positions[pts.start + j] - positions[pts.start + j - 1]).cast<double>().norm();
+        b.arc_length[pts.start + j] = static_cast<float>(arc);
+      }
+      b.curve_length[c] = static_cast<float>(arc);
+      if (!capture.is_captured(c)) {
+        for (int j = 0; j < pts.size; ++j) b.offset[pts.start + j] = positions[pts.start + j];
+        continue;
+      }
+      float blended = 0.0f;
+      const auto ids = capture.guides_of(c);
+      const auto weights = capture.weights_of(c);
+      for (std::size_t i = 0; i < ids.size(); ++i) blended += weights[i] * guides.length[ids[i]];
+      b.blended_length[c] = blended;
+      s.reserve(pts.size);
+      blend_curve(capture, b, guides, guides.state, params, c, pts, s, false);
+      for (int j = 0; j < pts.size; ++j) {
+        b.offset[pts.start + j] = positions[pts.start + j] - s.blend[j];
+      }
+    }
+  });
+  return b;
+}
+
+void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Binding& binding,
+                  const GuideRest& guides, const GuideState& anim, const Params& params,
+                  std::span<const Vec3f> root_targets, std::span<Vec3f> r_positions,
+                  DeformStats* r_stats) {
+  const int curves_num = groom_rest.curves_num();
+  HAIR_CHECK_EQ(static_cast<int>(r_positions.size()), groom_rest.points_num());
+  HAIR_CHECK(root_targets.empty() || static_cast<int>(root_targets.size()) == curves_num);
+  const bool swing = params.mode != DeformMode::Translate;
+  const bool preserve = params.mode == DeformMode::SwingSlide ||
+                        (params.mode == DeformMode::Translate && params.preserve_length);
+  const bool tighten = params.tightening > 0.0;
+  const float tightening = static_cast<float>(params.tightening);
+  const auto rest_positions = groom_rest.positions();
+
+  // Per chunk maxima, reduced in chunk order afterwards (max is order-independent anyway).
+  constexpr int kGrain = 128;
+  const int chunks = (curves_num + kGrain - 1) / kGrain;
+  std::vector<float> chunk_segment_error(std::max(chunks, 1), 0.0f);
+  std::vector<float> chunk_tightening(std::max(chunks, 1), 0.0f);
+
+  parallel_for(chunks, 1, [&](int chunk_begin, int chunk_end) {
+    Scratch& s = thread_scratch();
+    for (int chunk = chunk_begin; chunk < chunk_end; ++chunk) {
+      float max_segment_error = 0.0f;
+      float max_move = 0.0f;
+      const int c_end = std::min(curves_num, (chunk + 1) * kGrain);
+      for (int c = chunk * kGrain; c < c_end; ++c) {
+        const IndexRange pts = groom_rest.points(c);
+        const int n = pts.size;
+        Vec3f* out = r_positions.data() + pts.start;
+        if (!capture.is_captured(c)) {
+          std::copy_n(rest_positions.data() + pts.start, n, out);
+          continue;
+        }
+        s.reserve(n);
+        blend_curve(capture, binding, guides, anim, params, c, pts, s, swing);
+        const float blended_length = binding.blended_length[c];
+        const float curve_length = binding.curve_length[c];
+        for (int j = 0; j < n; ++j) {
+          const Vec3f& o = binding.offset[pts.start + j];
+          if (!swing) {
+            out[j] = s.blend[j] + o;
+            continue;
+          }
+          Eigen::Vector4f q = s.rotation[j];
+          q *= 1.0f / q.norm();
+          Vec3f v = Quatf(q).toRotationMatrix() * o;
+          float angle = s.twist[j];
+          if (params.use_twist && params.twist != 0.0) {
+            const float arc = binding.arc_length[pts.start + j];
+            float f = 0.0f;
+            switch (params.twist_extension) {
+              case TwistExtension::Extrapolate: f = arc / blended_length; break;
+              case TwistExtension::Hold: f = std::min(arc, blended_length) / blended_length; break;
+              case TwistExtension::Normalize: f = arc / std::max(curve_length, blended_length); break;
+            }
+            angle += static_cast<float>(params.twist) * f;
+          }
+          if (angle != 0.0f) {
+            const float tn = s.tangent[j].norm();
+            if (tn > 0.0f) v = rotate_about(v, s.tangent[j] / tn, angle);
+          }
+          out[j] = s.blend[j] + v;
+        }
+        if (!root_targets.empty()) {
+          const Vec3f shift = root_targets[c] - out[0];
+          for (int j = 0; j < n; ++j) out[j] += shift;
+        }
+        if (preserve) {
+          for (int j = 0; j < n; ++j) s.before[j] = out[j];
+          for (int j = 1; j < n; ++j) {
+            const float l = binding.arc_length[pts.start + j] - binding.arc_length[pts.start + j - 1];
+            Vec3f d = s.before[j] - out[j - 1];
+            float len = d.norm();
+            if (!(len > 0.0f)) {
+              d = s.before[j] - s.before[j - 1];
+              len = d.norm();
+            }
+            if (!(len > 0.0f)) {
+              d = s.tangent[j];
+              len = d.norm();
+            }
+            out[j] = len > 0.0f ? Vec3f(out[j - 1] + d * (l / len)) : out[j - 1];
+          }
+        }
+        if (tighten) {
+          for (int j = 0; j < n; ++j) {
+            const float d_rest = binding.offset[pts.start + j].norm();
+            const Vec3f r = out[j] - s.blend[j];
+            const float d_anim = r.norm();
+            if (d_anim > d_rest) {
+              const float scale = 1.0f + (d_rest / d_anim - 1.0f) * tightening;
+              const Vec3f moved = s.blend[j] + r * scale;
+              max_move = std::max(max_move, (moved - out[j]).norm());
+              out[j] = moved;
+            }
+          }
+        }
+        for (int j = 1; j < n; ++j) {
+          const float l = binding.arc_length[pts.start + j] - binding.arc_length[pts.start + j - 1];
+          if (l > 0.0f) {
+            max_segment_error = std::max(max_segment_error, std::abs((out[j] - out[j - 1]).norm() - l) / l);
+          }
+        }
+      }
+      chunk_segment_error[chunk] = max_segment_error;
+      chunk_tightening[chunk] = max_move;
+    }
+  });
+  if (r_stats != nullptr) {
+    r_stats->max_segment_error = *std::max_element(chunk_segment_error.begin(), chunk_segment_error.end());
+    r_stats->max_tightening_move = *std::max_element(chunk_tightening.begin(), chunk_tightening.end());
+  }
+}
+
+BlendedGuide blended_guide(const Capture& capture, const Binding& binding, const GuideRest& guides,
+                           const GuideState& anim, const CurveSet& groom_rest, int curve_i) {
+  BlendedGuide out;
+  const IndexRange pts = groom_rest.points(curve_i);
+  out.rest.assign(pts.size, Vec3f::Zero());
+  out.anim.assign(pts.size, Vec3f::Zero());
+  out.extended.assign(pts.size, 0);
+  const auto ids = capture.guides_of(curve_i);
+  const auto weights = capture.weights_of(curve_i);
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    for (int j = 0; j < pts.size; ++j) {
+      const float u = binding.arc_length[pts.start + j] / guides.length[ids[i]];
+      const GuideSample r = sample_guide(guides, guides.state, ids[i], u);
+      const GuideSample a = sample_guide(guides, anim, ids[i], u);
+      out.rest[j] += weights[i] * r.position;
+      out.anim[j] += weights[i] * a.position;
+      out.extended[j] = out.extended[j] || a.extended;
+    }
+  }
+  return out;
+}
+
+}  // namespace hair

@@ -1,0 +1,539 @@
+#include "hair/guides.h"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "parallel.h"
+
+namespace hair {
+namespace {
+
+constexpr int kTableSize = 17;
+
+using Mat3d = Eigen::Matrix3d;
+
+/// Unit tangents per point: central differences, one-sided at the ends; a point within
+/// 1e-9 L of its predecessor copies its predecessor's tangent.
+void compute_tangents(std::span<const Vec3d> p, double length, std::span<Vec3d> r_t) {
+  const int n = static_cast<int>(p.size());
+  const double tiny = 1e-9 * length;
+  for (int j = 0; j < n; ++j) {
+    if (j > 0 && (p[j] - p[j - 1]).norm() <= tiny) {
+      r_t[j] = r_t[j - 1];
+      continue;
+    }
+    // Skip coincident neighbours so duplicated points do not zero the difference.
+    int a = j;
+    while (a > 0 && (p[a - 1] - p[j]).norm() <= tiny) --a;
+    int b = j;
+    while (b < n - 1 && (p[b + 1] - p[j]).norm() <= tiny) ++b;
+    const Vec3d prev = a > 0 ? p[a - 1] : p[j];
+    const Vec3d next = b < n - 1 ? p[b + 1] : p[j];
+    Vec3d d = next - prev;
+    if (d.norm() <= tiny) d = j > 0 ? r_t[j - 1] : Vec3d::UnitX();
+    r_t[j] = d.normalized();
+  }
+}
+
+/// The rest root frame: T, then a normal from the cross with the world axis least aligned.
+Mat3d initial_frame(const Vec3d& t) {
+  const Vec3d a = t.cwiseAbs();
+  const Vec3d axis = (a.x() <= a.y() && a.x() <= a.z()) ? Vec3d::UnitX()
+                     : (a.y() <= a.z())                  ? Vec3d::UnitY()
+                                                          : Vec3d::UnitZ();
+  const Vec3d n = t.cross(axis).normalized();
+  Mat3d f;
+  f.col(0) = t;
+  f.col(1) = n;
+  f.col(2) = t.cross(n);
+  return f;
+}
+
+/// Propagates a frame along the points by double reflection [Wang et al. 2008].
+void propagate_frames(std::span<const Vec3d> p, std::span<const Vec3d> t, double length,
+                      std::span<Mat3d> r_frames) {
+  const double tiny2 = (1e-9 * length) * (1e-9 * length);
+  for (std::size_t j = 1; j < p.size(); ++j) {
+    const Mat3d& f = r_frames[j - 1];
+    const Vec3d v1 = p[j] - p[j - 1];
+    const double c1 = v1.squaredNorm();
+    if (c1 <= tiny2) {
+      r_frames[j] = f;
+      continue;
+    }
+    const Vec3d r0 = f.col(1);
+    const Vec3d t0 = f.col(0);
+    const Vec3d rl = r0 - (2.0 / c1) * v1.dot(r0) * v1;
+    const Vec3d tl = t0 - (2.0 / c1) * v1.dot(t0) * v1;
+    const Vec3d v2 = t[j] - tl;
+    const double c2 = v2.squaredNorm();
+    Vec3d r1 = c2 > 1e-30 ? Vec3d(rl - (2.0 / c2) * v2.dot(rl) * v2) : rl;
+    // Re-orthonormalise against drift.
+    r1 = (r1 - r1.dot(t[j]) * t[j]).normalized();
+    Mat3d next;
+    next.col(0) = t[j];
+    next.col(1) = r1;
+    next.col(2) = t[j].cross(r1);
+    r_frames[j] = next;
+  }
+}
+
+/// Arc length along x(σ) = bσ + cσ² from σ0 to σ1 (5-point Gauss-Legendre).
+double parabola_arc(const Vec3d& b, const Vec3d& c, double s0, double s1) {
+  static const double x[5] = {0.0, -0.5384693101056831, 0.5384693101056831, -0.9061798459386640,
+                              0.9061798459386640};
+  static const double w[5] = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665,
+                              0.2369268850561891, 0.2369268850561891};
+  const double mid = 0.5 * (s0 + s1);
+  const double half = 0.5 * (s1 - s0);
+  double sum = 0.0;
+  for (int i = 0; i < 5; ++i) sum += w[i] * (b + 2.0 * c * (mid + half * x[i])).norm();
+  return sum * half;
+}
+
+/// Fits the extension of one guide in one state and fills its σ table.
+void fit_extension(std::span<const Vec3d> p, std::span<const double> s, double length,
+                   double max_u, Extrapolation mode, GuideExtension& r_ext,
+                   std::vector<Eigen::Vector2f>& r_table) {
+  const int n = static_cast<int>(p.size());
+  const Vec3d tip = p[n - 1];
+  r_ext.tip = tip.cast<float>();
+  r_ext.length = static_cast<float>(length);
+  r_ext.table_size = 0;
+  r_ext.step = 0.0f;
+  // Last segment direction (skipping coincident points) for the linear case.
+  Vec3d dir = Vec3d::Zero();
+  for (int j = n - 2; j >= 0 && dir.isZero(); --j) {
+    const Vec3d d = tip - p[j];
+    if (d.norm() > 1e-9 * length) dir = d.normalized();
+  }
+  Vec3d b = dir;
+  Vec3d c = Vec3d::Zero();
+  if (mode == Extrapolation::Polynomial && n >= 3) {
+    const int m = std::min(4, n);
+    double a11 = 0, a12 = 0, a22 = 0;
+    Vec3d r1 = Vec3d::Zero(), r2 = Vec3d::Zero();
+    for (int j = n - m; j < n - 1; ++j) {
+      const double sg = s[j] - length;  // negative along the guide
+      const Vec3d d = p[j] - tip;
+      a11 += sg * sg;
+      a12 += sg * sg * sg;
+      a22 += sg * sg * sg * sg;
+      r1 += sg * d;
+      r2 += sg * sg * d;
+    }
+    const double det = a11 * a22 - a12 * a12;
+    if (std::abs(det) > 1e-12 * a11 * a22 && a11 > 0) {
+      b = (a22 * r1 - a12 * r2) / det;
+      c = (a11 * r2 - a12 * r1) / det;
+      if (b.norm() < 1e-9) {  // degenerate fit: fall back to linear
+        b = dir;
+        c = Vec3d::Zero();
+      }
+    }
+  }
+  r_ext.b = b.cast<float>();
+  r_ext.c = c.cast<float>();
+  const double e_max = (max_u - 1.0) * length * 1.01;
+  if (c.isZero() || e_max <= 0.0) {
+    if (c.isZero() && b.norm() > 0) r_ext.b = b.normalized().cast<float>();
+    return;  // linear: σ = e
+  }
+  // σ(e) on a uniform grid in e, by Newton on the arc length.
+  r_ext.table_offset = static_cast<int>(r_table.size());
+  r_ext.table_size = kTableSize;
+  const double step = e_max / (kTableSize - 1);
+  r_ext.step = static_cast<float>(step);
+  double sigma = 0.0;
+  double e_at = 0.0;
+  for (int m = 0; m < kTableSize; ++m) {
+    const double target = m * step;
+    double trial = sigma + (target - e_at) / (b + 2.0 * c * sigma).norm();
+    for (int it = 0; it < 6; ++it) {
+      const double e = e_at + parabola_arc(b, c, sigma, trial);
+      const double speed = (b + 2.0 * c * trial).norm();
+      const double delta = (e - target) / speed;
+      trial -= delta;
+      if (std::abs(delta) < 1e-12 * (1.0 + std::abs(trial))) break;
+    }
+    e_at += parabola_arc(b, c, sigma, trial);
+    sigma = trial;
+    r_table.emplace_back(static_cast<float>(sigma), static_cast<float>(1.0 / (b + 2.0 * c * sigma).norm()));
+  }
+}
+
+/// Evaluates the extension at arc length e >= 0: position and unit tangent.
+void evaluate_extension(const GuideExtension& ext, const std::vector<Eigen::Vector2f>& table,
+                        float e, Vec3f& r_position, Vec3f& r_tangent) {
+  float sigma = e;
+  if (ext.table_size > 0) {
+    const float x = e / ext.step;
+    int m = std::min(static_cast<int>(x), ext.table_size - 2);
+    m = std::max(m, 0);
+    const float t = std::min(x - float(m), x > float(ext.table_size - 1) ? x - float(m) : 1.0f);
+    const Eigen::Vector2f& a = table[ext.table_offset + m];
+    const Eigen::Vector2f& b = table[ext.table_offset + m + 1];
+    if (x <= float(ext.table_size - 1)) {
+      const float t2 = t * t, t3 = t2 * t;
+      sigma = (2 * t3 - 3 * t2 + 1) * a.x() + (t3 - 2 * t2 + t) * ext.step * a.y() +
+              (-2 * t3 + 3 * t2) * b.x() + (t3 - t2) * ext.step * b.y();
+    } else {  // past the table (not reached by captured curves): continue at the end's rate
+      sigma = b.x() + (e - float(ext.table_size - 1) * ext.step) * b.y();
+    }
+  }
+  r_position = ext.tip + ext.b * sigma + ext.c * (sigma * sigma);
+  const Vec3f d = ext.b + 2.0f * ext.c * sigma;
+  const float norm = d.norm();
+  r_tangent = norm > 0 ? Vec3f(d / norm) : Vec3f::UnitX();
+}
+
+Quatf to_quat(const Mat3d& m) {
+  Eigen::Quaterniond q(m);
+  q.normalize();
+  return q.cast<float>();
+}
+
+std::string id_list(const std::vector<int>& ids) {
+  std::ostringstream out;
+  for (std::size_t i = 0; i < ids.size() && i < 10; ++i) out << (i ? ", " : "") << ids[i];
+  if (ids.size() > 10) out << " and " << ids.size() - 10 << " more";
+  return out.str();
+}
+
+}  // namespace
+
+void extension_point(const GuideState& state, int g, float e, Vec3f& r_position, Vec3f& r_tangent) {
+  evaluate_extension(state.extensions[g], state.sigma_table, e, r_position, r_tangent);
+}
+
+GuideRest prepare_guides_rest(const CurveSet& guides_rest, const Capture& capture,
+                              const Params& params) {
+  GuideRest rest;
+  const int guides_num = guides_rest.curves_num();
+  HAIR_CHECK_EQ(capture.guides_num(), guides_num);
+  rest.offsets.assign(guides_rest.offsets().begin(), guides_rest.offsets().end());
+  const int points_num = guides_rest.points_num();
+  rest.u.assign(points_num, 0.0f);
+  rest.length.assign(guides_num, 0.0f);
+  rest.degenerate = capture.guide_degenerate;
+  rest.frames.assign(points_num, Mat3d::Identity());
+  rest.neighbor_offsets = capture.frame_neighbor_offsets;
+  rest.neighbors = capture.frame_neighbors;
+  rest.max_u = capture.guide_max_u;
+  rest.neighbor_spacing.assign(guides_num, 0.0);
+
+  const auto positions = guides_rest.positions();
+  for (int g = 0; g < guides_num; ++g) {
+    if (rest.degenerate[g]) continue;
+    const IndexRange pts = rest.points(g);
+    double s = 0.0;
+    std::vector<double> arc(pts.size, 0.0);
+    for (int j = 1; j < pts.size; ++j) {
+      s += (positions[pts.start + j] - positions[pts.start + j - 1]).cast<double>().norm();
+      arc[j] = s;
+    }
+    rest.length[g] = static_cast<float>(s);
+    for (int j = 0; j < pts.size; ++j) rest.u[pts.start + j] = static_cast<float>(arc[j] / s);
+    rest.u[pts.last()] = 1.0f;
+    std::vector<Vec3d> p(pts.size), t(pts.size);
+    for (int j = 0; j < pts.size; ++j) p[j] = positions[pts.start + j].cast<double>();
+    compute_tangents(p, s, t);
+    std::span<Mat3d> frames(rest.frames.data() + pts.start, pts.size);
+    frames[0] = initial_frame(t[0]);
+    propagate_frames(p, t, s, frames);
+    // Mean distance from this guide's root to its frame neighbours' roots.
+    double sum = 0.0;
+    int n = 0;
+    for (int k = rest.neighbor_offsets[g]; k < rest.neighbor_offsets[g + 1]; ++k) {
+      const int other = rest.neighbors[k];
+      if (other == g) continue;
+      sum += (positions[rest.offsets[other]] - positions[pts.start]).cast<double>().norm();
+      ++n;
+    }
+    rest.neighbor_spacing[g] = n > 0 && sum > 0 ? sum / n : s;
+  }
+  if (const Attribute* orient = guides_rest.point_attributes().find("orient")) {
+    if (orient->is_array() || !orient->is_numeric() || orient->tuple_size() != 4) {
+      throw InputError("guide point attribute 'orient' must be 4 floats (x, y, z, w)");
+    }
+    rest.orient.resize(points_num);
+    for (int i = 0; i < points_num; ++i) {
+      const auto q = [&](int c) {
+        return orient->type() == AttrType::Float32 ? orient->values<float>()[4 * i + c]
+                                                   : static_cast<float>(orient->values<double>()[4 * i + c]);
+      };
+      rest.orient[i] = Quatf(q(3), q(0), q(1), q(2)).normalized();
+    }
+  }
+  if (const Attribute* tw = guides_rest.point_attributes().find("twist");
+      tw != nullptr && tw->is_numeric() && !tw->is_array() && tw->tuple_size() == 1) {
+    rest.twist.resize(points_num);
+    for (int i = 0; i < points_num; ++i) {
+      rest.twist[i] = tw->type() == AttrType::Float32 ? tw->values<float>()[i]
+                                                      : static_cast<float>(tw->values<double>()[i]);
+    }
+  }
+  // The rest state: identity rotations, rest extensions.
+  rest.state.positions.assign(positions.begin(), positions.end());
+  rest.state.rotations.assign(points_num, Quatf::Identity());
+  rest.state.tangents.assign(points_num, Vec3f::UnitX());
+  rest.state.extensions.assign(guides_num, GuideExtension());
+  for (int g = 0; g < guides_num; ++g) {
+    if (rest.degenerate[g]) continue;
+    const IndexRange pts = rest.points(g);
+    std::vector<Vec3d> p(pts.size);
+    std::vector<double> arc(pts.size);
+    for (int j = 0; j < pts.size; ++j) {
+      p[j] = positions[pts.start + j].cast<double>();
+      arc[j] = double(rest.u[pts.start + j]) * rest.length[g];
+      rest.state.tangents[pts.start + j] = rest.frames[pts.start + j].col(0).cast<float>();
+    }
+    fit_extension(p, arc, rest.length[g], rest.max_u[g], params.extrapolation,
+                  rest.state.extensions[g], rest.state.sigma_table);
+  }
+  return rest;
+}
+
+void check_guides_anim(const CurveSet& guides_rest, const CurveSet& guides_anim) {
+  if (guides_anim.curves_num() != guides_rest.curves_num()) {
+    throw InputError("the animated guides have " + std::to_string(guides_anim.curves_num()) +
+                     " curves, the rest guides " + std::to_string(guides_rest.curves_num()));
+  }
+  for (int g = 0; g < guides_rest.curves_num(); ++g) {
+    if (guides_anim.points(g).size != guides_rest.points(g).size) {
+      throw InputError("guide " + std::to_string(g) + " has " +
+                       std::to_string(guides_anim.points(g).size) + " points, at rest " +
+                       std::to_string(guides_rest.points(g).size));
+    }
+  }
+  const auto point_of = [&](int p, int& r_guide) {
+    const auto offs = guides_anim.offsets();
+    r_guide = static_cast<int>(std::upper_bound(offs.begin(), offs.end(), p) - offs.begin()) - 1;
+    return p - offs[r_guide];
+  };
+  const auto positions = guides_anim.positions();
+  for (int p = 0; p < guides_anim.points_num(); ++p) {
+    if (!positions[p].allFinite()) {
+      int g = 0;
+      const int j = point_of(p, g);
+      throw InputError("guide " + std::to_string(g) + ", point " + std::to_string(j) +
+                       ": attribute 'P' is not finite");
+    }
+  }
+  for (const char* name : {"v", "accel", "twist", "twist_rate", "orient"}) {
+    const Attribute* a = guides_anim.point_attributes().find(name);
+    if (a == nullptr || !a->is_numeric() || a->is_array()) continue;
+    const int k = a->tuple_size();
+    for (std::int64_t i = 0; i < a->values_num(); ++i) {
+      const double v = a->type() == AttrType::Float32   ? a->values<float>()[i]
+                       : a->type() == AttrType::Float64 ? a->values<double>()[i]
+                                                        : 0.0;
+      if (!std::isfinite(v)) {
+        int g = 0;
+        const int j = point_of(static_cast<int>(i / k), g);
+        throw InputError("guide " + std::to_string(g) + ", point " + std::to_string(j) +
+                         ": attribute '" + name + "' is not finite");
+      }
+    }
+  }
+  const bool orient_rest = guides_rest.point_attributes().contains("orient");
+  const bool orient_anim = guides_anim.point_attributes().contains("orient");
+  if (orient_rest != orient_anim) {
+    throw InputError(std::string("the guides carry 'orient' only ") +
+                     (orient_rest ? "at rest" : "when animated") + "; it must be on both or neither");
+  }
+}
+
+void prepare_guides_state(const GuideRest& rest, std::span<const Vec3f> positions,
+                          std::span<const Quatf> orient, std::span<const float> twist,
+                          const Params& params, GuideState& r_state,
+                          std::vector<std::string>* r_warnings) {
+  const int guides_num = rest.guides_num();
+  const std::size_t points_num = rest.u.size();
+  HAIR_CHECK_EQ(positions.size(), points_num);
+  r_state.positions.assign(positions.begin(), positions.end());
+  r_state.tangents.resize(points_num);
+  r_state.rotations.resize(points_num);
+  r_state.extensions.resize(guides_num);
+  if (twist.empty()) {
+    r_state.twist.clear();
+  } else {
+    r_state.twist.assign(twist.begin(), twist.end());
+  }
+  const bool use_orient = !orient.empty() && !rest.orient.empty();
+
+  // Per guide: tables are built into per-guide slots, then concatenated in guide order so the
+  // result does not depend on the thread schedule.
+  std::vector<std::vector<Eigen::Vector2f>> tables(guides_num);
+  std::vector<std::uint8_t> flat_neighborhood(guides_num, 0);
+  parallel_for(guides_num, 16, [&](int begin, int end) {
+    std::vector<Vec3d> p, t;
+    std::vector<double> arc;
+    std::vector<Mat3d> frames;
+    for (int g = begin; g < end; ++g) {
+      if (rest.degenerate[g]) continue;
+      const IndexRange pts = rest.points(g);
+      p.resize(pts.size);
+      t.resize(pts.size);
+      arc.resize(pts.size);
+      frames.resize(pts.size);
+      double s = 0.0;
+      for (int j = 0; j < pts.size; ++j) {
+        p[j] = positions[pts.start + j].cast<double>();
+        if (j > 0) s += (p[j] - p[j - 1]).norm();
+        arc[j] = s;
+      }
+      const double length = s > 0 ? s : rest.length[g];
+      compute_tangents(p, length, t);
+      if (use_orient) {
+        for (int j = 0; j < pts.size; ++j) {
+          r_state.rotations[pts.start + j] = (orient[pts.start + j] * rest.orient[pts.start + j].conjugate()).normalized();
+        }
+      } else {
+        // Best-fit rotation of the neighbourhood's roots and root tangents.
+        Vec3d c_rest = Vec3d::Zero(), c_anim = Vec3d::Zero();
+        int n = 0;
+        for (int k = rest.neighbor_offsets[g]; k < rest.neighbor_offsets[g + 1]; ++k) {
+          const int o = rest.neighbors[k];
+          c_rest += rest.state.positions[rest.offsets[o]].cast<double>();
+          c_anim += positions[rest.offsets[o]].cast<double>();
+          ++n;
+        }
+        c_rest /= n;
+        c_anim /= n;
+        const double lambda = 0.01 * rest.neighbor_spacing[g] * rest.neighbor_spacing[g];
+        Mat3d cov = Mat3d::Zero();
+        for (int k = rest.neighbor_offsets[g]; k < rest.neighbor_offsets[g + 1]; ++k) {
+          const int o = rest.neighbors[k];
+          const int root = rest.offsets[o];
+          const Vec3d r = rest.state.positions[root].cast<double>() - c_rest;
+          const Vec3d ra = positions[root].cast<double>() - c_anim;
+          cov += ra * r.transpose();
+          // Root tangent of the neighbour, at rest and now.
+          const Vec3d t_rest = rest.frames[root].col(0);
+          const Vec3d t_anim =
+              o == g ? t[0]
+                     : (positions[std::min(root + 1, rest.offsets[o + 1] - 1)] - positions[root]).cast<double>().normalized();
+          if (t_anim.allFinite()) cov += lambda * t_anim * t_rest.transpose();
+        }
+        Eigen::JacobiSVD<Mat3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+        Mat3d m = Mat3d::Identity();
+        const Eigen::Vector3d sv = svd.singularValues();
+        if (sv(1) < 1e-6 * sv(0) || !(sv(0) > 0)) {
+          flat_neighborhood[g] = 1;
+        } else {
+          Mat3d d = Mat3d::Identity();
+          d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+          m = svd.matrixU() * d * svd.matrixV().transpose();
+        }
+        // Anim root frame: M applied to the rest root frame, then the smallest rotation that
+        // brings its tangent onto the animated root tangent.
+        Mat3d f0 = m * rest.frames[pts.start];
+        const Vec3d from = f0.col(0);
+        const Vec3d to = t[0];
+        const double cosine = std::clamp(from.dot(to), -1.0, 1.0);
+        Mat3d align;
+        if (cosine < -1.0 + 1e-12) {
+          align = Eigen::AngleAxisd(M_PI, f0.col(1)).toRotationMatrix();
+        } else {
+          align = Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix();
+        }
+        frames[0] = align * f0;
+        frames[0].col(0) = to;
+        propagate_frames(p, t, length, frames);
+        Quatf previous = Quatf::Identity();
+        for (int j = 0; j < pts.size; ++j) {
+          Quatf q = to_quat(frames[j] * rest.frames[pts.start + j].transpose());
+          if (j > 0 && q.coeffs().dot(previous.coeffs()) < 0) q.coeffs() = -q.coeffs();
+          r_state.rotations[pts.start + j] = q;
+          previous = q;
+        }
+      }
+      for (int j = 0; j < pts.size; ++j) r_state.tangents[pts.start + j] = t[j].cast<float>();
+      tables[g].clear();
+      fit_extension(p, arc, length, rest.max_u[g], params.extrapolation, r_state.extensions[g],
+                    tables[g]);
+    }
+  });
+  r_state.sigma_table.clear();
+  for (int g = 0; g < guides_num; ++g) {
+    if (r_state.extensions[g].table_size > 0) {
+      r_state.extensions[g].table_offset = static_cast<int>(r_state.sigma_table.size());
+      r_state.sigma_table.insert(r_state.sigma_table.end(), tables[g].begin(), tables[g].end());
+    }
+  }
+  if (r_warnings != nullptr) {
+    std::vector<int> flat;
+    for (int g = 0; g < guides_num; ++g) {
+      if (flat_neighborhood[g]) flat.push_back(g);
+    }
+    if (!flat.empty()) {
+      r_warnings->push_back("guides whose neighbourhood gives no rotation (collinear or single "
+                            "roots) use the identity root rotation: " + id_list(flat));
+    }
+  }
+}
+
+void prepare_guides_anim(const GuideRest& rest, const CurveSet& guides_anim, const Params& params,
+                         GuideState& r_state, std::vector<std::string>* r_warnings) {
+  std::vector<Quatf> orient;
+  if (!rest.orient.empty()) {
+    const Attribute* a = guides_anim.point_attributes().find("orient");
+    HAIR_CHECK(a != nullptr && a->tuple_size() == 4);
+    orient.resize(guides_anim.points_num());
+    for (int i = 0; i < guides_anim.points_num(); ++i) {
+      const auto q = [&](int c) {
+        return a->type() == AttrType::Float32 ? a->values<float>()[4 * i + c]
+                                              : static_cast<float>(a->values<double>()[4 * i + c]);
+      };
+      orient[i] = Quatf(q(3), q(0), q(1), q(2)).normalized();
+    }
+  }
+  std::vector<float> twist;
+  if (const Attribute* a = guides_anim.point_attributes().find("twist");
+      a != nullptr && a->is_numeric() && !a->is_array() && a->tuple_size() == 1) {
+    twist.resize(guides_anim.points_num());
+    for (int i = 0; i < guides_anim.points_num(); ++i) {
+      twist[i] = a->type() == AttrType::Float32 ? a->values<float>()[i] : static_cast<float>(a->values<double>()[i]);
+      if (!rest.twist.empty()) twist[i] -= rest.twist[i];  // anim minus rest
+    }
+  }
+  prepare_guides_state(rest, guides_anim.positions(), orient, twist, params, r_state, r_warnings);
+}
+
+GuideSample sample_guide(const GuideRest& rest, const GuideState& state, int g, float u) {
+  const IndexRange pts = rest.points(g);
+  GuideSample out;
+  const float twist_tip = state.twist.empty() ? 0.0f : state.twist[pts.last()];
+  if (u >= 1.0f) {
+    const GuideExtension& ext = state.extensions[g];
+    if (u == 1.0f || pts.size < 2) {
+      out.position = state.positions[pts.last()];
+      out.tangent = state.tangents[pts.last()];
+    } else {
+      evaluate_extension(ext, state.sigma_table, (u - 1.0f) * ext.length, out.position, out.tangent);
+    }
+    out.rotation = state.rotations[pts.last()];
+    out.twist = twist_tip;
+    out.extended = u > 1.0f;
+    return out;
+  }
+  // Segment k with u_k <= u < u_{k+1}.
+  const float* us = rest.u.data() + pts.start;
+  const int k = static_cast<int>(std::upper_bound(us, us + pts.size, u) - us) - 1;
+  const int a = pts.start + std::clamp(k, 0, pts.size - 2);
+  const float span = rest.u[a + 1] - rest.u[a];
+  const float f = span > 0 ? std::clamp((u - rest.u[a]) / span, 0.0f, 1.0f) : 0.0f;
+  out.position = state.positions[a] + f * (state.positions[a + 1] - state.positions[a]);
+  const Vec3f t = state.tangents[a] + f * (state.tangents[a + 1] - state.tangents[a]);
+  out.tangent = t.normalized();
+  Eigen::Vector4f q = state.rotations[a].coeffs() + f * (state.rotations[a + 1].coeffs() - state.rotations[a].coeffs());
+  out.rotation.coeffs() = q.normalized();
+  out.twist = state.twist.empty() ? 0.0f : state.twist[a] + f * (state.twist[a + 1] - state.twist[a]);
+  out.extended = false;
+  return out;
+}
+
+}  // namespace hair

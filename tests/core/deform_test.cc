@@ -1,0 +1,248 @@
+#include "hair/deform.h"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "../src/parallel.h"
+#include "hair/skin.h"
+#include "patch_scene.h"
+
+namespace hair {
+namespace {
+
+/// Everything needed to deform a patch scene.
+struct Rig {
+  CurveSet guides;
+  CurveSet groom;
+  Params params;
+  Capture capture;
+  GuideRest rest;
+  Binding binding;
+
+  Rig(CurveSet g, CurveSet c, Params p) : guides(std::move(g)), groom(std::move(c)), params(p) {
+    capture = capture_guides(groom, guides, params);
+    rest = prepare_guides_rest(guides, capture, params);
+    binding = bind_groom(groom, capture, rest, params);
+  }
+
+  std::vector<Vec3f> deform(const CurveSet& anim, DeformStats* stats = nullptr) const {
+    GuideState state;
+    prepare_guides_anim(rest, anim, params, state);
+    std::vector<Vec3f> out(groom.points_num());
+    deform_groom(groom, capture, binding, rest, state, params, {}, out, stats);
+    return out;
+  }
+};
+
+Rig patch_rig(Params p, std::uint32_t seed = 3) {
+  return Rig(test::patch_guides(6, 16, 4.0f, seed), test::patch_groom(6, 400, 24, 4.0f, seed + 100), p);
+}
+
+double max_error(std::span<const Vec3f> a, std::span<const Vec3f> b) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) e = std::max(e, double((a[i] - b[i]).norm()));
+  return e;
+}
+
+const DeformMode kModes[] = {DeformMode::Translate, DeformMode::SwingPinned, DeformMode::SwingSlide};
+
+TEST(Deform, RestGuidesGiveTheRestGroom) {
+  for (const DeformMode mode : kModes) {
+    for (const Extrapolation ex : {Extrapolation::Linear, Extrapolation::Polynomial}) {
+      Params p;
+      p.mode = mode;
+      p.extrapolation = ex;
+      const Rig rig = patch_rig(p);
+      const auto out = rig.deform(rig.guides);
+      EXPECT_LT(max_error(out, rig.groom.positions()), 2e-5) << int(mode) << " " << int(ex);
+    }
+  }
+}
+
+TEST(Deform, RigidMotionMovesTheGroomRigidlyInSwingModes) {
+  // A rotation about a tilted axis, and a roll about the guides' own axis (z), plus translation.
+  const Eigen::Matrix3f tilt = Eigen::AngleAxisf(0.9f, Vec3f(0.3f, -0.5f, 0.8f).normalized()).toRotationMatrix();
+  const Eigen::Matrix3f roll = Eigen::AngleAxisf(1.3f, Vec3f::UnitZ()).toRotationMatrix();
+  for (const Eigen::Matrix3f& r : {tilt, roll}) {
+    for (const DeformMode mode : {DeformMode::SwingPinned, DeformMode::SwingSlide}) {
+      Params p;
+      p.mode = mode;
+      p.use_twist = true;
+      p.twist = 0.0;
+      const Rig rig = patch_rig(p);
+      const Vec3f t(3.0f, -2.0f, 5.0f);
+      const auto out = rig.deform(test::transformed(rig.guides, r, t));
+      const CurveSet expected = test::transformed(rig.groom, r, t);
+      // 1e-5 relative to the scene size (about 6 units across).
+      EXPECT_LT(max_error(out, expected.positions()), 6e-5) << int(mode);
+    }
+  }
+}
+
+TEST(Deform, TranslateIsExactUnderTranslation) {
+  Params p;
+  p.mode = DeformMode::Translate;
+  const Rig rig = patch_rig(p);
+  const Vec3f t(0.5f, 1.5f, -2.0f);
+  const auto out = rig.deform(test::transformed(rig.guides, Eigen::Matrix3f::Identity(), t));
+  const CurveSet expected = test::transformed(rig.groom, Eigen::Matrix3f::Identity(), t);
+  EXPECT_LT(max_error(out, expected.positions()), 1e-5);
+}
+
+/// Guides bent progressively along their length, as a simulation might.
+CurveSet bent(const CurveSet& guides, float amount) {
+  CurveSet out = guides;
+  auto p = out.positions_for_write();
+  for (int g = 0; g < out.curves_num(); ++g) {
+    const IndexRange pts = out.points(g);
+    const Vec3f root = p[pts.start];
+    for (const int i : pts) {
+      const Vec3f d = p[i] - root;
+      const float a = amount * d.z() * 0.25f;
+      p[i] = root + Eigen::AngleAxisf(a, Vec3f::UnitY()).toRotationMatrix() * d + Vec3f(0.2f * float(g % 3), 0, 0);
+    }
+  }
+  return out;
+}
+
+TEST(Deform, SlideAndTranslateHoldEveryRestSegmentLength) {
+  for (const DeformMode mode : {DeformMode::Translate, DeformMode::SwingSlide}) {
+    Params p;
+    p.mode = mode;
+    const Rig rig = patch_rig(p);
+    DeformStats stats;
+    const auto out = rig.deform(bent(rig.guides, 0.8f), &stats);
+    const auto rest = rig.groom.positions();
+    double worst = 0.0;
+    for (int c = 0; c < rig.groom.curves_num(); ++c) {
+      for (const int j : rig.groom.points(c)) {
+        if (j == rig.groom.points(c).first()) continue;
+        const double l = (rest[j] - rest[j - 1]).norm();
+        worst = std::max(worst, std::abs((out[j] - out[j - 1]).norm() - l) / l);
+      }
+    }
+    EXPECT_LT(worst, 1e-4) << int(mode);
+    EXPECT_NEAR(stats.max_segment_error, worst, 1e-5);
+  }
+}
+
+TEST(Deform, ACurveThatIsAGuideFollowsItExactly) {
+  Params p;
+  p.mode = DeformMode::SwingPinned;
+  CurveSet guides = test::patch_guides(5, 12, 3.0f, 8);
+  const std::vector<int> pick{7, 12};
+  const CurveSet groom = guides.subset(pick);
+  const Rig rig(guides, groom, p);
+  const CurveSet anim = bent(guides, 1.2f);
+  const auto out = rig.deform(anim);
+  for (int c = 0; c < 2; ++c) {
+    const IndexRange a = anim.points(pick[c]);
+    for (int j = 0; j < a.size; ++j) {
+      EXPECT_LT((out[rig.groom.points(c).start + j] - anim.positions()[a.start + j]).norm(), 1e-5);
+    }
+  }
+}
+
+TEST(Deform, TighteningOnlyPullsPointsThatDrifted) {
+  Params p;
+  p.mode = DeformMode::SwingSlide;  // length preservation lets points drift from the guide
+  const Rig loose = patch_rig(p);
+  p.tightening = 1.0;
+  const Rig tight = patch_rig(p);
+  const CurveSet anim = bent(loose.guides, 1.5f);
+  const auto a = loose.deform(anim);
+  DeformStats stats;
+  const auto b = tight.deform(anim, &stats);
+  GuideState state;
+  prepare_guides_anim(tight.rest, anim, tight.params, state);
+  int moved = 0;
+  for (int c = 0; c < tight.groom.curves_num(); ++c) {
+    if (!tight.capture.is_captured(c)) continue;
+    const BlendedGuide blend = blended_guide(tight.capture, tight.binding, tight.rest, state, tight.groom, c);
+    const IndexRange pts = tight.groom.points(c);
+    for (int j = 0; j < pts.size; ++j) {
+      const float d_rest = tight.binding.offset[pts.start + j].norm();
+      const float d_before = (a[pts.start + j] - blend.anim[j]).norm();
+      // Points within rounding of their rest distance may go either way.
+      if (d_before < d_rest * (1.0f - 1e-5f)) {
+        EXPECT_EQ(a[pts.start + j], b[pts.start + j]) << "curve " << c << " point " << j;
+      } else if (d_before > d_rest * (1.0f + 1e-5f)) {
+        ++moved;
+        EXPECT_NEAR((b[pts.start + j] - blend.anim[j]).norm(), d_rest, 1e-4);
+      }
+    }
+  }
+  EXPECT_GT(moved, 0);
+  EXPECT_GT(stats.max_tightening_move, 0.0);
+}
+
+/// One straight guide along z and one curve beside it; the curve's offset rotates by the twist.
+TEST(Deform, TwistModesGiveTheSpecifiedAngles) {
+  std::vector<int> gcount{11};
+  CurveSet guide(gcount);
+  for (int j = 0; j < 11; ++j) guide.positions_for_write()[j] = Vec3f(0, 0, 0.1f * j);  // L_B = 1
+  std::vector<int> ccount{21};
+  CurveSet curve(ccount);
+  for (int j = 0; j < 21; ++j) curve.positions_for_write()[j] = Vec3f(0.1f, 0, 0.1f * j);  // L_c = 2
+  const float twist = 0.8f;
+  for (const TwistExtension ext : {TwistExtension::Extrapolate, TwistExtension::Hold, TwistExtension::Normalize}) {
+    Params p;
+    p.mode = DeformMode::SwingPinned;
+    p.use_twist = true;
+    p.twist = twist;
+    p.twist_extension = ext;
+    p.extrapolation = Extrapolation::Linear;
+    const Rig rig(guide, curve, p);
+    const auto out = rig.deform(guide);
+    for (int j = 0; j < 21; ++j) {
+      const float s = 0.1f * j;
+      float f = 0.0f;
+      switch (ext) {
+        case TwistExtension::Extrapolate: f = s / 1.0f; break;
+        case TwistExtension::Hold: f = std::min(s, 1.0f); break;
+        case TwistExtension::Normalize: f = s / 2.0f; break;
+      }
+      const float angle = std::atan2(out[j].y(), out[j].x());
+      float expected = std::remainder(twist * f, 2.0f * std::numbers::pi_v<float>);
+      EXPECT_NEAR(angle, expected, 2e-5) << "mode " << int(ext) << " point " << j;
+      EXPECT_NEAR(out[j].z(), s, 1e-5);
+    }
+  }
+}
+
+TEST(Deform, SerialAndParallelAreBitIdentical) {
+  Params p;
+  const Rig rig(test::patch_guides(8, 16, 4.0f, 21), test::patch_groom(8, 6000, 20, 4.0f, 22), p);
+  const CurveSet anim = bent(rig.guides, 0.7f);
+  const auto parallel_out = rig.deform(anim);
+  parallel_serial_flag() = true;
+  const auto serial_out = rig.deform(anim);
+  const Capture serial_capture = capture_guides(rig.groom, rig.guides, p);
+  parallel_serial_flag() = false;
+  ASSERT_EQ(parallel_out.size(), serial_out.size());
+  EXPECT_EQ(std::memcmp(parallel_out.data(), serial_out.data(), parallel_out.size() * sizeof(Vec3f)), 0);
+  EXPECT_EQ(serial_capture.guide_ids, rig.capture.guide_ids);
+  EXPECT_EQ(serial_capture.weights, rig.capture.weights);
+}
+
+TEST(Deform, RootsFollowTheirSkinTargets) {
+  Params p;
+  const Rig rig = patch_rig(p);
+  GuideState state;
+  const CurveSet anim = bent(rig.guides, 0.5f);
+  prepare_guides_anim(rig.rest, anim, p, state);
+  std::vector<Vec3f> targets(rig.groom.curves_num());
+  for (int c = 0; c < rig.groom.curves_num(); ++c) {
+    targets[c] = rig.groom.positions()[rig.groom.points(c).start] + Vec3f(0, 0, 0.25f);
+  }
+  std::vector<Vec3f> out(rig.groom.points_num());
+  deform_groom(rig.groom, rig.capture, rig.binding, rig.rest, state, p, targets, out);
+  for (int c = 0; c < rig.groom.curves_num(); ++c) {
+    if (!rig.capture.is_captured(c)) continue;
+    EXPECT_LT((out[rig.groom.points(c).start] - targets[c]).norm(), 1e-6);
+  }
+}
+
+}  // namespace
+}  // namespace hair
