@@ -1,7 +1,11 @@
+add_subdirectory(scene)
+
 add_executable(hairdeform
-  hairdeform/main.cc
+  hairdeform/demo.cc
   hairdeform/info.cc
+  hairdeform/main.cc
+  hairdeform/pipeline.cc
 )
 target_compile_definitions(hairdeform PRIVATE HAIR_VERSION="${PROJECT_VERSION}")
-target_link_libraries(hairdeform PRIVATE hair::core hair::io hair_warnings CLI11::CLI11
+target_link_libraries(hairdeform PRIVATE hair::core hair::io hair::scene hair_warnings CLI11::CLI11 TBB::tbb
                                          nlohmann_json::nlohmann_json)

@@ -7,6 +7,7 @@ set(HAIR_CORE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/check.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/curves.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/mesh.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/node.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/params.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/skin.cc
   CACHE INTERNAL "hair::core sources (also compiled into the sanitizer test build)")

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <iostream>
 
 #include "hair/check.h"
@@ -13,7 +14,12 @@
 #include "hair/io/frames.h"
 #include "hair/io/params_io.h"
 #include "hair/params.h"
+#include "demo.h"
 #include "info.h"
+#include "pipeline.h"
+
+#include <tbb/global_control.h>
+#include <unistd.h>
 
 namespace {
 
@@ -145,13 +151,95 @@ int main(int argc, char** argv) {
   params->add_option("--params", params_file, "JSON parameter file to apply first");
   params->add_option("--set", params_set, "Override one parameter: key=value")->take_all();
 
+  // Deformer parameters shared by capture and deform.
+  struct ParamOptions {
+    std::string file;
+    std::vector<std::string> set;
+  };
+  const auto add_param_options = [](CLI::App* cmd, ParamOptions& o) {
+    cmd->add_option("--params", o.file, "JSON parameter file (hairdeform params prints all keys)");
+    cmd->add_option("--set", o.set, "Override one parameter: key=value (repeatable)")->take_all();
+  };
+  const auto make_params = [](const ParamOptions& o) {
+    hair::Params p;
+    if (!o.file.empty()) hair::io::apply_params_file(o.file, p);
+    for (const std::string& s : o.set) hair::io::apply_param_override(s, p);
+    if (const std::string error = hair::validate(p); !error.empty()) throw std::invalid_argument(error);
+    return p;
+  };
+  int threads = 0;
+  app.add_option("--threads", threads, "Worker threads (default: all cores; 1 = serial)")
+      ->check(CLI::NonNegativeNumber);
+
+  hair::app::DeformJob job;
+  ParamOptions deform_params;
+  std::string frames_text;
+  CLI::App* deform = app.add_subcommand("deform", "Capture once, then deform the groom for every frame");
+  deform->add_option("--groom", job.groom, "Dense groom at rest")->required();
+  deform->add_option("--guides-rest", job.guides_rest, "Guide curves at rest")->required();
+  deform->add_option("--guides-anim", job.guides_anim, "Animated guides, with a frame token: 'A.$F4.bgeo.sc'")->required();
+  deform->add_option("--frames", frames_text, "Frames: A-B, A-BxS or one frame")->required();
+  deform->add_option("--out", job.out, "Deformed groom pattern (repeat for several formats)")->required();
+  deform->add_option("--uncaptured", job.uncaptured_out, "Uncaptured curves (at rest) pattern");
+  deform->add_option("--debug-out", job.debug_out, "Debug geometry pattern (with --set debug=...)");
+  deform->add_option("--skin-rest", job.skin_rest, "Skin mesh at rest (root attachment, uncaptured=skin)");
+  deform->add_option("--skin-anim", job.skin_anim, "Animated skin: per-frame pattern or a .pc2 cache");
+  std::string deform_report;
+  deform->add_option("--report", job.report, "Write a JSON run report");
+  add_param_options(deform, deform_params);
+
+  std::string capture_groom, capture_guides, capture_out, capture_report;
+  ParamOptions capture_params;
+  CLI::App* capture = app.add_subcommand("capture", "Capture guides once and store guides/weights on the groom");
+  capture->add_option("--groom", capture_groom, "Dense groom at rest")->required();
+  capture->add_option("--guides-rest", capture_guides, "Guide curves at rest")->required();
+  capture->add_option("--out", capture_out, "Groom with prim guides, weights, capture_iteration")->required();
+  capture->add_option("--report", capture_report, "Write a JSON report");
+  add_param_options(capture, capture_params);
+
+  std::string prepare_groom, prepare_skin, prepare_out;
+  CLI::App* prepare = app.add_subcommand("prepare", "Bind curve roots to a skin mesh (skinprim, skinprimuv)");
+  prepare->add_option("--groom", prepare_groom, "Dense groom at rest")->required();
+  prepare->add_option("--skin", prepare_skin, "Skin mesh at rest")->required();
+  prepare->add_option("--out", prepare_out, "Groom with prim skinprim, skinprimuv")->required();
+
+  std::string demo_out = "out/demo";
+  int demo_curves = 0;
+  int demo_frames = 0;
+  CLI::App* demo = app.add_subcommand("demo", "Build the built-in scene, deform it and write every output");
+  demo->add_option("--out", demo_out, "Output folder")->default_val("out/demo");
+  demo->add_option("--curves", demo_curves, "Dense curves (default 50000)")->check(CLI::PositiveNumber);
+  demo->add_option("--frames", demo_frames, "Frames (default 48)")->check(CLI::PositiveNumber);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
 
+  std::optional<tbb::global_control> thread_limit;
+  if (threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, threads);
+  const bool progress = isatty(STDERR_FILENO) != 0;
   try {
+    if (*deform) {
+      job.params = make_params(deform_params);
+      job.frames = hair::io::parse_frame_range(frames_text);
+      job.progress = progress;
+      hair::app::run_deform(job);
+      return 0;
+    }
+    if (*capture) {
+      hair::app::run_capture(capture_groom, capture_guides, capture_out, make_params(capture_params), capture_report);
+      return 0;
+    }
+    if (*prepare) {
+      hair::app::run_prepare(prepare_groom, prepare_skin, prepare_out);
+      return 0;
+    }
+    if (*demo) {
+      hair::app::run_demo(demo_out, demo_curves, demo_frames, progress);
+      return 0;
+    }
     if (*info) return run_info(info_file, info_json);
     if (*convert) return run_convert(convert_in, convert_out, convert_frames, convert_fps);
     if (*params) return run_params(params_file, params_set);

@@ -1,5 +1,8 @@
 #include "hair/skin.h"
 
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>

@@ -1,0 +1,11 @@
+// `hairdeform demo`: builds the built-in scene, writes its inputs, deforms every frame.
+#pragma once
+
+#include <string>
+
+namespace hair::app {
+
+/// Runs the demo into `out_dir`; `frames` and `curves` scale the scene (0: defaults).
+void run_demo(const std::string& out_dir, int curves, int frames, bool progress);
+
+}  // namespace hair::app

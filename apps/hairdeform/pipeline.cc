@@ -1,0 +1,326 @@
+#include "pipeline.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <future>
+#include <nlohmann/json.hpp>
+
+#include "hair/check.h"
+#include "hair/io/file_util.h"
+#include "hair/io/frames.h"
+#include "hair/io/params_io.h"
+#include "hair/node.h"
+
+namespace hair::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using nlohmann::ordered_json;
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+/// Re-raises core input errors with the file they came from.
+template <class Fn>
+auto with_file(const std::string& path, Fn&& fn) -> decltype(fn()) {
+  try {
+    return fn();
+  } catch (const InputError& e) {
+    throw io::IoError(path, e.what());
+  }
+}
+
+void print_warnings(const std::vector<std::string>& warnings, const std::string& context) {
+  for (const std::string& w : warnings) {
+    std::fprintf(stderr, "warning: %s%s\n", context.empty() ? "" : (context + ": ").c_str(), w.c_str());
+  }
+}
+
+/// The skin animation: per-frame mesh files or one point cache.
+class SkinSource {
+ public:
+  SkinSource(const std::string& pattern, const Mesh* rest) : pattern_(pattern), rest_(rest) {
+    if (!pattern.empty() && io::format_suffix(pattern) == ".pc2") cache_ = io::read_pc2(pattern);
+    if (cache_ && rest_ != nullptr && cache_->points_num != rest_->points_num()) {
+      throw io::IoError(pattern, "the cache has " + std::to_string(cache_->points_num) +
+                                     " points, the rest skin " + std::to_string(rest_->points_num()));
+    }
+  }
+
+  std::vector<Vec3f> frame(int frame) const {
+    if (pattern_.empty()) return {};
+    if (cache_) {
+      const int sample = static_cast<int>(std::lround((float(frame) - cache_->start_frame) / cache_->sample_rate));
+      if (sample < 0 || sample >= cache_->samples_num) {
+        throw io::IoError(pattern_, "frame " + std::to_string(frame) + " is outside the cache (frames " +
+                                        std::to_string(cache_->start_frame) + " to " +
+                                        std::to_string(cache_->start_frame + float(cache_->samples_num - 1) * cache_->sample_rate) + ")");
+      }
+      const auto s = cache_->sample(sample);
+      return {s.begin(), s.end()};
+    }
+    const std::string path = io::expand_frame_path(pattern_, frame);
+    const Mesh mesh = io::read_mesh(path);
+    if (rest_ != nullptr && (mesh.points_num() != rest_->points_num() || mesh.faces_num() != rest_->faces_num())) {
+      throw io::IoError(path, "the animated skin has " + std::to_string(mesh.points_num()) + " points and " +
+                                  std::to_string(mesh.faces_num()) + " polygons, the rest skin " +
+                                  std::to_string(rest_->points_num()) + " and " + std::to_string(rest_->faces_num()));
+    }
+    return {mesh.positions().begin(), mesh.positions().end()};
+  }
+
+ private:
+  std::string pattern_;
+  const Mesh* rest_;
+  std::optional<io::PointCache> cache_;
+};
+
+struct FrameInput {
+  int frame = 0;
+  CurveSet guides;
+  std::vector<Vec3f> skin;
+  double read_s = 0.0;
+  std::string guides_path;
+};
+
+ordered_json capture_json(const NodeSetup& setup, double seconds) {
+  const CaptureStats& s = setup.capture_stats;
+  return {{"seconds", seconds},
+          {"curves", s.curves},
+          {"captured", s.captured},
+          {"uncaptured", {{"degenerate", s.degenerate}, {"no_candidate", s.no_candidate}}},
+          {"per_iteration", s.per_iteration},
+          {"guides_per_curve", s.guides_per_curve},
+          {"from_attributes", s.from_attributes}};
+}
+
+ordered_json params_json(const Params& params) {
+  return ordered_json::parse(io::params_to_json(params));
+}
+
+void write_report(const std::string& path, ordered_json report) {
+  io::write_file_atomic(path, report.dump(2) + "\n");
+}
+
+void write_curves(const std::string& path, const CurveSet& curves, double time,
+                  std::vector<std::string>& r_warnings) {
+  const io::Geometry g = io::from_curves(curves);
+  if (io::format_suffix(path) == ".vtp") {
+    io::write_vtp(path, g, time, &r_warnings);
+  } else {
+    io::write_geometry(path, g, &r_warnings);
+  }
+}
+
+/// The .pvd beside a .vtp pattern: out/groom.$F4.vtp -> out/groom.pvd.
+std::filesystem::path collection_path(const std::string& pattern) {
+  std::string s = io::expand_frame_path(pattern, 0);
+  const std::filesystem::path p(pattern);
+  std::string stem = p.filename().string();
+  const std::size_t token = stem.find_first_of("$#");
+  if (token != std::string::npos) {
+    stem = stem.substr(0, token);
+    while (!stem.empty() && (stem.back() == '.' || stem.back() == '_')) stem.pop_back();
+  } else {
+    stem = p.stem().string();
+  }
+  (void)s;
+  return p.parent_path() / (stem + ".pvd");
+}
+
+}  // namespace
+
+void run_deform(const DeformJob& job) {
+  const auto total_start = Clock::now();
+  std::vector<std::string> warnings;
+  io::Warnings io_warnings;
+  const CurveSet groom = io::read_curves(job.groom, &io_warnings);
+  const CurveSet guides_rest = io::read_curves(job.guides_rest, &io_warnings);
+  std::optional<Mesh> skin_rest;
+  if (!job.skin_rest.empty()) {
+    if (job.skin_anim.empty()) throw std::invalid_argument("--skin-rest needs --skin-anim");
+    skin_rest = io::read_mesh(job.skin_rest, &io_warnings);
+  } else if (!job.skin_anim.empty()) {
+    throw std::invalid_argument("--skin-anim needs --skin-rest");
+  }
+  print_warnings(io_warnings, "");
+  warnings.insert(warnings.end(), io_warnings.begin(), io_warnings.end());
+
+  const auto capture_start = Clock::now();
+  const NodeSetup setup = with_file(job.groom, [&] {
+    return setup_node(groom, guides_rest, skin_rest ? &*skin_rest : nullptr, job.params);
+  });
+  const double capture_s = seconds_since(capture_start);
+  print_warnings(setup.warnings, job.groom);
+  warnings.insert(warnings.end(), setup.warnings.begin(), setup.warnings.end());
+  if (guides_rest.point_attributes().contains("v")) {
+    const std::string w = "the guides carry 'v', but velocity transfer (SPEC 6) is not implemented yet; no 'v' is written";
+    print_warnings({w}, "");
+    warnings.push_back(w);
+  }
+  const SkinSource skin_source(job.skin_anim, skin_rest ? &*skin_rest : nullptr);
+
+  ordered_json report;
+  report["version"] = HAIR_VERSION;
+  report["params"] = params_json(job.params);
+  report["capture"] = capture_json(setup, capture_s);
+  report["frames"] = ordered_json::array();
+  report["velocity"] = "none";
+
+  const bool sequence = io::has_frame_token(job.guides_anim);
+  const auto path_for = [&](const std::string& pattern, int frame) {
+    return sequence ? io::expand_frame_path(pattern, frame) : pattern;
+  };
+  const auto load = [&](int frame) {
+    const auto start = Clock::now();
+    FrameInput in;
+    in.frame = frame;
+    in.guides_path = path_for(job.guides_anim, frame);
+    io::Warnings w;
+    in.guides = io::read_curves(in.guides_path, &w);
+    in.skin = skin_source.frame(frame);
+    in.read_s = seconds_since(start);
+    return in;
+  };
+
+  std::vector<std::vector<io::PvdEntry>> collections(job.out.size());
+  FrameResult results[2];
+  FrameWorkspace workspace;
+  std::future<FrameInput> next = std::async(std::launch::async, load, job.frames.front());
+  std::future<double> writing;
+  ordered_json* pending_frame = nullptr;
+  const auto finish_write = [&] {
+    if (writing.valid()) {
+      const double write_s = writing.get();
+      if (pending_frame != nullptr) (*pending_frame)["write_s"] = write_s;
+    }
+  };
+  std::size_t points_done = 0;
+  for (std::size_t i = 0; i < job.frames.size(); ++i) {
+    FrameInput input;
+    try {
+      input = next.get();
+    } catch (...) {
+      finish_write();
+      throw;
+    }
+    if (i + 1 < job.frames.size()) next = std::async(std::launch::async, load, job.frames[i + 1]);
+    FrameResult& result = results[i % 2];
+    // The buffer about to be filled was last used by the write two frames back: done by now.
+    try {
+      with_file(input.guides_path, [&] {
+        cook_frame(setup, groom, guides_rest, input.guides, skin_rest ? &*skin_rest : nullptr, input.skin,
+                   workspace, result);
+        return 0;
+      });
+    } catch (...) {
+      finish_write();
+      if (next.valid()) next.wait();
+      throw;
+    }
+    finish_write();
+    const int frame = input.frame;
+    report["frames"].push_back({{"frame", frame},
+                                {"read_s", input.read_s},
+                                {"deform_s", result.stats.deform_s},
+                                {"velocity_s", 0.0},
+                                {"write_s", 0.0},
+                                {"max_segment_error", result.stats.max_segment_error},
+                                {"max_tightening_move", result.stats.max_tightening_move}});
+    pending_frame = &report["frames"].back();
+    print_warnings(result.warnings, "frame " + std::to_string(frame));
+    for (const std::string& w : result.warnings) warnings.push_back("frame " + std::to_string(frame) + ": " + w);
+    const double time = frame / job.params.fps;
+    for (std::size_t o = 0; o < job.out.size(); ++o) {
+      if (io::format_suffix(job.out[o]) == ".vtp") {
+        collections[o].push_back({time, std::filesystem::path(path_for(job.out[o], frame)).filename().string()});
+      }
+    }
+    writing = std::async(std::launch::async, [&, frame, time, &result = result]() {
+      const auto start = Clock::now();
+      std::vector<std::string> w;
+      for (const std::string& pattern : job.out) write_curves(path_for(pattern, frame), result.deformed, time, w);
+      if (!job.uncaptured_out.empty()) write_curves(path_for(job.uncaptured_out, frame), setup.uncaptured_output, time, w);
+      if (!job.debug_out.empty() && job.params.debug != DebugMode::None) {
+        write_curves(path_for(job.debug_out, frame), result.debug, time, w);
+      }
+      return seconds_since(start);
+    });
+    points_done += groom.points_num();
+    if (job.progress) {
+      const double elapsed = seconds_since(total_start);
+      const double per_frame = elapsed / double(i + 1);
+      std::fprintf(stderr, "\rframe %d (%zu/%zu)  %.2fM curves/s  ETA %.0fs   ", frame, i + 1, job.frames.size(),
+                   groom.curves_num() / std::max(result.stats.deform_s, 1e-9) * 1e-6,
+                   per_frame * double(job.frames.size() - i - 1));
+      std::fflush(stderr);
+    }
+  }
+  finish_write();
+  if (job.progress) std::fprintf(stderr, "\n");
+  for (std::size_t o = 0; o < job.out.size(); ++o) {
+    if (!collections[o].empty() && sequence) io::write_pvd(collection_path(job.out[o]), collections[o]);
+  }
+  report["warnings"] = warnings;
+  report["seconds"] = seconds_since(total_start);
+  if (!job.report.empty()) write_report(job.report, report);
+}
+
+void run_capture(const std::string& groom_path, const std::string& guides_path, const std::string& out,
+                 const Params& params, const std::string& report_path) {
+  io::Warnings warnings;
+  CurveSet groom = io::read_curves(groom_path, &warnings);
+  const CurveSet guides = io::read_curves(guides_path, &warnings);
+  print_warnings(warnings, "");
+  const auto start = Clock::now();
+  const NodeSetup setup = with_file(groom_path, [&] { return setup_node(groom, guides, nullptr, params); });
+  const double seconds = seconds_since(start);
+  print_warnings(setup.warnings, groom_path);
+  CurveSet annotated = groom;
+  if (!annotated.curve_attributes().contains("id")) {
+    Attribute& id = annotated.curve_attributes().add("id", AttrType::Int32, 1);
+    for (int c = 0; c < annotated.curves_num(); ++c) id.values_for_write<std::int32_t>()[c] = c;
+  }
+  write_capture_attributes(setup.capture, annotated);
+  std::vector<std::string> w;
+  write_curves(out, annotated, 0.0, w);
+  print_warnings(w, "");
+  const CaptureStats& s = setup.capture_stats;
+  std::fprintf(stderr, "captured %d of %d curves in %.3f s (%d degenerate, %d without a candidate); wrote %s\n",
+               s.captured, s.curves, seconds, s.degenerate, s.no_candidate, out.c_str());
+  if (!report_path.empty()) {
+    ordered_json report;
+    report["version"] = HAIR_VERSION;
+    report["params"] = params_json(params);
+    report["capture"] = capture_json(setup, seconds);
+    std::vector<std::string> all = warnings;
+    all.insert(all.end(), setup.warnings.begin(), setup.warnings.end());
+    report["warnings"] = all;
+    write_report(report_path, report);
+  }
+}
+
+void run_prepare(const std::string& groom_path, const std::string& skin_path, const std::string& out) {
+  io::Warnings warnings;
+  CurveSet groom = io::read_curves(groom_path, &warnings);
+  const Mesh skin = io::read_mesh(skin_path, &warnings);
+  print_warnings(warnings, "");
+  const SkinBinding binding = with_file(skin_path, [&] { return bind_roots(groom, skin); });
+  write_skin_binding(binding, groom);
+  std::vector<std::string> w;
+  write_curves(out, groom, 0.0, w);
+  print_warnings(w, "");
+  double worst = 0.0;
+  for (int c = 0; c < groom.curves_num(); ++c) {
+    if (groom.points(c).size == 0) continue;
+    worst = std::max(worst, double((skin_attachment_point(skin, skin.positions(), binding, c) -
+                                    groom.positions()[groom.points(c).start]).norm()));
+  }
+  std::fprintf(stderr, "bound %d roots to %s (largest root-to-skin distance %.4g); wrote %s\n",
+               groom.curves_num(), skin_path.c_str(), worst, out.c_str());
+}
+
+}  // namespace hair::app

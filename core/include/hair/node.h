@@ -1,0 +1,88 @@
+/// \file
+/// The guide-deform node as a whole (SPEC §1, §7, §8): `setup_node` runs once (capture, guide
+/// rest data, binding, skin binding, output layout); `cook_frame` runs per frame and fills the
+/// three outputs — deformed curves, uncaptured curves at rest, debug geometry. Apps and the
+/// viewer drive this; it reads and writes no files.
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "hair/capture.h"
+#include "hair/deform.h"
+#include "hair/guides.h"
+#include "hair/mesh.h"
+#include "hair/params.h"
+#include "hair/skin.h"
+
+namespace hair {
+
+/// Everything computed once.
+struct NodeSetup {
+  Params params;
+  Capture capture;
+  CaptureStats capture_stats;
+  GuideRest guides;
+  Binding binding;
+  /// Root attachment (empty when no skin was given).
+  SkinBinding skin;
+  /// Groom curves in output 1, in groom order.
+  std::vector<int> output_curves;
+  /// Groom curves no guide captured (output 2 lists them all, at rest, unless deleted).
+  std::vector<int> uncaptured_curves;
+  /// Uncaptured curves moved rigidly with the skin (uncaptured = skin).
+  std::vector<int> skin_curves;
+  /// Output 1 at rest with every output attribute (`id`, `guides`, `weights`,
+  /// `capture_iteration`, skin binding); per frame only positions change.
+  CurveSet deformed_template;
+  /// Output 2 (at rest, never changes).
+  CurveSet uncaptured_output;
+  /// Groom curve numbers selected for debug output.
+  std::vector<int> debug_curves;
+  /// Per groom curve: its `id` (the prim attribute, else the curve number).
+  std::vector<std::int64_t> curve_ids;
+  std::vector<std::string> warnings;
+};
+
+/// Prepares the node. `skin_rest` may be null. Throws InputError naming the element for bad
+/// input (existing capture attributes, skin binding, unknown debug ids, `uncaptured = skin`
+/// without a skin). Params must be valid (see validate()).
+NodeSetup setup_node(const CurveSet& groom_rest, const CurveSet& guides_rest, const Mesh* skin_rest,
+                     const Params& params);
+
+/// Buffers reused from frame to frame.
+struct FrameWorkspace {
+  GuideState state;
+  std::vector<Vec3f> positions;
+  std::vector<Vec3f> root_targets;
+};
+
+struct FrameStats {
+  double deform_s = 0.0;
+  double max_segment_error = 0.0;
+  double max_tightening_move = 0.0;
+};
+
+struct FrameResult {
+  /// Output 1: deformed curves.
+  CurveSet deformed;
+  /// Output 3: debug geometry (empty unless params.debug is set).
+  CurveSet debug;
+  FrameStats stats;
+  std::vector<std::string> warnings;
+};
+
+/// Cooks one frame: `guides_anim` must match the rest guides (checked: InputError), and
+/// `skin_anim` holds the animated skin points when the setup has a skin (else empty).
+void cook_frame(const NodeSetup& setup, const CurveSet& groom_rest, const CurveSet& guides_rest,
+                const CurveSet& guides_anim, const Mesh* skin_rest, std::span<const Vec3f> skin_anim,
+                FrameWorkspace& workspace, FrameResult& r_result);
+
+/// Builds the debug geometry of SPEC §8 for the selected curves from a cooked frame.
+/// `deformed` holds the deformed positions of the whole groom.
+CurveSet build_debug_geometry(const NodeSetup& setup, const CurveSet& groom_rest,
+                              const CurveSet& guides_rest, const CurveSet& guides_anim,
+                              const GuideState& anim, std::span<const Vec3f> deformed);
+
+}  // namespace hair
