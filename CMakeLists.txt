@@ -40,6 +40,10 @@ add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(apps)
 
+if(HAIR_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
 if(HAIR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,7 +1,9 @@
 #include "hair/deform.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <new>
 
 #include "parallel.h"
 
@@ -13,6 +15,25 @@ class GuideWalker {
  public:
   GuideWalker(const GuideRest& rest, const GuideState& state, int g)
       : rest_(rest), state_(state), g_(g), a_(rest.offsets[g]), last_(rest.offsets[g + 1] - 1) {}
+
+  /// Moves to the segment holding u (u < 1) and returns the fraction along it.
+  float seek(float u) {
+    while (a_ + 1 < last_ && u >= rest_.u[a_ + 1]) ++a_;
+    return std::clamp((u - rest_.u[a_]) * rest_.inv_du[a_], 0.0f, 1.0f);
+  }
+
+  /// Position at u.
+  Vec3f position(float u) {
+    if (u >= 1.0f || a_ >= last_) {
+      if (u <= 1.0f) return state_.positions[last_];
+      Vec3f pos, tan;
+      extension_point(state_, g_, (u - 1.0f) * state_.extensions[g_].length, pos, tan);
+      return pos;
+    }
+    const float f = seek(u);
+    const Vec3f& p0 = state_.positions[a_];
+    return p0 + f * (state_.positions[a_ + 1] - p0);
+  }
 
   /// Position, rotation (as xyzw coefficients), tangent and twist at u.
   void read(float u, Vec3f& r_pos, Eigen::Vector4f& r_rot, Vec3f& r_tan, float& r_twist) {
@@ -27,10 +48,7 @@ class GuideWalker {
       }
       return;
     }
-    while (a_ + 1 < last_ && u >= rest_.u[a_ + 1]) ++a_;
-    const float u0 = rest_.u[a_];
-    const float span = rest_.u[a_ + 1] - u0;
-    const float f = span > 0.0f ? std::clamp((u - u0) / span, 0.0f, 1.0f) : 0.0f;
+    const float f = seek(u);
     r_pos = state_.positions[a_] + f * (state_.positions[a_ + 1] - state_.positions[a_]);
     r_tan = state_.tangents[a_] + f * (state_.tangents[a_ + 1] - state_.tangents[a_]);
     const Eigen::Vector4f q0 = state_.rotations[a_].coeffs();
@@ -76,57 +94,85 @@ Scratch& thread_scratch() {
   return scratch;
 }
 
-/// Blends the curve's guides at its points into the scratch buffers.
+/// Curves deformed together (see the batch loop in deform_groom).
+constexpr int kBatch = 8;
+using Lanes = std::array<Scratch, kBatch>;
+
+Lanes& thread_lanes() {
+  thread_local Lanes lanes;
+  return lanes;
+}
+
+/// Blends the curve's guides at its points into the scratch buffers. Point-major: every guide
+/// of the curve is walked in step, so the sums stay in registers.
 void blend_curve(const Capture& capture, const Binding& binding, const GuideRest& guides,
                  const GuideState& state, const Params& params, int curve_i, IndexRange pts,
                  Scratch& s, bool want_frames) {
+  constexpr int kMaxWalkers = 32;
   const int n = pts.size;
-  for (int j = 0; j < n; ++j) {
-    s.blend[j].setZero();
-    s.rotation[j].setZero();
-    s.tangent[j].setZero();
-    s.twist[j] = 0.0f;
-  }
   const auto ids = capture.guides_of(curve_i);
   const auto weights = capture.weights_of(curve_i);
+  const int k = static_cast<int>(ids.size());
+  HAIR_CHECK_LE(k, kMaxWalkers);
   const float curve_length = binding.curve_length[curve_i];
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    const int g = ids[i];
-    const float w = weights[i];
-    const float inv_length = 1.0f / guides.length[g];
-    GuideWalker walker(guides, state, g);
-    Vec3f pos, tan;
-    Eigen::Vector4f rot;
-    float tw = 0.0f;
+  const float* arc = binding.arc_length.data() + pts.start;
+  alignas(16) float inv_length[kMaxWalkers];
+  // Walkers are constructed in place (no default constructor).
+  alignas(GuideWalker) unsigned char storage[kMaxWalkers * sizeof(GuideWalker)];
+  GuideWalker* walkers = reinterpret_cast<GuideWalker*>(storage);
+  for (int i = 0; i < k; ++i) {
+    new (&walkers[i]) GuideWalker(guides, state, ids[i]);
+    inv_length[i] = 1.0f / guides.length[ids[i]];
+  }
+  if (!want_frames) {
     for (int j = 0; j < n; ++j) {
-      const float u = binding.arc_length[pts.start + j] * inv_length;
-      walker.read(u, pos, rot, tan, tw);
-      s.blend[j] += w * pos;
-      if (!want_frames) continue;
+      Vec3f sum = Vec3f::Zero();
+      for (int i = 0; i < k; ++i) sum += weights[i] * walkers[i].position(arc[j] * inv_length[i]);
+      s.blend[j] = sum;
+    }
+    return;
+  }
+  const bool has_twist = !state.twist.empty();
+  for (int j = 0; j < n; ++j) {
+    Vec3f sum = Vec3f::Zero();
+    Vec3f tangent = Vec3f::Zero();
+    Eigen::Vector4f rotation = Eigen::Vector4f::Zero();
+    Eigen::Vector4f reference = Eigen::Vector4f::Zero();
+    float twist = 0.0f;
+    for (int i = 0; i < k; ++i) {
+      const float w = weights[i];
+      const float u = arc[j] * inv_length[i];
+      Vec3f pos, tan;
+      Eigen::Vector4f rot;
+      float tw = 0.0f;
+      walkers[i].read(u, pos, rot, tan, tw);
+      sum += w * pos;
+      // Sign-align every rotation with the highest-weight guide's.
       if (i == 0) {
-        s.reference[j] = rot;
-      } else if (rot.dot(s.reference[j]) < 0.0f) {
+        reference = rot;
+      } else if (rot.dot(reference) < 0.0f) {
         rot = -rot;
       }
-      s.rotation[j] += w * rot;
-      s.tangent[j] += w * tan;
-      if (!state.twist.empty()) {
+      rotation += w * rot;
+      tangent += w * tan;
+      if (has_twist) {
         // The twist attribute past the tip follows twist_extension (SPEC §5).
         float value = tw;
+        const int g = ids[i];
         if (params.twist_extension == TwistExtension::Normalize) {
-          const float un = binding.arc_length[pts.start + j] /
-                           std::max(curve_length, guides.length[g]);
-          GuideWalker again(guides, state, g);
-          Vec3f p2, t2;
-          Eigen::Vector4f r2;
-          again.read(un, p2, r2, t2, value);
+          const float sample_u = arc[j] / std::max(curve_length, guides.length[g]);
+          value = sample_guide(guides, state, g, sample_u).twist;
         } else if (u > 1.0f) {
-          value = params.twist_extension == TwistExtension::Extrapolate ? walker.tip_twist() * u
-                                                                        : walker.tip_twist();
+          value = params.twist_extension == TwistExtension::Extrapolate ? walkers[i].tip_twist() * u
+                                                                        : walkers[i].tip_twist();
         }
-        s.twist[j] += w * value;
+        twist += w * value;
       }
     }
+    s.blend[j] = sum;
+    s.rotation[j] = rotation;
+    s.tangent[j] = tangent;
+    s.twist[j] = twist;
   }
 }
 
@@ -199,87 +245,110 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
   std::vector<float> chunk_tightening(std::max(chunks, 1), 0.0f);
 
   parallel_for(chunks, 1, [&](int chunk_begin, int chunk_end) {
-    Scratch& s = thread_scratch();
+    Lanes& lanes = thread_lanes();
     for (int chunk = chunk_begin; chunk < chunk_end; ++chunk) {
       float max_segment_error = 0.0f;
       float max_move = 0.0f;
       const int c_end = std::min(curves_num, (chunk + 1) * kGrain);
-      for (int c = chunk * kGrain; c < c_end; ++c) {
-        const IndexRange pts = groom_rest.points(c);
-        const int n = pts.size;
-        Vec3f* out = r_positions.data() + pts.start;
-        if (!capture.is_captured(c)) {
-          std::copy_n(rest_positions.data() + pts.start, n, out);
-          continue;
-        }
-        s.reserve(n);
-        blend_curve(capture, binding, guides, anim, params, c, pts, s, swing);
-        const float blended_length = binding.blended_length[c];
-        const float curve_length = binding.curve_length[c];
-        for (int j = 0; j < n; ++j) {
-          const Vec3f& o = binding.offset[pts.start + j];
-          if (!swing) {
-            out[j] = s.blend[j] + o;
+      // Curves go through in batches so that the follow-the-leader chains of several curves,
+      // each a sequence of dependent square roots, run interleaved instead of one after another.
+      for (int batch = chunk * kGrain; batch < c_end; batch += kBatch) {
+        const int batch_end = std::min(c_end, batch + kBatch);
+        int lane_curve[kBatch];
+        int lanes_used = 0;
+        int longest = 0;
+        for (int c = batch; c < batch_end; ++c) {
+          const IndexRange pts = groom_rest.points(c);
+          const int n = pts.size;
+          Vec3f* out = r_positions.data() + pts.start;
+          if (!capture.is_captured(c)) {
+            std::copy_n(rest_positions.data() + pts.start, n, out);
             continue;
           }
-          Eigen::Vector4f q = s.rotation[j];
-          q *= 1.0f / q.norm();
-          Vec3f v = Quatf(q).toRotationMatrix() * o;
-          float angle = s.twist[j];
-          if (params.use_twist && params.twist != 0.0) {
-            const float arc = binding.arc_length[pts.start + j];
-            float f = 0.0f;
-            switch (params.twist_extension) {
-              case TwistExtension::Extrapolate: f = arc / blended_length; break;
-              case TwistExtension::Hold: f = std::min(arc, blended_length) / blended_length; break;
-              case TwistExtension::Normalize: f = arc / std::max(curve_length, blended_length); break;
+          Scratch& s = lanes[lanes_used];
+          lane_curve[lanes_used++] = c;
+          longest = std::max(longest, n);
+          s.reserve(n);
+          blend_curve(capture, binding, guides, anim, params, c, pts, s, swing);
+          const float blended_length = binding.blended_length[c];
+          const float curve_length = binding.curve_length[c];
+          for (int j = 0; j < n; ++j) {
+            const Vec3f& o = binding.offset[pts.start + j];
+            if (!swing) {
+              out[j] = s.blend[j] + o;
+              continue;
             }
-            angle += static_cast<float>(params.twist) * f;
+            const Quatf q(Eigen::Vector4f(s.rotation[j] * (1.0f / s.rotation[j].norm())));
+            Vec3f v = q * o;
+            float angle = s.twist[j];
+            if (params.use_twist && params.twist != 0.0) {
+              const float arc = binding.arc_length[pts.start + j];
+              float f = 0.0f;
+              switch (params.twist_extension) {
+                case TwistExtension::Extrapolate: f = arc / blended_length; break;
+                case TwistExtension::Hold: f = std::min(arc, blended_length) / blended_length; break;
+                case TwistExtension::Normalize: f = arc / std::max(curve_length, blended_length); break;
+              }
+              angle += static_cast<float>(params.twist) * f;
+            }
+            if (angle != 0.0f) {
+              const float tn = s.tangent[j].norm();
+              if (tn > 0.0f) v = rotate_about(v, s.tangent[j] / tn, angle);
+            }
+            out[j] = s.blend[j] + v;
           }
-          if (angle != 0.0f) {
-            const float tn = s.tangent[j].norm();
-            if (tn > 0.0f) v = rotate_about(v, s.tangent[j] / tn, angle);
+          if (!root_targets.empty()) {
+            const Vec3f shift = root_targets[c] - out[0];
+            for (int j = 0; j < n; ++j) out[j] += shift;
           }
-          out[j] = s.blend[j] + v;
-        }
-        if (!root_targets.empty()) {
-          const Vec3f shift = root_targets[c] - out[0];
-          for (int j = 0; j < n; ++j) out[j] += shift;
+          if (preserve) std::copy_n(out, n, s.before.data());
         }
         if (preserve) {
-          for (int j = 0; j < n; ++j) s.before[j] = out[j];
+          // Follow-the-leader from the root, all lanes in lock step.
+          for (int j = 1; j < longest; ++j) {
+            for (int lane = 0; lane < lanes_used; ++lane) {
+              const IndexRange pts = groom_rest.points(lane_curve[lane]);
+              if (j >= pts.size) continue;
+              const Scratch& s = lanes[lane];
+              Vec3f* out = r_positions.data() + pts.start;
+              const float l = binding.arc_length[pts.start + j] - binding.arc_length[pts.start + j - 1];
+              Vec3f d = s.before[j] - out[j - 1];
+              float len = d.norm();
+              if (!(len > 0.0f)) {  // fall back to the segment before preservation, then T_B
+                d = s.before[j] - s.before[j - 1];
+                len = d.norm();
+                if (!(len > 0.0f)) {
+                  d = s.tangent[j];
+                  len = d.norm();
+                }
+              }
+              out[j] = len > 0.0f ? Vec3f(out[j - 1] + d * (l / len)) : out[j - 1];
+            }
+          }
+        }
+        for (int lane = 0; lane < lanes_used; ++lane) {
+          const IndexRange pts = groom_rest.points(lane_curve[lane]);
+          const Scratch& s = lanes[lane];
+          Vec3f* out = r_positions.data() + pts.start;
+          const int n = pts.size;
+          if (tighten) {
+            for (int j = 0; j < n; ++j) {
+              const float d_rest = binding.offset[pts.start + j].norm();
+              const Vec3f r = out[j] - s.blend[j];
+              const float d_anim = r.norm();
+              if (d_anim > d_rest) {
+                const float scale = 1.0f + (d_rest / d_anim - 1.0f) * tightening;
+                const Vec3f moved = s.blend[j] + r * scale;
+                max_move = std::max(max_move, (moved - out[j]).norm());
+                out[j] = moved;
+              }
+            }
+          }
           for (int j = 1; j < n; ++j) {
             const float l = binding.arc_length[pts.start + j] - binding.arc_length[pts.start + j - 1];
-            Vec3f d = s.before[j] - out[j - 1];
-            float len = d.norm();
-            if (!(len > 0.0f)) {
-              d = s.before[j] - s.before[j - 1];
-              len = d.norm();
+            if (l > 0.0f) {
+              max_segment_error = std::max(max_segment_error, std::abs((out[j] - out[j - 1]).norm() - l) / l);
             }
-            if (!(len > 0.0f)) {
-              d = s.tangent[j];
-              len = d.norm();
-            }
-            out[j] = len > 0.0f ? Vec3f(out[j - 1] + d * (l / len)) : out[j - 1];
-          }
-        }
-        if (tighten) {
-          for (int j = 0; j < n; ++j) {
-            const float d_rest = binding.offset[pts.start + j].norm();
-            const Vec3f r = out[j] - s.blend[j];
-            const float d_anim = r.norm();
-            if (d_anim > d_rest) {
-              const float scale = 1.0f + (d_rest / d_anim - 1.0f) * tightening;
-              const Vec3f moved = s.blend[j] + r * scale;
-              max_move = std::max(max_move, (moved - out[j]).norm());
-              out[j] = moved;
-            }
-          }
-        }
-        for (int j = 1; j < n; ++j) {
-          const float l = binding.arc_length[pts.start + j] - binding.arc_length[pts.start + j - 1];
-          if (l > 0.0f) {
-            max_segment_error = std::max(max_segment_error, std::abs((out[j] - out[j - 1]).norm() - l) / l);
           }
         }
       }

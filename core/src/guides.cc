@@ -164,31 +164,6 @@ void fit_extension(std::span<const Vec3d> p, std::span<const double> s, double l
   }
 }
 
-/// Evaluates the extension at arc length e >= 0: position and unit tangent.
-void evaluate_extension(const GuideExtension& ext, const std::vector<Eigen::Vector2f>& table,
-                        float e, Vec3f& r_position, Vec3f& r_tangent) {
-  float sigma = e;
-  if (ext.table_size > 0) {
-    const float x = e / ext.step;
-    int m = std::min(static_cast<int>(x), ext.table_size - 2);
-    m = std::max(m, 0);
-    const float t = std::min(x - float(m), x > float(ext.table_size - 1) ? x - float(m) : 1.0f);
-    const Eigen::Vector2f& a = table[ext.table_offset + m];
-    const Eigen::Vector2f& b = table[ext.table_offset + m + 1];
-    if (x <= float(ext.table_size - 1)) {
-      const float t2 = t * t, t3 = t2 * t;
-      sigma = (2 * t3 - 3 * t2 + 1) * a.x() + (t3 - 2 * t2 + t) * ext.step * a.y() +
-              (-2 * t3 + 3 * t2) * b.x() + (t3 - t2) * ext.step * b.y();
-    } else {  // past the table (not reached by captured curves): continue at the end's rate
-      sigma = b.x() + (e - float(ext.table_size - 1) * ext.step) * b.y();
-    }
-  }
-  r_position = ext.tip + ext.b * sigma + ext.c * (sigma * sigma);
-  const Vec3f d = ext.b + 2.0f * ext.c * sigma;
-  const float norm = d.norm();
-  r_tangent = norm > 0 ? Vec3f(d / norm) : Vec3f::UnitX();
-}
-
 Quatf to_quat(const Mat3d& m) {
   Eigen::Quaterniond q(m);
   q.normalize();
@@ -204,10 +179,6 @@ std::string id_list(const std::vector<int>& ids) {
 
 }  // namespace
 
-void extension_point(const GuideState& state, int g, float e, Vec3f& r_position, Vec3f& r_tangent) {
-  evaluate_extension(state.extensions[g], state.sigma_table, e, r_position, r_tangent);
-}
-
 GuideRest prepare_guides_rest(const CurveSet& guides_rest, const Capture& capture,
                               const Params& params) {
   GuideRest rest;
@@ -216,6 +187,7 @@ GuideRest prepare_guides_rest(const CurveSet& guides_rest, const Capture& captur
   rest.offsets.assign(guides_rest.offsets().begin(), guides_rest.offsets().end());
   const int points_num = guides_rest.points_num();
   rest.u.assign(points_num, 0.0f);
+  rest.inv_du.assign(points_num, 0.0f);
   rest.length.assign(guides_num, 0.0f);
   rest.degenerate = capture.guide_degenerate;
   rest.frames.assign(points_num, Mat3d::Identity());
@@ -237,6 +209,10 @@ GuideRest prepare_guides_rest(const CurveSet& guides_rest, const Capture& captur
     rest.length[g] = static_cast<float>(s);
     for (int j = 0; j < pts.size; ++j) rest.u[pts.start + j] = static_cast<float>(arc[j] / s);
     rest.u[pts.last()] = 1.0f;
+    for (int j = 0; j + 1 < pts.size; ++j) {
+      const float du = rest.u[pts.start + j + 1] - rest.u[pts.start + j];
+      rest.inv_du[pts.start + j] = du > 0.0f ? 1.0f / du : 0.0f;
+    }
     std::vector<Vec3d> p(pts.size), t(pts.size);
     for (int j = 0; j < pts.size; ++j) p[j] = positions[pts.start + j].cast<double>();
     compute_tangents(p, s, t);
@@ -513,7 +489,7 @@ GuideSample sample_guide(const GuideRest& rest, const GuideState& state, int g, 
       out.position = state.positions[pts.last()];
       out.tangent = state.tangents[pts.last()];
     } else {
-      evaluate_extension(ext, state.sigma_table, (u - 1.0f) * ext.length, out.position, out.tangent);
+      extension_point(state, g, (u - 1.0f) * ext.length, out.position, out.tangent);
     }
     out.rotation = state.rotations[pts.last()];
     out.twist = twist_tip;

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <span>
 #include <string>
 #include <vector>
@@ -51,6 +52,8 @@ struct GuideRest {
   std::vector<int> offsets;
   /// Per point: rest arc length over rest length (0 at the root, 1 at the tip).
   std::vector<float> u;
+  /// Per point: 1 / (u[k+1] - u[k]) (0 for zero-length segments and at the tip).
+  std::vector<float> inv_du;
   /// Per guide: rest length; degenerate flag (no part in anything).
   std::vector<float> length;
   std::vector<std::uint8_t> degenerate;
@@ -95,7 +98,33 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3f> position
                           std::vector<std::string>* r_warnings = nullptr);
 
 /// Position and unit tangent of guide `g`'s extension at arc length `e >= 0` past its tip.
-void extension_point(const GuideState& state, int g, float e, Vec3f& r_position, Vec3f& r_tangent);
+/// Inline: it runs per curve point in the per-frame path.
+inline void extension_point(const GuideState& state, int g, float e, Vec3f& r_position,
+                            Vec3f& r_tangent) {
+  const GuideExtension& ext = state.extensions[g];
+  float sigma = e;
+  if (ext.table_size > 0) {
+    const float x = e / ext.step;
+    const int last = ext.table_size - 1;
+    if (x < float(last)) {
+      const int m = std::max(0, static_cast<int>(x));
+      const float t = x - float(m);
+      const Eigen::Vector2f& a = state.sigma_table[ext.table_offset + m];
+      const Eigen::Vector2f& b = state.sigma_table[ext.table_offset + m + 1];
+      const float t2 = t * t, t3 = t2 * t;
+      // Cubic Hermite in e with the exact derivative dσ/de = 1 / |x'(σ)|.
+      sigma = (2 * t3 - 3 * t2 + 1) * a.x() + (t3 - 2 * t2 + t) * ext.step * a.y() +
+              (-2 * t3 + 3 * t2) * b.x() + (t3 - t2) * ext.step * b.y();
+    } else {  // past the table (no captured curve reads there): continue at the end's rate
+      const Eigen::Vector2f& b = state.sigma_table[ext.table_offset + last];
+      sigma = b.x() + (e - float(last) * ext.step) * b.y();
+    }
+  }
+  r_position = ext.tip + ext.b * sigma + ext.c * (sigma * sigma);
+  const Vec3f d = ext.b + 2.0f * ext.c * sigma;
+  const float norm = d.norm();
+  r_tangent = norm > 0 ? Vec3f(d / norm) : Vec3f::UnitX();
+}
 
 /// One reading of a guide.
 struct GuideSample {

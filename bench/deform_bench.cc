@@ -1,0 +1,116 @@
+// Benchmarks of the per-frame deformer on a generated groom: 150,000 curves x 32 points driven by
+// 1,000 guides (K = 4), capture once, then each displacement mode per frame (file I/O excluded),
+// plus a stream copy over the same number of bytes as a memory-bandwidth reference.
+// Run through scripts/bench.sh, which prints the figures and can write them as JSON.
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <cstring>
+#include <memory>
+
+#include "hair/deform.h"
+#include "hair/node.h"
+#include "hair/scene/demo_scene.h"
+
+namespace {
+
+using namespace hair;
+
+struct Fixture {
+  scene::DemoScene scene;
+  Params params;
+  Capture capture;
+  GuideRest rest;
+  Binding binding;
+  std::vector<Vec3f> out;
+  GuideState state;
+};
+
+Fixture& fixture() {
+  static std::unique_ptr<Fixture> f = [] {
+    auto fx = std::make_unique<Fixture>();
+    scene::DemoSceneOptions o;
+    o.curves = 150000;
+    o.min_points = 32;
+    o.max_points = 32;
+    o.guides = 1000;
+    o.frames = 2;
+    fx->scene = scene::make_demo_scene(o);
+    fx->params.max_guides = 4;
+    fx->capture = capture_guides(fx->scene.groom, fx->scene.guides_rest, fx->params);
+    fx->rest = prepare_guides_rest(fx->scene.guides_rest, fx->capture, fx->params);
+    fx->binding = bind_groom(fx->scene.groom, fx->capture, fx->rest, fx->params);
+    fx->out.resize(fx->scene.groom.points_num());
+    return fx;
+  }();
+  return *f;
+}
+
+void set_counters(benchmark::State& state) {
+  const Fixture& f = fixture();
+  state.counters["curves"] = f.scene.groom.curves_num();
+  state.counters["points"] = f.scene.groom.points_num();
+  state.counters["guides"] = f.scene.guides_rest.curves_num();
+  state.counters["points_per_s"] =
+      benchmark::Counter(double(f.scene.groom.points_num()), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_Capture(benchmark::State& state) {
+  Fixture& f = fixture();
+  for (auto _ : state) {
+    Capture c = capture_guides(f.scene.groom, f.scene.guides_rest, f.params);
+    benchmark::DoNotOptimize(c.weights.data());
+  }
+  set_counters(state);
+}
+
+void BM_Deform(benchmark::State& state) {
+  Fixture& f = fixture();
+  Params p = f.params;
+  p.mode = static_cast<DeformMode>(state.range(0));
+  const CurveSet& anim = f.scene.guides_anim[1];
+  for (auto _ : state) {
+    prepare_guides_anim(f.rest, anim, p, f.state);
+    deform_groom(f.scene.groom, f.capture, f.binding, f.rest, f.state, p, {}, f.out);
+    benchmark::DoNotOptimize(f.out.data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state);
+}
+
+/// Copies per point as many bytes as the deformer must touch (16 read: offset + arc length;
+/// written in place of 12), as the hardware floor for the same traffic.
+void BM_StreamCopy(benchmark::State& state) {
+  Fixture& f = fixture();
+  const std::size_t bytes = std::size_t(f.scene.groom.points_num()) * 16;
+  static std::vector<char> src(bytes, 1), dst(bytes, 0);
+  for (auto _ : state) {
+    std::memcpy(dst.data(), src.data(), bytes);
+    benchmark::DoNotOptimize(dst.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["bytes"] = double(bytes);
+}
+
+void BM_PeakMemory(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(fixture().out.data());
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["peak_rss_mb"] = double(usage.ru_maxrss) / 1024.0;
+}
+
+BENCHMARK(BM_Capture)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_Deform)
+    ->Arg(int(DeformMode::Translate))
+    ->Arg(int(DeformMode::SwingPinned))
+    ->Arg(int(DeformMode::SwingSlide))
+    ->ArgName("mode")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
+BENCHMARK(BM_StreamCopy)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_PeakMemory)->Iterations(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();
