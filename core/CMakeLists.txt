@@ -4,6 +4,7 @@ set(HAIR_CORE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/deform.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/guides.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/spatial_index.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/velocity.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/check.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/curves.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/mesh.cc

@@ -14,8 +14,9 @@ add_executable(core_tests
   core/deform_test.cc
   core/guides_test.cc
   core/params_test.cc
+  core/velocity_test.cc
 )
-target_link_libraries(core_tests PRIVATE hair::core hair_test_support GTest::gtest_main TBB::tbb)
+target_link_libraries(core_tests PRIVATE hair::core hair::scene hair_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "core")
 
 add_executable(io_tests

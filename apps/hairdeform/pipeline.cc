@@ -156,11 +156,6 @@ void run_deform(const DeformJob& job) {
   const double capture_s = seconds_since(capture_start);
   print_warnings(setup.warnings, job.groom);
   warnings.insert(warnings.end(), setup.warnings.begin(), setup.warnings.end());
-  if (guides_rest.point_attributes().contains("v")) {
-    const std::string w = "the guides carry 'v', but velocity transfer (SPEC 6) is not implemented yet; no 'v' is written";
-    print_warnings({w}, "");
-    warnings.push_back(w);
-  }
   const SkinSource skin_source(job.skin_anim, skin_rest ? &*skin_rest : nullptr);
 
   ordered_json report;
@@ -199,6 +194,7 @@ void run_deform(const DeformJob& job) {
     }
   };
   std::size_t points_done = 0;
+  CurveSet uncaptured_at_rest;  // output 2 with v = 0 when velocity is written
   for (std::size_t i = 0; i < job.frames.size(); ++i) {
     FrameInput input;
     try {
@@ -226,11 +222,29 @@ void run_deform(const DeformJob& job) {
     report["frames"].push_back({{"frame", frame},
                                 {"read_s", input.read_s},
                                 {"deform_s", result.stats.deform_s},
-                                {"velocity_s", 0.0},
+                                {"velocity_s", result.stats.velocity_s},
                                 {"write_s", 0.0},
                                 {"max_segment_error", result.stats.max_segment_error},
                                 {"max_tightening_move", result.stats.max_tightening_move}});
     pending_frame = &report["frames"].back();
+    // The report names one reconstruction for the run; a sequence that changes is noted.
+    const std::string mode = velocity_mode_name(result.velocity);
+    if (i == 0) {
+      report["velocity"] = mode;
+      if (result.velocity == VelocityMode::None) {
+        const std::string w = "the animated guides have no 'v': no velocity is written";
+        print_warnings({w}, input.guides_path);
+        warnings.push_back(input.guides_path + ": " + w);
+      } else {
+        uncaptured_at_rest = setup.uncaptured_output;
+        Attribute& v = uncaptured_at_rest.point_attributes().add("v", AttrType::Float32, 3);
+        v.set_qualifier("vector");
+      }
+    } else if (report["velocity"] != mode) {
+      throw io::IoError(input.guides_path, std::string("velocity reconstruction changes to '") + mode +
+                                               "' (the first frame used '" + report["velocity"].get<std::string>() +
+                                               "'): give every frame the same attributes");
+    }
     print_warnings(result.warnings, "frame " + std::to_string(frame));
     for (const std::string& w : result.warnings) warnings.push_back("frame " + std::to_string(frame) + ": " + w);
     const double time = frame / job.params.fps;
@@ -243,7 +257,10 @@ void run_deform(const DeformJob& job) {
       const auto start = Clock::now();
       std::vector<std::string> w;
       for (const std::string& pattern : job.out) write_curves(path_for(pattern, frame), result.deformed, time, w);
-      if (!job.uncaptured_out.empty()) write_curves(path_for(job.uncaptured_out, frame), setup.uncaptured_output, time, w);
+      if (!job.uncaptured_out.empty()) {
+        const CurveSet& uncaptured = result.velocity == VelocityMode::None ? setup.uncaptured_output : uncaptured_at_rest;
+        write_curves(path_for(job.uncaptured_out, frame), uncaptured, time, w);
+      }
       if (!job.debug_out.empty() && job.params.debug != DebugMode::None) {
         write_curves(path_for(job.debug_out, frame), result.debug, time, w);
       }

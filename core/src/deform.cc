@@ -38,6 +38,7 @@ class GuideWalker {
   /// Position, rotation (as xyzw coefficients), tangent and twist at u.
   void read(float u, Vec3f& r_pos, Eigen::Vector4f& r_rot, Vec3f& r_tan, float& r_twist) {
     if (u >= 1.0f || a_ >= last_) {
+      tip_ = true;
       r_rot = state_.rotations[last_].coeffs();
       r_twist = state_.twist.empty() ? 0.0f : state_.twist[last_];
       if (u > 1.0f) {
@@ -49,6 +50,8 @@ class GuideWalker {
       return;
     }
     const float f = seek(u);
+    tip_ = false;
+    f_ = f;
     r_pos = state_.positions[a_] + f * (state_.positions[a_ + 1] - state_.positions[a_]);
     r_tan = state_.tangents[a_] + f * (state_.tangents[a_ + 1] - state_.tangents[a_]);
     const Eigen::Vector4f q0 = state_.rotations[a_].coeffs();
@@ -56,6 +59,27 @@ class GuideWalker {
     r_rot *= 1.0f / r_rot.norm();
     r_twist = state_.twist.empty() ? 0.0f
                                    : state_.twist[a_] + f * (state_.twist[a_ + 1] - state_.twist[a_]);
+  }
+
+  /// Motion at the parameter of the last read(), whose position was `pos`: interpolated
+  /// between points, or past the tip carried rigidly from the tip (SPEC §3).
+  void motion(const GuideMotion& m, const Vec3f& pos, Vec3f& r_v, Vec3f& r_a, Vec3f& r_w,
+              Vec3f& r_alpha) const {
+    if (tip_) {
+      const Vec3f& w = m.angular_velocity[last_];
+      const Vec3f& alpha = m.angular_acceleration[last_];
+      const Vec3f d = pos - state_.positions[last_];
+      r_w = w;
+      r_alpha = alpha;
+      r_v = m.velocity[last_] + w.cross(d);
+      r_a = m.acceleration[last_] + alpha.cross(d) + w.cross(w.cross(d));
+      return;
+    }
+    const auto lerp = [&](const std::vector<Vec3f>& x) { return Vec3f(x[a_] + f_ * (x[a_ + 1] - x[a_])); };
+    r_v = lerp(m.velocity);
+    r_a = lerp(m.acceleration);
+    r_w = lerp(m.angular_velocity);
+    r_alpha = lerp(m.angular_acceleration);
   }
 
   /// Twist attribute at the tip.
@@ -67,6 +91,8 @@ class GuideWalker {
   int g_;
   int a_;
   int last_;
+  float f_ = 0.0f;
+  bool tip_ = false;
 };
 
 /// Per-thread buffers, grown to the longest curve once and then reused.
@@ -77,9 +103,17 @@ struct Scratch {
   std::vector<Vec3f> tangent;
   std::vector<float> twist;
   std::vector<Vec3f> before;
+  std::vector<Vec3f> velocity;
+  std::vector<Vec3f> acceleration;
+  std::vector<Vec3f> angular_velocity;
+  std::vector<Vec3f> angular_acceleration;
 
   void reserve(int n) {
     if (static_cast<int>(blend.size()) >= n) return;
+    velocity.resize(n);
+    acceleration.resize(n);
+    angular_velocity.resize(n);
+    angular_acceleration.resize(n);
     blend.resize(n);
     rotation.resize(n);
     reference.resize(n);
@@ -107,7 +141,7 @@ Lanes& thread_lanes() {
 /// of the curve is walked in step, so the sums stay in registers.
 void blend_curve(const Capture& capture, const Binding& binding, const GuideRest& guides,
                  const GuideState& state, const Params& params, int curve_i, IndexRange pts,
-                 Scratch& s, bool want_frames) {
+                 Scratch& s, bool want_frames, const GuideMotion* motion = nullptr) {
   constexpr int kMaxWalkers = 32;
   const int n = pts.size;
   const auto ids = capture.guides_of(curve_i);
@@ -139,6 +173,8 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
     Eigen::Vector4f rotation = Eigen::Vector4f::Zero();
     Eigen::Vector4f reference = Eigen::Vector4f::Zero();
     float twist = 0.0f;
+    Vec3f velocity = Vec3f::Zero(), acceleration = Vec3f::Zero();
+    Vec3f angular_velocity = Vec3f::Zero(), angular_acceleration = Vec3f::Zero();
     for (int i = 0; i < k; ++i) {
       const float w = weights[i];
       const float u = arc[j] * inv_length[i];
@@ -155,6 +191,14 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
       }
       rotation += w * rot;
       tangent += w * tan;
+      if (motion != nullptr) {
+        Vec3f v, a, av, aa;
+        walkers[i].motion(*motion, pos, v, a, av, aa);
+        velocity += w * v;
+        acceleration += w * a;
+        angular_velocity += w * av;
+        angular_acceleration += w * aa;
+      }
       if (has_twist) {
         // The twist attribute past the tip follows twist_extension (SPEC §5).
         float value = tw;
@@ -173,6 +217,12 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
     s.rotation[j] = rotation;
     s.tangent[j] = tangent;
     s.twist[j] = twist;
+    if (motion != nullptr) {
+      s.velocity[j] = velocity;
+      s.acceleration[j] = acceleration;
+      s.angular_velocity[j] = angular_velocity;
+      s.angular_acceleration[j] = angular_acceleration;
+    }
   }
 }
 
@@ -227,8 +277,12 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
 void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Binding& binding,
                   const GuideRest& guides, const GuideState& anim, const Params& params,
                   std::span<const Vec3f> root_targets, std::span<Vec3f> r_positions,
-                  DeformStats* r_stats) {
+                  DeformStats* r_stats, const GuideMotion* motion, std::span<Vec3f> r_velocity,
+                  std::span<Vec3f> r_acceleration) {
   const int curves_num = groom_rest.curves_num();
+  if (motion != nullptr && motion->mode == VelocityMode::None) motion = nullptr;
+  HAIR_CHECK(motion == nullptr || static_cast<int>(r_velocity.size()) == groom_rest.points_num());
+  const bool want_accel = motion != nullptr && motion->mode == VelocityMode::Centred && !r_acceleration.empty();
   HAIR_CHECK_EQ(static_cast<int>(r_positions.size()), groom_rest.points_num());
   HAIR_CHECK(root_targets.empty() || static_cast<int>(root_targets.size()) == curves_num);
   const bool swing = params.mode != DeformMode::Translate;
@@ -263,13 +317,16 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           Vec3f* out = r_positions.data() + pts.start;
           if (!capture.is_captured(c)) {
             std::copy_n(rest_positions.data() + pts.start, n, out);
+            if (motion != nullptr) std::fill_n(r_velocity.data() + pts.start, n, Vec3f::Zero());
+            if (want_accel) std::fill_n(r_acceleration.data() + pts.start, n, Vec3f::Zero());
             continue;
           }
           Scratch& s = lanes[lanes_used];
           lane_curve[lanes_used++] = c;
           longest = std::max(longest, n);
           s.reserve(n);
-          blend_curve(capture, binding, guides, anim, params, c, pts, s, swing);
+          // Translate needs no frames, unless velocity is transferred (w is read with them).
+          blend_curve(capture, binding, guides, anim, params, c, pts, s, swing || motion != nullptr, motion);
           const float blended_length = binding.blended_length[c];
           const float curve_length = binding.curve_length[c];
           for (int j = 0; j < n; ++j) {
@@ -348,6 +405,24 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
             const float l = binding.arc_length[pts.start + j] - binding.arc_length[pts.start + j - 1];
             if (l > 0.0f) {
               max_segment_error = std::max(max_segment_error, std::abs((out[j] - out[j - 1]).norm() - l) / l);
+            }
+          }
+          if (motion != nullptr) {
+            // Rigid transport about the blended guide (SPEC §6); translate moves with v_B only.
+            Vec3f* v_out = r_velocity.data() + pts.start;
+            Vec3f* a_out = want_accel ? r_acceleration.data() + pts.start : nullptr;
+            for (int j = 0; j < n; ++j) {
+              if (!swing) {
+                v_out[j] = s.velocity[j];
+                if (a_out != nullptr) a_out[j] = s.acceleration[j];
+                continue;
+              }
+              const Vec3f r = out[j] - s.blend[j];
+              const Vec3f& w = s.angular_velocity[j];
+              v_out[j] = s.velocity[j] + w.cross(r);
+              if (a_out != nullptr) {
+                a_out[j] = s.acceleration[j] + s.angular_acceleration[j].cross(r) + w.cross(w.cross(r));
+              }
             }
           }
         }

@@ -164,11 +164,6 @@ void fit_extension(std::span<const Vec3d> p, std::span<const double> s, double l
   }
 }
 
-Quatf to_quat(const Mat3d& m) {
-  Eigen::Quaterniond q(m);
-  q.normalize();
-  return q.cast<float>();
-}
 
 std::string id_list(const std::vector<int>& ids) {
   std::ostringstream out;
@@ -254,6 +249,7 @@ GuideRest prepare_guides_rest(const CurveSet& guides_rest, const Capture& captur
   // The rest state: identity rotations, rest extensions.
   rest.state.positions.assign(positions.begin(), positions.end());
   rest.state.rotations.assign(points_num, Quatf::Identity());
+  rest.state.rotations_precise.assign(points_num, Eigen::Quaterniond::Identity());
   rest.state.tangents.assign(points_num, Vec3f::UnitX());
   rest.state.extensions.assign(guides_num, GuideExtension());
   for (int g = 0; g < guides_num; ++g) {
@@ -322,16 +318,18 @@ void check_guides_anim(const CurveSet& guides_rest, const CurveSet& guides_anim)
   }
 }
 
-void prepare_guides_state(const GuideRest& rest, std::span<const Vec3f> positions,
+void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> positions,
                           std::span<const Quatf> orient, std::span<const float> twist,
                           const Params& params, GuideState& r_state,
                           std::vector<std::string>* r_warnings) {
   const int guides_num = rest.guides_num();
   const std::size_t points_num = rest.u.size();
   HAIR_CHECK_EQ(positions.size(), points_num);
-  r_state.positions.assign(positions.begin(), positions.end());
+  r_state.positions.resize(points_num);
+  for (std::size_t i = 0; i < points_num; ++i) r_state.positions[i] = positions[i].cast<float>();
   r_state.tangents.resize(points_num);
   r_state.rotations.resize(points_num);
+  r_state.rotations_precise.resize(points_num);
   r_state.extensions.resize(guides_num);
   if (twist.empty()) {
     r_state.twist.clear();
@@ -357,7 +355,7 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3f> position
       frames.resize(pts.size);
       double s = 0.0;
       for (int j = 0; j < pts.size; ++j) {
-        p[j] = positions[pts.start + j].cast<double>();
+        p[j] = positions[pts.start + j];
         if (j > 0) s += (p[j] - p[j - 1]).norm();
         arc[j] = s;
       }
@@ -365,7 +363,9 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3f> position
       compute_tangents(p, length, t);
       if (use_orient) {
         for (int j = 0; j < pts.size; ++j) {
-          r_state.rotations[pts.start + j] = (orient[pts.start + j] * rest.orient[pts.start + j].conjugate()).normalized();
+          const Quatf q = (orient[pts.start + j] * rest.orient[pts.start + j].conjugate()).normalized();
+          r_state.rotations[pts.start + j] = q;
+          r_state.rotations_precise[pts.start + j] = q.cast<double>();
         }
       } else {
         // Best-fit rotation of the neighbourhood's roots and root tangents.
@@ -374,7 +374,7 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3f> position
         for (int k = rest.neighbor_offsets[g]; k < rest.neighbor_offsets[g + 1]; ++k) {
           const int o = rest.neighbors[k];
           c_rest += rest.state.positions[rest.offsets[o]].cast<double>();
-          c_anim += positions[rest.offsets[o]].cast<double>();
+          c_anim += positions[rest.offsets[o]];
           ++n;
         }
         c_rest /= n;
@@ -385,13 +385,13 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3f> position
           const int o = rest.neighbors[k];
           const int root = rest.offsets[o];
           const Vec3d r = rest.state.positions[root].cast<double>() - c_rest;
-          const Vec3d ra = positions[root].cast<double>() - c_anim;
+          const Vec3d ra = positions[root] - c_anim;
           cov += ra * r.transpose();
           // Root tangent of the neighbour, at rest and now.
           const Vec3d t_rest = rest.frames[root].col(0);
           const Vec3d t_anim =
               o == g ? t[0]
-                     : (positions[std::min(root + 1, rest.offsets[o + 1] - 1)] - positions[root]).cast<double>().normalized();
+                     : (positions[std::min(root + 1, rest.offsets[o + 1] - 1)] - positions[root]).normalized();
           if (t_anim.allFinite()) cov += lambda * t_anim * t_rest.transpose();
         }
         Eigen::JacobiSVD<Mat3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -419,11 +419,13 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3f> position
         frames[0] = align * f0;
         frames[0].col(0) = to;
         propagate_frames(p, t, length, frames);
-        Quatf previous = Quatf::Identity();
+        Eigen::Quaterniond previous = Eigen::Quaterniond::Identity();
         for (int j = 0; j < pts.size; ++j) {
-          Quatf q = to_quat(frames[j] * rest.frames[pts.start + j].transpose());
+          Eigen::Quaterniond q(Mat3d(frames[j] * rest.frames[pts.start + j].transpose()));
+          q.normalize();
           if (j > 0 && q.coeffs().dot(previous.coeffs()) < 0) q.coeffs() = -q.coeffs();
-          r_state.rotations[pts.start + j] = q;
+          r_state.rotations_precise[pts.start + j] = q;
+          r_state.rotations[pts.start + j] = q.cast<float>();
           previous = q;
         }
       }
@@ -476,7 +478,9 @@ void prepare_guides_anim(const GuideRest& rest, const CurveSet& guides_anim, con
       if (!rest.twist.empty()) twist[i] -= rest.twist[i];  // anim minus rest
     }
   }
-  prepare_guides_state(rest, guides_anim.positions(), orient, twist, params, r_state, r_warnings);
+  std::vector<Vec3d> positions(guides_anim.points_num());
+  for (int i = 0; i < guides_anim.points_num(); ++i) positions[i] = guides_anim.positions()[i].cast<double>();
+  prepare_guides_state(rest, positions, orient, twist, params, r_state, r_warnings);
 }
 
 GuideSample sample_guide(const GuideRest& rest, const GuideState& state, int g, float u) {

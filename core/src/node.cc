@@ -112,7 +112,15 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
                      " points, the rest skin " + std::to_string(skin_rest->points_num()));
   }
   prepare_guides_anim(s.guides, guides_anim, s.params, ws.state, &r.warnings);
+  const auto motion_start = std::chrono::steady_clock::now();
+  compute_guide_motion(s.guides, guides_anim, ws.state, s.params, ws.motion_workspace, ws.motion, &r.warnings);
+  r.velocity = ws.motion.mode;
+  r.stats.velocity_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - motion_start).count();
+  const bool moving = r.velocity != VelocityMode::None;
+  const bool accelerating = r.velocity == VelocityMode::Centred;
   ws.positions.resize(groom_rest.points_num());
+  if (moving) ws.velocity.resize(groom_rest.points_num());
+  if (accelerating) ws.acceleration.resize(groom_rest.points_num());
   std::span<const Vec3f> targets;
   if (has_skin) {
     ws.root_targets.resize(groom_rest.curves_num());
@@ -120,10 +128,12 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
     targets = ws.root_targets;
   }
   DeformStats stats;
-  deform_groom(groom_rest, s.capture, s.binding, s.guides, ws.state, s.params, targets, ws.positions, &stats);
+  deform_groom(groom_rest, s.capture, s.binding, s.guides, ws.state, s.params, targets, ws.positions, &stats,
+               moving ? &ws.motion : nullptr, ws.velocity, ws.acceleration);
   if (!s.skin_curves.empty()) {
     skin_deform_curves(groom_rest, *skin_rest, skin_rest->positions(), skin_anim, s.skin, s.skin_curves,
                        ws.positions);
+    if (moving) r.warnings.push_back("curves moved with the skin get v = 0 (the skin carries no velocity)");
   }
   // Output 1: the template with the deformed positions of its curves.
   if (r.deformed.curves_num() != s.deformed_template.curves_num() ||
@@ -137,12 +147,39 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
     std::copy_n(ws.positions.data() + pts.start, pts.size, out.data() + at);
     at += pts.size;
   }
+  const auto gather_vectors = [&](const char* name, const std::vector<Vec3f>& all) {
+    Attribute* a = r.deformed.point_attributes().find_for_write(name);
+    if (a == nullptr) {
+      a = &r.deformed.point_attributes().add(name, AttrType::Float32, 3);
+      a->set_qualifier("vector");
+    }
+    std::span<float> values = a->values_for_write<float>();
+    int p = 0;
+    for (const int c : s.output_curves) {
+      for (const int i : groom_rest.points(c)) {
+        values[3 * p] = all[i].x();
+        values[3 * p + 1] = all[i].y();
+        values[3 * p + 2] = all[i].z();
+        ++p;
+      }
+    }
+  };
+  if (moving) {
+    gather_vectors("v", ws.velocity);
+  } else {
+    r.deformed.point_attributes().remove("v");
+  }
+  if (accelerating) {
+    gather_vectors("accel", ws.acceleration);
+  } else {
+    r.deformed.point_attributes().remove("accel");
+  }
   r.stats.max_segment_error = stats.max_segment_error;
   r.stats.max_tightening_move = stats.max_tightening_move;
   if (s.params.debug != DebugMode::None) {
     r.debug = build_debug_geometry(s, groom_rest, guides_rest, guides_anim, ws.state, ws.positions);
   }
-  r.stats.deform_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.stats.deform_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() - r.stats.velocity_s;
 }
 
 CurveSet build_debug_geometry(const NodeSetup& s, const CurveSet& groom_rest,

@@ -140,11 +140,11 @@ class GuideSim {
           x_[i] = target;
           continue;
         }
-        const Vec3f velocity = (x_[i] - prev_[i]) * 0.96f;
+        const Vec3f velocity = (x_[i] - prev_[i]) * 0.9f;
         prev_[i] = x_[i];
         Vec3f next = x_[i] + velocity + gravity * dt * dt;
         const float u = float(j) / float(pts.size - 1);
-        const float k = 0.12f * (1.0f - u) + 0.025f;
+        const float k = 0.1f * (1.0f - u) + 0.04f;
         next += k * (target - next);
         x_[i] = next;
       }
@@ -249,7 +249,7 @@ DemoScene make_demo_scene(const DemoSceneOptions& o) {
 
   // Animation: simulate with substeps, sample frames 0..frames+1, difference for v and accel.
   const double h = 1.0 / o.fps;
-  const int substeps = 4;
+  const int substeps = 8;
   GuideSim sim(scene.guides_rest);
   std::vector<std::vector<Vec3f>> samples;
   for (int warm = 0; warm < 24 * substeps; ++warm) sim.step(head_motion(0.0), float(h / substeps));

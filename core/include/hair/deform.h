@@ -11,6 +11,7 @@
 
 #include "hair/capture.h"
 #include "hair/guides.h"
+#include "hair/velocity.h"
 
 namespace hair {
 
@@ -39,11 +40,14 @@ struct DeformStats {
 /// Deforms every captured curve of `groom_rest` to the guides' state `anim` into
 /// `r_positions` (`groom_rest.points_num()` entries); uncaptured curves are copied at rest.
 /// `root_targets`, when not empty, holds per curve the animated skin attachment point its root
-/// is moved to (SPEC §5.1).
+/// is moved to (SPEC §5.1). With `motion` (mode not None) the point velocities go to
+/// `r_velocity` and, when the guides had `accel` and `r_acceleration` is not empty, the
+/// accelerations too (SPEC §6); uncaptured curves get zero.
 void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Binding& binding,
                   const GuideRest& guides, const GuideState& anim, const Params& params,
                   std::span<const Vec3f> root_targets, std::span<Vec3f> r_positions,
-                  DeformStats* r_stats = nullptr);
+                  DeformStats* r_stats = nullptr, const GuideMotion* motion = nullptr,
+                  std::span<Vec3f> r_velocity = {}, std::span<Vec3f> r_acceleration = {});
 
 /// The blended guide of one curve, sampled at its points (for debug output and tests):
 /// positions at rest and in `anim`, and per point whether any guide was read past its tip.

@@ -41,6 +41,8 @@ struct GuideState {
   std::vector<Vec3f> positions;
   std::vector<Vec3f> tangents;
   std::vector<Quatf> rotations;
+  /// The same rotations in double precision, for the finite differences of the velocity pass.
+  std::vector<Eigen::Quaterniond> rotations_precise;
   std::vector<float> twist;
   std::vector<GuideExtension> extensions;
   /// Extension tables: (σ, dσ/de) pairs.
@@ -91,8 +93,9 @@ void prepare_guides_anim(const GuideRest& rest, const CurveSet& guides_anim, con
                          GuideState& r_state, std::vector<std::string>* r_warnings = nullptr);
 
 /// Same for any positions of the guides' points (used for the reconstructed neighbouring times
-/// of the velocity pass). `orient` and `twist` may be empty.
-void prepare_guides_state(const GuideRest& rest, std::span<const Vec3f> positions,
+/// of the velocity pass, whose finite differences need the positions in double precision).
+/// `orient` and `twist` may be empty.
+void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> positions,
                           std::span<const Quatf> orient, std::span<const float> twist,
                           const Params& params, GuideState& r_state,
                           std::vector<std::string>* r_warnings = nullptr);

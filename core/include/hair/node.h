@@ -15,6 +15,7 @@
 #include "hair/mesh.h"
 #include "hair/params.h"
 #include "hair/skin.h"
+#include "hair/velocity.h"
 
 namespace hair {
 
@@ -56,10 +57,17 @@ struct FrameWorkspace {
   GuideState state;
   std::vector<Vec3f> positions;
   std::vector<Vec3f> root_targets;
+  MotionWorkspace motion_workspace;
+  GuideMotion motion;
+  std::vector<Vec3f> velocity;
+  std::vector<Vec3f> acceleration;
 };
 
 struct FrameStats {
+  /// Seconds for guide preparation and deformation (velocity blending included).
   double deform_s = 0.0;
+  /// Seconds for reconstructing the neighbouring guide states and their motion.
+  double velocity_s = 0.0;
   double max_segment_error = 0.0;
   double max_tightening_move = 0.0;
 };
@@ -69,6 +77,9 @@ struct FrameResult {
   CurveSet deformed;
   /// Output 3: debug geometry (empty unless params.debug is set).
   CurveSet debug;
+  /// What the velocity pass did; with anything but None, `deformed` carries point `v` (and
+  /// `accel` when Centred).
+  VelocityMode velocity = VelocityMode::None;
   FrameStats stats;
   std::vector<std::string> warnings;
 };

@@ -1,0 +1,134 @@
+#include "hair/velocity.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "parallel.h"
+
+namespace hair {
+namespace {
+
+/// Principal rotation vector of a unit quaternion (angle in [0, pi] times the axis).
+Vec3d log_rotation(Eigen::Quaterniond q) {
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  const double s = q.vec().norm();
+  if (s < 1e-12) return 2.0 * q.vec();
+  const double angle = 2.0 * std::atan2(s, q.w());
+  return q.vec() * (angle / s);
+}
+
+bool read_vectors(const CurveSet& curves, const char* name, std::vector<Vec3f>& r_values) {
+  const Attribute* a = curves.point_attributes().find(name);
+  if (a == nullptr || a->is_array() || !a->is_numeric() || a->tuple_size() != 3) return false;
+  r_values.resize(curves.points_num());
+  for (int i = 0; i < curves.points_num(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      r_values[i][c] = a->type() == AttrType::Float32 ? a->values<float>()[3 * i + c]
+                       : a->type() == AttrType::Float64 ? static_cast<float>(a->values<double>()[3 * i + c])
+                                                        : 0.0f;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+const char* velocity_mode_name(VelocityMode mode) {
+  switch (mode) {
+    case VelocityMode::None: return "none";
+    case VelocityMode::Backward: return "backward";
+    case VelocityMode::Centred: return "centred";
+  }
+  return "none";
+}
+
+void compute_guide_motion(const GuideRest& rest, const CurveSet& guides_anim,
+                          const GuideState& anim, const Params& params, MotionWorkspace& ws,
+                          GuideMotion& m, std::vector<std::string>* r_warnings) {
+  if (!read_vectors(guides_anim, "v", m.velocity)) {
+    m.mode = VelocityMode::None;
+    return;
+  }
+  const bool centred = read_vectors(guides_anim, "accel", m.acceleration);
+  m.mode = centred ? VelocityMode::Centred : VelocityMode::Backward;
+  const int points = guides_anim.points_num();
+  if (!centred) m.acceleration.assign(points, Vec3f::Zero());
+  const double h = 1.0 / params.fps;
+  const auto p = guides_anim.positions();
+
+  // Neighbouring states by the same frame code as the positions (orient and twist as now).
+  std::vector<Quatf> orient;
+  if (!rest.orient.empty()) {
+    // The rotation comes from the orient attribute: it has no neighbouring values, so the
+    // frames at t +- h use the current orient (angular velocity from twist_rate only).
+    orient = std::vector<Quatf>(anim.rotations.size());
+    for (std::size_t i = 0; i < orient.size(); ++i) orient[i] = anim.rotations[i] * rest.orient[i];
+  }
+  ws.positions.resize(points);
+  for (int i = 0; i < points; ++i) {
+    ws.positions[i] = p[i].cast<double>() - h * m.velocity[i].cast<double>();
+    if (centred) ws.positions[i] += 0.5 * h * h * m.acceleration[i].cast<double>();
+  }
+  prepare_guides_state(rest, ws.positions, orient, anim.twist, params, ws.minus);
+  if (centred) {
+    for (int i = 0; i < points; ++i) {
+      ws.positions[i] = p[i].cast<double>() + h * m.velocity[i].cast<double>() +
+                        0.5 * h * h * m.acceleration[i].cast<double>();
+    }
+    prepare_guides_state(rest, ws.positions, orient, anim.twist, params, ws.plus);
+  }
+
+  std::vector<float> twist_rate;
+  if (const Attribute* a = guides_anim.point_attributes().find("twist_rate");
+      a != nullptr && a->is_numeric() && !a->is_array() && a->tuple_size() == 1) {
+    twist_rate.resize(points);
+    for (int i = 0; i < points; ++i) {
+      twist_rate[i] = a->type() == AttrType::Float32 ? a->values<float>()[i] : static_cast<float>(a->values<double>()[i]);
+    }
+  }
+  m.angular_velocity.assign(points, Vec3f::Zero());
+  m.angular_acceleration.assign(points, Vec3f::Zero());
+  std::vector<std::uint8_t> aliased(rest.guides_num(), 0);
+  const double hd = 1.0 / params.fps;
+  parallel_for(rest.guides_num(), 16, [&](int begin, int end) {
+    for (int g = begin; g < end; ++g) {
+      if (rest.degenerate[g]) continue;
+      for (const int i : rest.points(g)) {
+        const Eigen::Quaterniond& q = anim.rotations_precise[i];
+        const Eigen::Quaterniond& qm = ws.minus.rotations_precise[i];
+        const Vec3d back = log_rotation(q * qm.conjugate());
+        Vec3d w;
+        double largest;
+        if (centred) {
+          const Eigen::Quaterniond& qp = ws.plus.rotations_precise[i];
+          const Vec3d across = log_rotation(qp * qm.conjugate());
+          const Vec3d ahead = log_rotation(qp * q.conjugate());
+          w = across / (2.0 * hd);
+          m.angular_acceleration[i] = ((ahead - back) / (hd * hd)).cast<float>();
+          largest = across.norm();
+        } else {
+          w = back / hd;
+          largest = back.norm();
+        }
+        if (!twist_rate.empty()) w += double(twist_rate[i]) * anim.tangents[i].cast<double>();
+        m.angular_velocity[i] = w.cast<float>();
+        if (largest > std::numbers::pi - 0.1) aliased[g] = 1;
+      }
+    }
+  });
+  if (r_warnings != nullptr) {
+    std::string list;
+    int count = 0;
+    for (int g = 0; g < rest.guides_num(); ++g) {
+      if (!aliased[g]) continue;
+      if (count < 10) list += (count ? ", " : "") + std::to_string(g);
+      ++count;
+    }
+    if (count > 0) {
+      r_warnings->push_back("guides turn by more than pi - 0.1 between neighbouring frames (angular "
+                            "velocity aliases): " + list + (count > 10 ? " and " + std::to_string(count - 10) + " more" : ""));
+    }
+  }
+}
+
+}  // namespace hair

@@ -1,0 +1,201 @@
+#include "hair/velocity.h"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "hair/deform.h"
+#include "hair/node.h"
+#include "hair/scene/demo_scene.h"
+#include "patch_scene.h"
+
+namespace hair {
+namespace {
+
+/// The patch guides spun rigidly about the z axis through `centre` by angle w t, with the
+/// analytic v = w x r and, optionally, accel = w x (w x r).
+CurveSet spun(const CurveSet& rest, const Vec3f& centre, float omega, float t, bool with_accel) {
+  const Eigen::Matrix3f r = Eigen::AngleAxisf(omega * t, Vec3f::UnitZ()).toRotationMatrix();
+  CurveSet out = test::transformed(rest, r, centre - r * centre);
+  const Vec3f w(0, 0, omega);
+  std::vector<float> v, a;
+  for (const Vec3f& p : out.positions()) {
+    const Vec3f arm = p - centre;
+    const Vec3f vel = w.cross(arm);
+    const Vec3f acc = w.cross(vel);
+    v.insert(v.end(), {vel.x(), vel.y(), vel.z()});
+    a.insert(a.end(), {acc.x(), acc.y(), acc.z()});
+  }
+  out.point_attributes().add("v", AttrType::Float32, 3).set_values(std::move(v));
+  if (with_accel) out.point_attributes().add("accel", AttrType::Float32, 3).set_values(std::move(a));
+  return out;
+}
+
+struct VelocityRun {
+  std::vector<Vec3f> positions, velocity, acceleration;
+  VelocityMode mode;
+};
+
+VelocityRun run(const CurveSet& groom, const CurveSet& guides, const CurveSet& anim, const Params& p) {
+  const Capture capture = capture_guides(groom, guides, p);
+  const GuideRest rest = prepare_guides_rest(guides, capture, p);
+  const Binding binding = bind_groom(groom, capture, rest, p);
+  GuideState state;
+  prepare_guides_anim(rest, anim, p, state);
+  MotionWorkspace ws;
+  GuideMotion motion;
+  compute_guide_motion(rest, anim, state, p, ws, motion);
+  VelocityRun out;
+  out.mode = motion.mode;
+  out.positions.resize(groom.points_num());
+  out.velocity.resize(groom.points_num());
+  out.acceleration.resize(groom.points_num());
+  deform_groom(groom, capture, binding, rest, state, p, {}, out.positions, nullptr, &motion, out.velocity,
+               out.acceleration);
+  return out;
+}
+
+/// Largest |a - b| over the largest |b|.
+double relative_error(std::span<const Vec3f> a, std::span<const Vec3f> b) {
+  double worst = 0.0, scale = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    worst = std::max(worst, double((a[i] - b[i]).norm()));
+    scale = std::max(scale, double(b[i].norm()));
+  }
+  return worst / scale;
+}
+
+// SPEC §6: with the per-frame angle phi = |w| h, the centred reconstruction gets w to phi^2 / 6
+// relative, the backward one to phi. Both are checked at a fast spin (phi = 0.083) against those
+// bounds, and at a slow one (phi = 0.021, phi^2 / 6 = 7e-5) against the absolute 1e-4 / 1e-3.
+TEST(Velocity, RigidSpinMatchesTheAnalyticMotion) {
+  const CurveSet guides = test::patch_guides(6, 16, 4.0f, 5);
+  const CurveSet groom = test::patch_groom(6, 300, 20, 4.0f, 6);
+  const Vec3f centre(2.5f, 2.5f, 0.0f);
+  Params p;
+  p.fps = 24.0;
+  for (const float omega : {2.0f, 0.5f}) {
+    const double phi = omega / p.fps;
+    for (const bool centred : {true, false}) {
+      SCOPED_TRACE(std::string(centred ? "centred" : "backward") + ", omega " + std::to_string(omega));
+      const VelocityRun r = run(groom, guides, spun(guides, centre, omega, 0.3f, centred), p);
+      ASSERT_EQ(r.mode, centred ? VelocityMode::Centred : VelocityMode::Backward);
+      std::vector<Vec3f> v_expected, a_expected;
+      const Vec3f w(0, 0, omega);
+      for (const Vec3f& x : r.positions) {
+        v_expected.push_back(w.cross(x - centre));
+        a_expected.push_back(w.cross(w.cross(x - centre)));
+      }
+      const double v_error = relative_error(r.velocity, v_expected);
+      std::printf("  omega %.1f (phi %.4f) %s: relative v error %.3g\n", omega, phi,
+                  centred ? "centred" : "backward", v_error);
+      if (centred) {
+        const double a_error = relative_error(r.acceleration, a_expected);
+        std::printf("  omega %.1f (phi %.4f) centred: relative accel error %.3g\n", omega, phi, a_error);
+        EXPECT_LT(v_error, phi * phi / 6.0);
+        if (phi * phi / 6.0 < 1e-4) {
+          EXPECT_LT(v_error, 1e-4);
+          EXPECT_LT(a_error, 1e-3);
+        }
+      } else {
+        // Backward: the frame at t - h comes from x - h v, which moves every point along its
+        // tangent instead of its circle. The root's best-fit rotation is atan(phi) instead of
+        // phi (relative error ~ phi^2 / 3), but the reconstructed guide is also sheared: its
+        // points are displaced by h |v| phi / 2 ~ phi^2 r / 2 off the rotated guide, which tilts
+        // the frames along it by O(phi) relative to the rotation per frame. The error is
+        // therefore first order, |dv| / |v| <= c phi with c < 1: the SPEC's bound phi.
+        EXPECT_LT(v_error, phi);
+      }
+    }
+  }
+}
+
+TEST(Velocity, TranslateUsesTheBlendedGuideVelocity) {
+  const CurveSet guides = test::patch_guides(5, 12, 3.0f, 2);
+  const CurveSet groom = test::patch_groom(5, 200, 16, 3.0f, 3);
+  Params p;
+  p.mode = DeformMode::Translate;
+  CurveSet anim = spun(guides, Vec3f(2, 2, 0), 1.5f, 0.2f, true);
+  const VelocityRun r = run(groom, guides, anim, p);
+  // Expected: the blend of the guides' v at the same parameters, with the same weights.
+  const Capture capture = capture_guides(groom, guides, p);
+  const GuideRest rest = prepare_guides_rest(guides, capture, p);
+  const Binding binding = bind_groom(groom, capture, rest, p);
+  const auto v = anim.point_attributes().find("v")->values<float>();
+  for (int c = 0; c < groom.curves_num(); ++c) {
+    const auto ids = capture.guides_of(c);
+    const auto weights = capture.weights_of(c);
+    for (const int j : groom.points(c)) {
+      Vec3f expected = Vec3f::Zero();
+      for (std::size_t i = 0; i < ids.size(); ++i) {
+        const IndexRange gp = rest.points(ids[i]);
+        const float u = binding.arc_length[j] / rest.length[ids[i]];
+        if (u >= 1.0f) {
+          // Past the tip: v_tip + w x d, with w from the (rigid) spin.
+          const Vec3f tip_v(v[3 * gp.last()], v[3 * gp.last() + 1], v[3 * gp.last() + 2]);
+          const Vec3f d = sample_guide(rest, GuideState(), ids[i], 0.0f).position;  // unused
+          (void)d;
+          expected = Vec3f::Constant(NAN);
+          break;
+        }
+        const float* us = rest.u.data() + gp.start;
+        int k = static_cast<int>(std::upper_bound(us, us + gp.size, u) - us) - 1;
+        k = std::clamp(k, 0, gp.size - 2);
+        const float f = (u - us[k]) / (us[k + 1] - us[k]);
+        const int a = gp.start + k;
+        const Vec3f va(v[3 * a], v[3 * a + 1], v[3 * a + 2]);
+        const Vec3f vb(v[3 * a + 3], v[3 * a + 4], v[3 * a + 5]);
+        expected += weights[i] * (va + f * (vb - va));
+      }
+      if (!expected.allFinite()) continue;  // extension readings are covered by the spin test
+      EXPECT_LT((r.velocity[j] - expected).norm(), 1e-5f * (1.0f + expected.norm())) << "curve " << c;
+    }
+  }
+}
+
+TEST(Velocity, NoVOnTheGuidesMeansNoVelocity) {
+  const CurveSet guides = test::patch_guides(3, 8, 2.0f, 2);
+  const CurveSet groom = test::patch_groom(3, 20, 8, 2.0f, 3);
+  const VelocityRun r = run(groom, guides, guides, Params());
+  EXPECT_EQ(r.mode, VelocityMode::None);
+}
+
+TEST(Velocity, AgreesWithFiniteDifferencesOfTheDemoAnimation) {
+  scene::DemoSceneOptions o;
+  o.curves = 4000;
+  o.guides = 60;
+  o.frames = 5;
+  const scene::DemoScene s = scene::make_demo_scene(o);
+  Params p;
+  p.fps = s.fps;
+  const NodeSetup setup = setup_node(s.groom, s.guides_rest, nullptr, p);
+  FrameWorkspace ws;
+  FrameResult results[3];
+  for (int f = 0; f < 3; ++f) {
+    cook_frame(setup, s.groom, s.guides_rest, s.guides_anim[f + 1], nullptr, {}, ws, results[f]);
+  }
+  ASSERT_EQ(results[1].velocity, VelocityMode::Centred);
+  const auto p_prev = results[0].deformed.positions();
+  const auto p_next = results[2].deformed.positions();
+  const auto v = results[1].deformed.point_attributes().find("v")->values<float>();
+  double sum2 = 0.0, ref2 = 0.0, worst = 0.0, scale = 0.0;
+  for (std::size_t i = 0; i < p_prev.size(); ++i) {
+    const Vec3f fd = (p_next[i] - p_prev[i]) * float(p.fps / 2.0);
+    const Vec3f vi(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+    sum2 += (vi - fd).squaredNorm();
+    ref2 += fd.squaredNorm();
+    worst = std::max(worst, double((vi - fd).norm()));
+    scale = std::max(scale, double(fd.norm()));
+  }
+  const double rms = std::sqrt(sum2 / ref2);
+  const double max_rel = worst / scale;
+  std::printf("  demo frame 3: v vs centred difference of deformed positions: RMS relative %.4f, "
+              "max relative %.4f (%zu points)\n", rms, max_rel, p_prev.size());
+  // Stated tolerance: the difference quotient itself has O(h^2) error and includes the sliding
+  // of length preservation, which v leaves out by design (SPEC §6).
+  EXPECT_LT(rms, 0.05);
+  EXPECT_LT(max_rel, 0.25);
+}
+
+}  // namespace
+}  // namespace hair
