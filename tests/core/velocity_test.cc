@@ -130,11 +130,7 @@ TEST(Velocity, TranslateUsesTheBlendedGuideVelocity) {
       for (std::size_t i = 0; i < ids.size(); ++i) {
         const IndexRange gp = rest.points(ids[i]);
         const float u = binding.arc_length[j] / rest.length[ids[i]];
-        if (u >= 1.0f) {
-          // Past the tip: v_tip + w x d, with w from the (rigid) spin.
-          const Vec3f tip_v(v[3 * gp.last()], v[3 * gp.last() + 1], v[3 * gp.last() + 2]);
-          const Vec3f d = sample_guide(rest, GuideState(), ids[i], 0.0f).position;  // unused
-          (void)d;
+        if (u >= 1.0f) {  // past the tip v also has w x d: covered by the spin test
           expected = Vec3f::Constant(NAN);
           break;
         }
@@ -160,13 +156,9 @@ TEST(Velocity, NoVOnTheGuidesMeansNoVelocity) {
   EXPECT_EQ(r.mode, VelocityMode::None);
 }
 
-TEST(Velocity, AgreesWithFiniteDifferencesOfTheDemoAnimation) {
-  scene::DemoSceneOptions o;
-  o.curves = 4000;
-  o.guides = 60;
-  o.frames = 5;
-  const scene::DemoScene s = scene::make_demo_scene(o);
-  Params p;
+/// Compares the transferred v of frame 3 of the demo animation with the centred difference of
+/// the positions our own deformer gives at frames 2 and 4; returns {RMS, max} relative error.
+std::pair<double, double> demo_velocity_error(const scene::DemoScene& s, Params p) {
   p.fps = s.fps;
   const NodeSetup setup = setup_node(s.groom, s.guides_rest, nullptr, p);
   FrameWorkspace ws;
@@ -174,7 +166,7 @@ TEST(Velocity, AgreesWithFiniteDifferencesOfTheDemoAnimation) {
   for (int f = 0; f < 3; ++f) {
     cook_frame(setup, s.groom, s.guides_rest, s.guides_anim[f + 1], nullptr, {}, ws, results[f]);
   }
-  ASSERT_EQ(results[1].velocity, VelocityMode::Centred);
+  EXPECT_EQ(results[1].velocity, VelocityMode::Centred);
   const auto p_prev = results[0].deformed.positions();
   const auto p_next = results[2].deformed.positions();
   const auto v = results[1].deformed.point_attributes().find("v")->values<float>();
@@ -187,14 +179,32 @@ TEST(Velocity, AgreesWithFiniteDifferencesOfTheDemoAnimation) {
     worst = std::max(worst, double((vi - fd).norm()));
     scale = std::max(scale, double(fd.norm()));
   }
-  const double rms = std::sqrt(sum2 / ref2);
-  const double max_rel = worst / scale;
-  std::printf("  demo frame 3: v vs centred difference of deformed positions: RMS relative %.4f, "
-              "max relative %.4f (%zu points)\n", rms, max_rel, p_prev.size());
-  // Stated tolerance: the difference quotient itself has O(h^2) error and includes the sliding
-  // of length preservation, which v leaves out by design (SPEC §6).
-  EXPECT_LT(rms, 0.05);
-  EXPECT_LT(max_rel, 0.25);
+  return {std::sqrt(sum2 / ref2), worst / scale};
+}
+
+// The demo's guides carry v and accel from their own simulation trail, so the reconstruction of
+// t +- h is exact and what remains is the transport model itself. Two things are left out of v
+// by design (SPEC §3, §6): the re-fit of the polynomial extension from frame to frame (the
+// extension is carried rigidly from the tip), and the sliding of length preservation.
+TEST(Velocity, AgreesWithFiniteDifferencesOfTheDemoAnimation) {
+  scene::DemoSceneOptions o;
+  o.curves = 4000;
+  o.guides = 60;
+  o.frames = 5;
+  const scene::DemoScene s = scene::make_demo_scene(o);
+  Params rigid;  // no re-fit, no sliding: v must match the difference quotient closely
+  rigid.mode = DeformMode::SwingPinned;
+  rigid.extrapolation = Extrapolation::Linear;
+  const auto [rigid_rms, rigid_max] = demo_velocity_error(s, rigid);
+  const auto [default_rms, default_max] = demo_velocity_error(s, Params());
+  std::printf("  demo frame 3, v vs centred difference of deformed positions (%d curves):\n"
+              "    swing_pinned, linear extension: RMS relative %.4f, max relative %.4f\n"
+              "    defaults (swing_slide, polynomial): RMS relative %.4f, max relative %.4f\n",
+              s.groom.curves_num(), rigid_rms, rigid_max, default_rms, default_max);
+  EXPECT_LT(rigid_rms, 0.01);
+  EXPECT_LT(rigid_max, 0.1);
+  EXPECT_LT(default_rms, 0.15);
+  EXPECT_LT(default_max, 1.0);
 }
 
 }  // namespace
