@@ -10,6 +10,7 @@
 
 #include "hair/deform.h"
 #include "hair/node.h"
+#include "hair/velocity.h"
 #include "hair/scene/demo_scene.h"
 
 namespace {
@@ -78,6 +79,25 @@ void BM_Deform(benchmark::State& state) {
   set_counters(state);
 }
 
+/// swing_slide with v and accel transferred (the guides carry both).
+void BM_Velocity(benchmark::State& state) {
+  Fixture& f = fixture();
+  Params p = f.params;
+  p.mode = DeformMode::SwingSlide;
+  const CurveSet& anim = f.scene.guides_anim[1];
+  static MotionWorkspace ws;
+  static GuideMotion motion;
+  static std::vector<Vec3f> v(f.out.size()), a(f.out.size());
+  for (auto _ : state) {
+    prepare_guides_anim(f.rest, anim, p, f.state);
+    compute_guide_motion(f.rest, anim, f.state, p, ws, motion);
+    deform_groom(f.scene.groom, f.capture, f.binding, f.rest, f.state, p, {}, f.out, nullptr, &motion, v, a);
+    benchmark::DoNotOptimize(v.data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state);
+}
+
 /// Copies per point as many bytes as the deformer must touch (16 read: offset + arc length;
 /// written in place of 12), as the hardware floor for the same traffic.
 void BM_StreamCopy(benchmark::State& state) {
@@ -108,6 +128,7 @@ BENCHMARK(BM_Deform)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);
+BENCHMARK(BM_Velocity)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_StreamCopy)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_PeakMemory)->Iterations(1);
 

@@ -1,15 +1,8 @@
 #!/usr/bin/env bash
-# The main job: set-up, release build, then the demo. Until the deformer lands this describes
-# and converts a real groom (the TressFX ratboy mohawk) into out/demo.
+# The main job: installs what is missing, builds the release tools and runs the built-in demo
+# (50,000 curves, 48 frames) into out/demo, or the folder given as the first argument.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
 out=${1:-out/demo}
-mkdir -p "$out"
-hairdeform=build/release/apps/hairdeform
-groom=../shared/data/tressfx_ratboy/Ratboy_mohawk.tfx
-"$hairdeform" info "$groom"
-"$hairdeform" convert "$groom" "$out/ratboy_mohawk.bgeo.sc"
-"$hairdeform" convert "$groom" "$out/ratboy_mohawk.vtp"
-"$hairdeform" params > "$out/params.json"
-echo "demo: wrote $out/ratboy_mohawk.bgeo.sc, $out/ratboy_mohawk.vtp and $out/params.json"
+build/release/apps/hairdeform demo --out "$out"

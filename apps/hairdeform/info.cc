@@ -110,13 +110,15 @@ std::string to_text(const ordered_json& j) {
   if (j.contains("attributes") && !j["attributes"].empty()) {
     out << "  attributes\n";
     for (const auto& a : j["attributes"]) {
-      std::string type = a["type"].get<std::string>();
-      if (a["size"].get<int>() > 1) type += "[" + std::to_string(a["size"].get<int>()) + "]";
-      if (a["array"].get<bool>()) type += " array";
+      // Formatted with snprintf: GCC 12 warns falsely (-Wrestrict) on string concatenation here.
+      char type[64];
+      const int size = a["size"].get<int>();
+      std::snprintf(type, sizeof(type), size > 1 ? "%s[%d]%s" : "%s%.0d%s", a["type"].get<std::string>().c_str(),
+                    size > 1 ? size : 0, a["array"].get<bool>() ? " array" : "");
       char line[256];
       std::snprintf(line, sizeof(line), "    %-9s %-20s %-18s %s\n",
                     a["domain"].get<std::string>().c_str(), a["name"].get<std::string>().c_str(),
-                    type.c_str(), a["qualifier"].get<std::string>().c_str());
+                    type, a["qualifier"].get<std::string>().c_str());
       out << line;
     }
   }

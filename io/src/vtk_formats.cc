@@ -177,7 +177,7 @@ void write_vtp(const std::filesystem::path& path, const Geometry& g, double time
     writer->SetFileName(tmp.c_str());
     writer->SetInputData(poly);
     writer->SetDataModeToAppended();
-    writer->SetCompressorTypeToZLib();
+    writer->SetCompressorTypeToLZ4();  // several times faster than zlib; VTK and ParaView read it
     writer->SetHeaderTypeToUInt64();
     if (writer->Write() != 1) throw IoError(path, "VTK could not write the file");
   });

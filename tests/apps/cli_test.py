@@ -111,6 +111,138 @@ class Convert(unittest.TestCase):
             self.assertFalse(os.path.exists(os.path.join(d, "out.0003.geo")))
 
 
+class Deform(unittest.TestCase):
+    """The deformer end to end on a small built-in scene."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        cls.dir = cls.tmp.name
+        r = run("demo", "--out", os.path.join(cls.dir, "demo"), "--curves", "800", "--frames", "3")
+        if r.returncode != 0:
+            raise AssertionError(r.stderr)
+        cls.inputs = os.path.join(cls.dir, "demo", "inputs")
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def args(self, out, frames="1-3", *extra):
+        i = self.inputs
+        return ["deform", "--groom", os.path.join(i, "groom.bgeo.sc"),
+                "--guides-rest", os.path.join(i, "guides_rest.bgeo.sc"),
+                "--guides-anim", os.path.join(i, "guides_anim.$F4.bgeo.sc"), "--frames", frames,
+                "--out", os.path.join(out, "groom.$F4.bgeo.sc"), *extra]
+
+    def test_demo_wrote_every_output(self):
+        d = os.path.join(self.dir, "demo")
+        for name in ("groom.0003.bgeo.sc", "uncaptured.0003.bgeo.sc", "debug.0003.bgeo.sc",
+                     "vtk/groom.0003.vtp", "vtk/groom.pvd", "report.json", "inputs/skin_rest.obj"):
+            self.assertTrue(os.path.exists(os.path.join(d, name)), name)
+
+    def test_outputs_attributes_and_report(self):
+        out = os.path.join(self.dir, "plain")
+        report = os.path.join(out, "run.json")
+        r = run(*self.args(out), "--report", report)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        info = json.loads(run("info", "--json", os.path.join(out, "groom.0002.bgeo.sc")).stdout)
+        attrs = {(a["domain"], a["name"]): a for a in info["attributes"]}
+        self.assertEqual(attrs[("point", "v")]["qualifier"], "vector")
+        self.assertEqual(attrs[("point", "accel")]["qualifier"], "vector")
+        for name in ("id", "guides", "weights", "capture_iteration"):
+            self.assertIn(("primitive", name), attrs)
+        self.assertTrue(attrs[("primitive", "guides")]["array"])
+        with open(report) as f:
+            rep = json.load(f)
+        for key in ("version", "params", "capture", "frames", "velocity", "warnings"):
+            self.assertIn(key, rep)
+        self.assertEqual(rep["velocity"], "centred")
+        self.assertEqual(rep["capture"]["curves"], 800)
+        self.assertEqual(set(rep["capture"]["uncaptured"]), {"degenerate", "no_candidate"})
+        self.assertEqual([f["frame"] for f in rep["frames"]], [1, 2, 3])
+        for f in rep["frames"]:
+            for key in ("read_s", "deform_s", "velocity_s", "write_s", "max_segment_error", "max_tightening_move"):
+                self.assertIn(key, f)
+            self.assertLess(f["max_segment_error"], 1e-3)
+
+    def test_identical_for_any_thread_count(self):
+        outs = []
+        for threads in ("1", "2"):
+            out = os.path.join(self.dir, "threads" + threads)
+            r = run("--threads", threads, *self.args(out, "2"))
+            self.assertEqual(r.returncode, 0, r.stderr)
+            with open(os.path.join(out, "groom.0002.bgeo.sc"), "rb") as f:
+                outs.append(f.read())
+        self.assertEqual(outs[0], outs[1])
+
+    def test_missing_frame_keeps_finished_frames_and_names_the_file(self):
+        out = os.path.join(self.dir, "missing")
+        r = run(*self.args(out, "2-5"))
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("guides_anim.0004.bgeo.sc", r.stderr)
+        self.assertEqual(sorted(os.listdir(out)), ["groom.0002.bgeo.sc", "groom.0003.bgeo.sc"])
+
+    def test_guides_that_do_not_match_the_rest_guides(self):
+        out = os.path.join(self.dir, "topology")
+        bad = os.path.join(self.dir, "bad_guides.0001.bgeo.sc")
+        run("convert", os.path.join(self.inputs, "groom.bgeo.sc"), bad)
+        args = self.args(out, "1")
+        args[args.index("--guides-anim") + 1] = os.path.join(self.dir, "bad_guides.$F4.bgeo.sc")
+        r = run(*args)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("bad_guides.0001.bgeo.sc", r.stderr)
+        self.assertIn("curves", r.stderr)
+        self.assertFalse(os.path.exists(out) and os.listdir(out))
+
+    def test_non_finite_positions_name_file_and_line(self):
+        guides = os.path.join(self.dir, "nan_guides.0001.obj")
+        with open(guides, "w") as f:
+            f.write("v 0 0 0\nv 0 nan 1\nl 1 2\n")
+        args = self.args(os.path.join(self.dir, "nan"), "1")
+        args[args.index("--guides-anim") + 1] = os.path.join(self.dir, "nan_guides.$F4.obj")
+        r = run(*args)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("nan_guides.0001.obj: line 2", r.stderr)
+
+    def test_unknown_debug_ids_are_listed(self):
+        r = run(*self.args(os.path.join(self.dir, "dbg"), "1"), "--set", "debug=guide_selection",
+                "--set", "debug_ids=3,99999,123456")
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("99999, 123456", r.stderr)
+
+    def test_skin_mode_needs_a_skin(self):
+        r = run(*self.args(os.path.join(self.dir, "skin"), "1"), "--set", "uncaptured=skin")
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("skin", r.stderr)
+
+    def test_capture_and_prepare_write_their_attributes(self):
+        out = os.path.join(self.dir, "captured.bgeo.sc")
+        r = run("capture", "--groom", os.path.join(self.inputs, "groom.bgeo.sc"),
+                "--guides-rest", os.path.join(self.inputs, "guides_rest.bgeo.sc"), "--out", out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        names = {a["name"] for a in json.loads(run("info", "--json", out).stdout)["attributes"]}
+        self.assertTrue({"guides", "weights", "capture_iteration", "id"} <= names)
+        # The captured groom deforms exactly as capturing anew (only capture_iteration differs:
+        # SPEC says an existing capture reports 0).
+        points = []
+        for name, groom in (("recap_a", os.path.join(self.inputs, "groom.bgeo.sc")), ("recap_b", out)):
+            args = self.args(os.path.join(self.dir, name), "2")
+            args[args.index("--groom") + 1] = groom
+            args[args.index("--out") + 1] = os.path.join(self.dir, name, "groom.$F4.geo")
+            self.assertEqual(run(*args).returncode, 0)
+            with open(os.path.join(self.dir, name, "groom.0002.geo")) as f:
+                doc = json.load(f)
+            attributes = doc[doc.index("attributes") + 1]
+            points.append(attributes[attributes.index("pointattributes") + 1])
+        self.assertEqual(points[0], points[1])
+        prepared = os.path.join(self.dir, "prepared.geo")
+        r = run("prepare", "--groom", os.path.join(self.inputs, "groom.bgeo.sc"),
+                "--skin", os.path.join(self.inputs, "skin_rest.obj"), "--out", prepared)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        names = {a["name"] for a in json.loads(run("info", "--json", prepared).stdout)["attributes"]}
+        self.assertTrue({"skinprim", "skinprimuv"} <= names)
+
+
 class Params(unittest.TestCase):
     def test_prints_every_key_with_its_default(self):
         r = run("params")

@@ -45,7 +45,7 @@ Geometry read_tfxmesh(const std::filesystem::path& path, Warnings* r_warnings = 
 Geometry read_cyhair(const std::filesystem::path& path);
 Geometry read_cyhair_bytes(std::span<const std::uint8_t> bytes, const std::filesystem::path& path);
 
-/// Writes polylines, polygons and every attribute as VTK XML PolyData (`.vtp`, appended, zlib).
+/// Writes polylines, polygons and every attribute as VTK XML PolyData (`.vtp`, appended, LZ4).
 /// `time` is stored as the `TimeValue` field. Array attributes become fixed-width arrays padded
 /// with -1 (ints) or NaN (floats) plus a `<name>_count` array.
 void write_vtp(const std::filesystem::path& path, const Geometry& geometry, double time,

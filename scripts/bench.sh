@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Builds the benchmarks (Release) and prints the deformer's figures on the generated 150,000 x 32
+# groom with 1,000 guides: capture time, per-frame deform time per mode, velocity, points per
+# second, peak memory, and a stream copy of the same bytes as the hardware floor.
+# Usage: scripts/bench.sh [--json FILE] [--threads N]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+json_out=""
+threads=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --json) json_out="$2"; shift 2 ;;
+    --threads) threads="$2"; shift 2 ;;
+    *) echo "usage: scripts/bench.sh [--json FILE] [--threads N]" >&2; exit 2 ;;
+  esac
+done
+bash scripts/setup.sh
+cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DHAIR_BUILD_TESTS=OFF >/dev/null
+cmake --build build/release --target deform_bench >/dev/null
+raw=$(mktemp)
+trap 'rm -f "$raw"' EXIT
+cmd=(build/release/bench/deform_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+     --benchmark_format=json --benchmark_out="$raw" --benchmark_out_format=json)
+if [ -n "$threads" ]; then
+  taskset_cores=$(seq -s, 0 $((threads - 1)))
+  cmd=(taskset -c "$taskset_cores" "${cmd[@]}")
+fi
+"${cmd[@]}" >/dev/null
+python3 - "$raw" "$json_out" "$(nproc)" "${threads:-$(nproc)}" <<'PY'
+import json, sys
+raw, out, cores, threads = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+data = json.load(open(raw))
+med = {b["run_name"]: b for b in data["benchmarks"] if b.get("aggregate_name") == "median"}
+def ms(name):
+    b = med[name]
+    scale = {"ms": 1.0, "us": 1e-3, "ns": 1e-6, "s": 1e3}[b["time_unit"]]
+    return b["real_time"] * scale
+find = lambda prefix: next(k for k in med if k.startswith(prefix))
+deform = {m: ms(find(f"BM_Deform/mode:{i}")) for i, m in enumerate(["translate", "swing_pinned", "swing_slide"])}
+cap = med[find("BM_Capture")]
+stream = ms(find("BM_StreamCopy"))
+velocity = ms(find("BM_Velocity"))
+peak = max(b.get("peak_rss_mb", 0) for b in data["benchmarks"])
+result = {
+    "curves": int(cap["curves"]), "points": int(cap["points"]), "guides": int(cap["guides"]),
+    "threads": threads, "capture_s": ms(find("BM_Capture")) / 1e3, "deform_ms": deform,
+    "velocity_ms": velocity, "stream_ms": stream, "peak_rss_mb": peak,
+}
+print(f"hairdeform benchmark: {result['curves']} curves, {result['points']} points, "
+      f"{result['guides']} guides, K = 4, {threads} thread(s) on {cores} core(s); medians of 5")
+print(f"  capture            {result['capture_s']*1e3:9.1f} ms")
+for m, t in deform.items():
+    print(f"  deform {m:<12}{t:9.1f} ms   {result['points']/t/1e3:7.1f} M points/s   {t/stream:5.1f} x stream copy")
+print(f"  velocity (slide)   {velocity:9.1f} ms   {velocity/deform['swing_slide']-1:+6.0%} over swing_slide")
+print(f"  stream copy        {stream:9.1f} ms   (memcpy of 16 bytes per point)")
+print(f"  peak RSS           {peak:9.0f} MB")
+if out:
+    with open(out, "w") as f:
+        json.dump(result, f, indent=2)
+    print(f"wrote {out}")
+PY
