@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(hairdeform VERSION 0.1.0 LANGUAGES CXX)
+project(hairdeform VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -21,7 +21,10 @@ find_package(TBB REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+# Debian's VTK links InteractionStyle against its MPI module: MPI::MPI_C must exist first.
+find_package(MPI REQUIRED COMPONENTS C)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImage RenderingCore
+             RenderingOpenGL2 RenderingFreeType RenderingLabel InteractionStyle)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)
 
@@ -38,6 +41,7 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(io)
+add_subdirectory(viewer)
 add_subdirectory(apps)
 
 if(HAIR_BUILD_BENCH)

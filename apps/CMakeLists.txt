@@ -9,3 +9,6 @@ add_executable(hairdeform
 target_compile_definitions(hairdeform PRIVATE HAIR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hairdeform PRIVATE hair::core hair::io hair::scene hair_warnings CLI11::CLI11 TBB::tbb
                                          nlohmann_json::nlohmann_json)
+
+add_executable(hairdeform-view hairdeform-view/main.cc)
+target_link_libraries(hairdeform-view PRIVATE hair::core hair::io hair::viewer hair_warnings CLI11::CLI11)

@@ -67,3 +67,13 @@ add_test(NAME python.vtk_reads_vtp_and_pvd
          COMMAND ${HAIR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_vtp.py
                  $<TARGET_FILE:hairdeform> ${HAIR_SHARED_DIR} ${CMAKE_CURRENT_BINARY_DIR}/vtp_check)
 set_tests_properties(python.vtk_reads_vtp_and_pvd PROPERTIES LABELS "client")
+
+find_program(HAIR_XVFB_RUN xvfb-run)
+if(HAIR_XVFB_RUN)
+  add_test(NAME viewer.offscreen_screenshots
+           COMMAND ${HAIR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_viewer.py
+                   $<TARGET_FILE:hairdeform> $<TARGET_FILE:hairdeform-view> ${CMAKE_CURRENT_BINARY_DIR}/viewer_check)
+  set_tests_properties(viewer.offscreen_screenshots PROPERTIES LABELS "viewer" TIMEOUT 600)
+else()
+  message(SEND_ERROR "xvfb-run not found: the viewer tests need it (scripts/setup.sh installs xvfb)")
+endif()

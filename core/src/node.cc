@@ -185,6 +185,14 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
 CurveSet build_debug_geometry(const NodeSetup& s, const CurveSet& groom_rest,
                               const CurveSet& guides_rest, const CurveSet& guides_anim,
                               const GuideState& anim, std::span<const Vec3f> deformed) {
+  return build_debug_geometry(s, s.params.debug, s.debug_curves, groom_rest, guides_rest, guides_anim,
+                              anim, deformed);
+}
+
+CurveSet build_debug_geometry(const NodeSetup& s, DebugMode mode, std::span<const int> curves,
+                              const CurveSet& groom_rest, const CurveSet& guides_rest,
+                              const CurveSet& guides_anim, const GuideState& anim,
+                              std::span<const Vec3f> deformed) {
   struct Piece {
     std::vector<Vec3f> points;
     std::vector<std::uint8_t> extended;
@@ -198,10 +206,10 @@ CurveSet build_debug_geometry(const NodeSetup& s, const CurveSet& groom_rest,
   const auto copy_points = [](std::span<const Vec3f> all, IndexRange pts) {
     return std::vector<Vec3f>(all.begin() + pts.start, all.begin() + pts.one_after_last());
   };
-  for (const int c : s.debug_curves) {
+  for (const int c : curves) {
     const std::int64_t id = s.curve_ids[c];
     const IndexRange pts = groom_rest.points(c);
-    if (s.params.debug == DebugMode::GuideSelection) {
+    if (mode == DebugMode::GuideSelection) {
       pieces.push_back({copy_points(deformed, pts), {}, "curve", id, -1, 1.0f, Vec3f(1, 1, 1)});
       const auto ids = s.capture.guides_of(c);
       const auto weights = s.capture.weights_of(c);
@@ -243,7 +251,7 @@ CurveSet build_debug_geometry(const NodeSetup& s, const CurveSet& groom_rest,
   Attribute& cd = out.curve_attributes().add("Cd", AttrType::Float32, 3);
   cd.set_qualifier("color");
   cd.set_values(colors);
-  if (s.params.debug == DebugMode::ExtrapolatedGuides) {
+  if (mode == DebugMode::ExtrapolatedGuides) {
     out.point_attributes().add("extrapolated", AttrType::Int32, 1).set_values(extended);
   }
   return out;

@@ -95,5 +95,10 @@ void cook_frame(const NodeSetup& setup, const CurveSet& groom_rest, const CurveS
 CurveSet build_debug_geometry(const NodeSetup& setup, const CurveSet& groom_rest,
                               const CurveSet& guides_rest, const CurveSet& guides_anim,
                               const GuideState& anim, std::span<const Vec3f> deformed);
+/// Same for any `mode` and groom curve numbers `curves` (the viewer's live selection).
+CurveSet build_debug_geometry(const NodeSetup& setup, DebugMode mode, std::span<const int> curves,
+                              const CurveSet& groom_rest, const CurveSet& guides_rest,
+                              const CurveSet& guides_anim, const GuideState& anim,
+                              std::span<const Vec3f> deformed);
 
 }  // namespace hair
