@@ -24,7 +24,7 @@ find_package(CLI11 REQUIRED)
 # Debian's VTK links InteractionStyle against its MPI module: MPI::MPI_C must exist first.
 find_package(MPI REQUIRED COMPONENTS C)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImage RenderingCore
-             RenderingOpenGL2 RenderingFreeType RenderingLabel InteractionStyle)
+             RenderingOpenGL2 RenderingFreeType RenderingLabel InteractionStyle InteractionWidgets)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)
 

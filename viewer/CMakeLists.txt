@@ -4,6 +4,7 @@ target_include_directories(hair_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(hair_viewer
   PUBLIC hair::core
   PRIVATE hair_warnings VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
-          VTK::RenderingFreeType VTK::RenderingLabel VTK::InteractionStyle VTK::IOImage)
+          VTK::RenderingFreeType VTK::RenderingLabel VTK::InteractionStyle VTK::InteractionWidgets
+          VTK::IOImage)
 vtk_module_autoinit(TARGETS hair_viewer MODULES VTK::RenderingOpenGL2 VTK::RenderingFreeType
                     VTK::InteractionStyle)

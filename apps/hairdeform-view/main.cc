@@ -28,6 +28,7 @@ const char* kHelp =
     "hairdeform-view keys\n"
     "  Left / Right    previous / next frame      space      play / pause\n"
     "  Home / End      first / last frame         f          frame everything\n"
+    "  slider (bottom right)  drag to any frame\n"
     "  click           select the curve under the mouse (adds to the selection)\n"
     "  0-9, Return     type a curve id, Return selects it; BackSpace edits\n"
     "  x               clear the selection        e          guide selection / extrapolated guides\n"
@@ -37,7 +38,7 @@ const char* kHelp =
     "  i / I           iterations up / down       g / s      toggle guides / skin\n"
     "  h               this help                  q, Escape  quit";
 
-enum class ColorBy { Uniform, Guides, Iteration };
+enum class ColorBy { Uniform, Guides, Iteration, Attribute };
 
 struct Inputs {
   std::string groom, guides_rest, guides_anim, skin_rest, skin_anim, params_file;
@@ -88,7 +89,9 @@ class Session {
   void draw(viewer::Viewer& v) {
     cook();
     std::vector<float> values;
-    if (color_by_ != ColorBy::Uniform) {
+    if (color_by_ == ColorBy::Attribute) {
+      values = attribute_values_;
+    } else if (color_by_ != ColorBy::Uniform) {
       for (const int c : setup_.output_curves) {
         values.push_back(color_by_ == ColorBy::Guides ? float(setup_.capture.guides_of(c).size())
                                                       : float(setup_.capture.iteration[c]));
@@ -246,6 +249,52 @@ class Session {
   }
   const Params& params() const { return params_; }
   void set_color_by(ColorBy c) { color_by_ = c; }
+  /// Colours curves by a numeric groom attribute: a prim attribute's first component, or a
+  /// point attribute's mean over the curve. Throws std::invalid_argument naming what exists.
+  void color_by_attribute(const std::string& name) {
+    const Attribute* prim = groom_.curve_attributes().find(name);
+    const Attribute* point = groom_.point_attributes().find(name);
+    const Attribute* a = prim != nullptr ? prim : point;
+    if (a == nullptr || !a->is_numeric() || a->is_array()) {
+      std::string names;
+      for (const AttributeSet* set : {&groom_.curve_attributes(), &groom_.point_attributes()}) {
+        for (const Attribute& x : set->all()) {
+          if (x.is_numeric() && !x.is_array()) names += (names.empty() ? "" : ", ") + x.name();
+        }
+      }
+      throw std::invalid_argument("--color-by: the groom has no numeric attribute '" + name + "' (it has: " + names + ")");
+    }
+    const auto value = [&](std::int64_t i) -> float {
+      const std::int64_t at = i * a->tuple_size();
+      switch (a->type()) {
+        case AttrType::Float32: return a->values<float>()[at];
+        case AttrType::Float64: return float(a->values<double>()[at]);
+        case AttrType::Int32: return float(a->values<std::int32_t>()[at]);
+        case AttrType::Int64: return float(a->values<std::int64_t>()[at]);
+        case AttrType::String: return 0.0f;
+      }
+      return 0.0f;
+    };
+    attribute_values_.clear();
+    for (const int c : setup_.output_curves) {
+      if (a == prim) {
+        attribute_values_.push_back(value(c));
+      } else {
+        float sum = 0.0f;
+        for (const int p : groom_.points(c)) sum += value(p);
+        attribute_values_.push_back(groom_.points(c).size > 0 ? sum / float(groom_.points(c).size) : 0.0f);
+      }
+    }
+    color_by_ = ColorBy::Attribute;
+  }
+  int frame_value() const { return frames_[frame_index_]; }
+  int first_frame() const { return frames_.front(); }
+  int last_frame() const { return frames_.back(); }
+  void jump_to(int frame, viewer::Viewer& v) {
+    const auto it = std::lower_bound(frames_.begin(), frames_.end(), frame);
+    frame_index_ = std::clamp(static_cast<int>(it - frames_.begin()), 0, static_cast<int>(frames_.size()) - 1);
+    draw(v);
+  }
 
  private:
   std::vector<int> detect_frames() const {
@@ -302,6 +351,7 @@ class Session {
   std::vector<std::uint8_t> uncaptured_flags_;
   DebugMode debug_mode_ = DebugMode::GuideSelection;
   ColorBy color_by_ = ColorBy::Uniform;
+  std::vector<float> attribute_values_;
   std::string typed_;
   std::string message_;
   bool playing_ = false;
@@ -338,7 +388,7 @@ int main(int argc, char** argv) {
   app.add_option("--select", select, "Curve ids to select, comma separated");
   app.add_option("--debug", debug, "guide_selection or extrapolated_guides")
       ->check(CLI::IsMember({"guide_selection", "extrapolated_guides"}));
-  app.add_option("--color-by", color, "uniform, guides or iteration")->check(CLI::IsMember({"uniform", "guides", "iteration"}));
+  app.add_option("--color-by", color, "uniform, guides (count), iteration (capture pass) or a groom attribute name");
   app.add_option("--screenshot", screenshot, "Render offscreen to this PNG and exit");
   app.add_option("--size", size, "Window or image size WxH");
   app.add_flag("--boxes", boxes, "With --screenshot: print the selection's pixel boxes as JSON");
@@ -368,7 +418,11 @@ int main(int argc, char** argv) {
     Session session(in);
     if (frame != 0) session.set_frame(frame);
     session.set_debug_mode(debug == "extrapolated_guides" ? hair::DebugMode::ExtrapolatedGuides : hair::DebugMode::GuideSelection);
-    session.set_color_by(color == "guides" ? ColorBy::Guides : color == "iteration" ? ColorBy::Iteration : ColorBy::Uniform);
+    if (color == "guides" || color == "iteration" || color == "uniform") {
+      session.set_color_by(color == "guides" ? ColorBy::Guides : color == "iteration" ? ColorBy::Iteration : ColorBy::Uniform);
+    } else {
+      session.color_by_attribute(color);
+    }
     if (!select.empty()) {
       std::string rest = select;
       while (!rest.empty()) {
@@ -422,8 +476,18 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "wrote %s\n", screenshot.c_str());
       return 0;
     }
-    view.run([&](const std::string& k) { session.key(k, view); }, [&](int c) { session.pick(c, view); },
-             [&] { session.tick(view); });
+    view.set_frame_slider(session.first_frame(), session.last_frame(), session.frame_value(),
+                          [&](int f) { session.jump_to(f, view); });
+    view.run(
+        [&](const std::string& k) {
+          session.key(k, view);
+          view.set_frame_slider_value(session.frame_value());
+        },
+        [&](int c) { session.pick(c, view); },
+        [&] {
+          session.tick(view);
+          view.set_frame_slider_value(session.frame_value());
+        });
   } catch (const hair::io::IoError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

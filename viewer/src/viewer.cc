@@ -26,8 +26,11 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 #include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkSliderRepresentation2D.h>
+#include <vtkSliderWidget.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 
@@ -118,6 +121,10 @@ struct Viewer::Impl {
   std::map<std::string, std::vector<Vec3f>> selection_points;  // per role, for selection_box
   bool camera_set = false;
   std::map<Layer, vtkProp*> layers;
+  vtkNew<vtkSliderRepresentation2D> slider_rep;
+  vtkNew<vtkSliderWidget> slider;
+  std::function<void(int)> on_slider;
+  bool slider_wanted = false;
 
   void add_mapper(vtkPolyData* data, vtkActor* actor, bool scalars) {
     vtkNew<vtkPolyDataMapper> mapper;
@@ -376,6 +383,26 @@ int Viewer::pick_curve(int x, int y) {
   return static_cast<int>(m.picker->GetCellId());
 }
 
+void Viewer::set_frame_slider(int first, int last, int value, std::function<void(int)> on_change) {
+  Impl& m = *impl_;
+  m.slider_rep->SetMinimumValue(first);
+  m.slider_rep->SetMaximumValue(std::max(last, first + 1));
+  m.slider_rep->SetValue(value);
+  m.slider_rep->SetTitleText("frame");
+  m.slider_rep->GetPoint1Coordinate()->SetCoordinateSystemToNormalizedDisplay();
+  m.slider_rep->GetPoint1Coordinate()->SetValue(0.55, 0.06);
+  m.slider_rep->GetPoint2Coordinate()->SetCoordinateSystemToNormalizedDisplay();
+  m.slider_rep->GetPoint2Coordinate()->SetValue(0.97, 0.06);
+  m.slider_rep->SetSliderLength(0.02);
+  m.slider_rep->SetSliderWidth(0.03);
+  m.slider_rep->SetTubeWidth(0.005);
+  m.slider_rep->SetLabelFormat("%.0f");
+  m.on_slider = std::move(on_change);
+  m.slider_wanted = true;
+}
+
+void Viewer::set_frame_slider_value(int value) { impl_->slider_rep->SetValue(value); }
+
 void Viewer::quit() {
   impl_->interactor->TerminateApp();
 }
@@ -408,6 +435,21 @@ void Viewer::run(const std::function<void(const std::string&)>& on_key,
     t->viewer->render();
   });
   m.interactor->AddObserver(vtkCommand::TimerEvent, timer);
+  vtkNew<vtkCallbackCommand> slid;
+  slid->SetClientData(this);
+  slid->SetCallback([](vtkObject*, unsigned long, void* data, void*) {
+    auto* v = static_cast<Viewer*>(data);
+    const int frame = static_cast<int>(std::lround(v->impl_->slider_rep->GetValue()));
+    if (v->impl_->on_slider) v->impl_->on_slider(frame);
+    v->render();
+  });
+  if (m.slider_wanted) {
+    m.slider->SetInteractor(m.interactor);
+    m.slider->SetRepresentation(m.slider_rep);
+    m.slider->SetAnimationModeToJump();
+    m.slider->AddObserver(vtkCommand::InteractionEvent, slid);
+    m.slider->EnabledOn();
+  }
   m.interactor->CreateRepeatingTimer(42);
   render();
   m.interactor->Start();

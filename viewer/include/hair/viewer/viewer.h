@@ -75,6 +75,11 @@ class Viewer {
   /// The groom curve (index into the last update_groom) drawn at pixel (x, y), or -1.
   int pick_curve(int x, int y);
 
+  /// Shows a frame slider over [first, last] at `value`; `on_change` gets the rounded frame
+  /// when the user drags it (interactive runs only).
+  void set_frame_slider(int first, int last, int value, std::function<void(int frame)> on_change);
+  void set_frame_slider_value(int value);
+
   /// Runs the interactive loop; `on_key` gets VTK key symbols, `on_pick` the picked curve,
   /// `on_tick` is called about 24 times a second (playback); each is followed by a render.
   void run(const std::function<void(const std::string& key)>& on_key,
