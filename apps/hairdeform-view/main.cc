@@ -57,6 +57,7 @@ class Session {
     if (const std::string e = validate(params_); !e.empty()) throw std::invalid_argument(e);
     if (params_.debug != DebugMode::None) debug_mode_ = params_.debug;
     params_.debug = DebugMode::None;  // the viewer builds the debug geometry itself
+    ws_.skip_velocity = true;  // nothing here draws motion vectors
     frames_ = in.frames.empty() ? detect_frames() : io::parse_frame_range(in.frames);
     if (frames_.empty()) throw io::IoError(in.guides_anim, "no animated guide frames found");
     recapture();

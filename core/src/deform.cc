@@ -35,7 +35,8 @@ class GuideWalker {
     return p0 + f * (state_.positions[a_ + 1] - p0);
   }
 
-  /// Position, rotation (as xyzw coefficients), tangent and twist at u.
+  /// Position, rotation (as xyzw coefficients), tangent (when kTangent) and twist at u.
+  template <bool kTangent = true>
   void read(float u, Vec3f& r_pos, Eigen::Vector4f& r_rot, Vec3f& r_tan, float& r_twist) {
     if (u >= 1.0f || a_ >= last_) {
       tip_ = true;
@@ -53,10 +54,14 @@ class GuideWalker {
     tip_ = false;
     f_ = f;
     r_pos = state_.positions[a_] + f * (state_.positions[a_ + 1] - state_.positions[a_]);
-    r_tan = state_.tangents[a_] + f * (state_.tangents[a_ + 1] - state_.tangents[a_]);
+    if constexpr (kTangent) r_tan = state_.tangents[a_] + f * (state_.tangents[a_ + 1] - state_.tangents[a_]);
     const Eigen::Vector4f q0 = state_.rotations[a_].coeffs();
     r_rot = q0 + f * (state_.rotations[a_ + 1].coeffs() - q0);
-    r_rot *= 1.0f / r_rot.norm();
+    // nlerp: |q|^2 = 1 - x with x = 2 f (1 - f) (1 - q0.q1) for unit q0, q1. For the small
+    // rotations between neighbouring guide points 1 / sqrt(1 - x) is 1 + x/2 + 3x^2/8 to float
+    // precision (error 5x^3/16 < 4e-8 for x < 0.005); larger steps take the square root.
+    const float x = 2.0f * f * (1.0f - f) * (1.0f - state_.rotation_dots[a_]);
+    r_rot *= x < 0.005f ? 1.0f + x * (0.5f + 0.375f * x) : 1.0f / std::sqrt(1.0f - x);
     r_twist = state_.twist.empty() ? 0.0f
                                    : state_.twist[a_] + f * (state_.twist[a_ + 1] - state_.twist[a_]);
   }
@@ -103,6 +108,8 @@ struct Scratch {
   std::vector<Vec3f> tangent;
   std::vector<float> twist;
   std::vector<Vec3f> before;
+  /// Whether `tangent` was filled by the last blend.
+  bool has_tangent = false;
   std::vector<Vec3f> velocity;
   std::vector<Vec3f> acceleration;
   std::vector<Vec3f> angular_velocity;
@@ -167,6 +174,10 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
     return;
   }
   const bool has_twist = !state.twist.empty();
+  // The blended tangent is the twist axis; without any twist it is not read (the rare
+  // length-preservation fallback that needs it samples it on its own).
+  const bool want_tangent = has_twist || (params.use_twist && params.twist != 0.0);
+  s.has_tangent = want_tangent;
   for (int j = 0; j < n; ++j) {
     Vec3f sum = Vec3f::Zero();
     Vec3f tangent = Vec3f::Zero();
@@ -181,7 +192,11 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
       Vec3f pos, tan;
       Eigen::Vector4f rot;
       float tw = 0.0f;
-      walkers[i].read(u, pos, rot, tan, tw);
+      if (want_tangent) {
+        walkers[i].read<true>(u, pos, rot, tan, tw);
+      } else {
+        walkers[i].read<false>(u, pos, rot, tan, tw);
+      }
       sum += w * pos;
       // Sign-align every rotation with the highest-weight guide's.
       if (i == 0) {
@@ -190,7 +205,7 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
         rot = -rot;
       }
       rotation += w * rot;
-      tangent += w * tan;
+      if (want_tangent) tangent += w * tan;
       if (motion != nullptr) {
         Vec3f v, a, av, aa;
         walkers[i].motion(*motion, pos, v, a, av, aa);
@@ -224,6 +239,18 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
       s.angular_acceleration[j] = angular_acceleration;
     }
   }
+}
+
+/// T_B at one point, sampled on its own (for the rare fallback of length preservation).
+Vec3f blended_tangent(const Capture& capture, const Binding& binding, const GuideRest& guides,
+                      const GuideState& state, int curve_i, int point_i) {
+  Vec3f t = Vec3f::Zero();
+  const auto ids = capture.guides_of(curve_i);
+  const auto weights = capture.weights_of(curve_i);
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    t += weights[i] * sample_guide(guides, state, ids[i], binding.arc_length[point_i] / guides.length[ids[i]]).tangent;
+  }
+  return t;
 }
 
 /// Rotates v right-handedly about the unit axis by angle.
@@ -375,7 +402,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
                 d = s.before[j] - s.before[j - 1];
                 len = d.norm();
                 if (!(len > 0.0f)) {
-                  d = s.tangent[j];
+                  d = s.has_tangent ? s.tangent[j] : blended_tangent(capture, binding, guides, anim, lane_curve[lane], pts.start + j);
                   len = d.norm();
                 }
               }

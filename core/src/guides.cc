@@ -172,6 +172,16 @@ std::string id_list(const std::vector<int>& ids) {
   return out.str();
 }
 
+void fill_rotation_dots(const GuideRest& rest, GuideState& state) {
+  state.rotation_dots.assign(state.rotations.size(), 1.0f);
+  for (int g = 0; g < rest.guides_num(); ++g) {
+    const IndexRange pts = rest.points(g);
+    for (int k = pts.start; k + 1 < pts.one_after_last(); ++k) {
+      state.rotation_dots[k] = state.rotations[k].coeffs().dot(state.rotations[k + 1].coeffs());
+    }
+  }
+}
+
 }  // namespace
 
 GuideRest prepare_guides_rest(const CurveSet& guides_rest, const Capture& capture,
@@ -247,6 +257,7 @@ GuideRest prepare_guides_rest(const CurveSet& guides_rest, const Capture& captur
     }
   }
   // The rest state: identity rotations, rest extensions.
+  rest.state.rotation_dots.assign(points_num, 1.0f);
   rest.state.positions.assign(positions.begin(), positions.end());
   rest.state.rotations.assign(points_num, Quatf::Identity());
   rest.state.rotations_precise.assign(points_num, Eigen::Quaterniond::Identity());
@@ -363,7 +374,9 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> position
       compute_tangents(p, length, t);
       if (use_orient) {
         for (int j = 0; j < pts.size; ++j) {
-          const Quatf q = (orient[pts.start + j] * rest.orient[pts.start + j].conjugate()).normalized();
+          Quatf q = (orient[pts.start + j] * rest.orient[pts.start + j].conjugate()).normalized();
+          // Keep neighbouring quaternions in the same hemisphere so they interpolate.
+          if (j > 0 && q.coeffs().dot(r_state.rotations[pts.start + j - 1].coeffs()) < 0) q.coeffs() = -q.coeffs();
           r_state.rotations[pts.start + j] = q;
           r_state.rotations_precise[pts.start + j] = q.cast<double>();
         }
@@ -435,6 +448,7 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> position
                     tables[g]);
     }
   });
+  fill_rotation_dots(rest, r_state);
   r_state.sigma_table.clear();
   for (int g = 0; g < guides_num; ++g) {
     if (r_state.extensions[g].table_size > 0) {

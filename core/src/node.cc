@@ -113,7 +113,11 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
   }
   prepare_guides_anim(s.guides, guides_anim, s.params, ws.state, &r.warnings);
   const auto motion_start = std::chrono::steady_clock::now();
-  compute_guide_motion(s.guides, guides_anim, ws.state, s.params, ws.motion_workspace, ws.motion, &r.warnings);
+  if (ws.skip_velocity) {
+    ws.motion.mode = VelocityMode::None;
+  } else {
+    compute_guide_motion(s.guides, guides_anim, ws.state, s.params, ws.motion_workspace, ws.motion, &r.warnings);
+  }
   r.velocity = ws.motion.mode;
   r.stats.velocity_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - motion_start).count();
   const bool moving = r.velocity != VelocityMode::None;

@@ -20,17 +20,7 @@ REST = (38, 89, 255)
 ANIM = (255, 38, 25)
 REST_EXT = (140, 204, 255)
 ANIM_EXT = (255, 178, 51)
-failures = []
-passes = 0
-
-
-def check(condition, message):
-    global passes
-    if condition:
-        passes += 1
-    else:
-        failures.append(message)
-        print("FAIL:", message)
+from checks import check, summary
 
 
 def xvfb(*args):
@@ -123,8 +113,7 @@ def main():
     check("123456789" in r.stderr, f"the error names the id: {r.stderr.strip()}")
     check(not os.path.exists(os.path.join(work, "bad.png")), "a failed run writes no screenshot")
 
-    print(f"{passes} passed, {len(failures)} failed")
-    return 1 if failures else 0
+    return summary()
 
 
 if __name__ == "__main__":

@@ -15,17 +15,7 @@ import numpy as np
 import vtk
 from vtk.util.numpy_support import vtk_to_numpy
 
-failures = []
-passes = 0
-
-
-def check(condition, message):
-    global passes
-    if condition:
-        passes += 1
-    else:
-        failures.append(message)
-        print("FAIL:", message)
+from checks import check, summary
 
 
 def run(*args):
@@ -153,8 +143,7 @@ def main():
         check(abs(time_value - float(ds.get("timestep"))) < 1e-12, f"TimeValue of frame {i + 1}")
         check(poly.GetNumberOfLines() == 2228, f"frame {i + 1}: line count")
 
-    print(f"{passes} passed, {len(failures)} failed")
-    return 1 if failures else 0
+    return summary()
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@
 #include <vtkCellData.h>
 #include <vtkCellPicker.h>
 #include <vtkCoordinate.h>
+#include <vtkFloatArray.h>
 #include <vtkLabeledDataMapper.h>
 #include <vtkNew.h>
 #include <vtkObjectFactory.h>
@@ -32,6 +33,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <map>
 
 namespace hair::viewer {
@@ -76,12 +78,14 @@ void set_flat(vtkActor* actor, const float rgb[3], float width) {
 }
 
 vtkSmartPointer<vtkPoints> make_points(std::span<const Vec3f> positions) {
+  // One copy of the packed xyz floats (a Vec3f is exactly three floats).
+  static_assert(sizeof(Vec3f) == 3 * sizeof(float));
+  vtkNew<vtkFloatArray> data;
+  data->SetNumberOfComponents(3);
+  data->SetNumberOfTuples(static_cast<vtkIdType>(positions.size()));
+  if (!positions.empty()) std::memcpy(data->GetPointer(0), positions.data(), positions.size() * sizeof(Vec3f));
   auto points = vtkSmartPointer<vtkPoints>::New();
-  points->SetDataTypeToFloat();
-  points->SetNumberOfPoints(static_cast<vtkIdType>(positions.size()));
-  for (std::size_t i = 0; i < positions.size(); ++i) {
-    points->SetPoint(vtkIdType(i), positions[i].x(), positions[i].y(), positions[i].z());
-  }
+  points->SetData(data);
   return points;
 }
 

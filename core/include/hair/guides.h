@@ -41,6 +41,9 @@ struct GuideState {
   std::vector<Vec3f> positions;
   std::vector<Vec3f> tangents;
   std::vector<Quatf> rotations;
+  /// Per point: rotations[k] . rotations[k+1] (1 at a guide's tip), so that the per-curve reads
+  /// can normalise an interpolated quaternion without a square root.
+  std::vector<float> rotation_dots;
   /// The same rotations in double precision, for the finite differences of the velocity pass.
   std::vector<Eigen::Quaterniond> rotations_precise;
   std::vector<float> twist;

@@ -54,6 +54,8 @@ NodeSetup setup_node(const CurveSet& groom_rest, const CurveSet& guides_rest, co
 
 /// Buffers reused from frame to frame.
 struct FrameWorkspace {
+  /// Skip the velocity pass even when the guides carry `v` (interactive viewing).
+  bool skip_velocity = false;
   GuideState state;
   std::vector<Vec3f> positions;
   std::vector<Vec3f> root_targets;
