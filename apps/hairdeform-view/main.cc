@@ -376,6 +376,7 @@ int main(int argc, char** argv) {
   bool boxes = false;
   std::vector<std::string> keys;
   std::vector<std::string> picks;
+  int orbit = 0;
   app.add_option("DEMO_DIR", demo_dir, "A folder written by `hairdeform demo` (instead of the inputs below)");
   app.add_option("--groom", in.groom, "Dense groom at rest");
   app.add_option("--guides-rest", in.guides_rest, "Guides at rest");
@@ -394,6 +395,7 @@ int main(int argc, char** argv) {
   app.add_option("--size", size, "Window or image size WxH");
   app.add_flag("--boxes", boxes, "With --screenshot: print the selection's pixel boxes as JSON");
   app.add_option("--keys", keys, "With --screenshot: key presses to replay first (VTK key names)")->delimiter(',');
+  app.add_option("--orbit", orbit, "With --screenshot: first render N camera steps of 3 degrees and print the mean time per frame");
   app.add_option("--pick", picks, "With --screenshot: clicks to replay first, as X:Y pixels")->delimiter(',');
   CLI11_PARSE(app, argc, argv);
 
@@ -458,6 +460,20 @@ int main(int argc, char** argv) {
         view.render();
       }
       for (const std::string& k : keys) session.key(k, view);
+      if (orbit > 0) {
+        for (const bool thinned : {true, false}) {
+          view.set_interacting(thinned);
+          const auto start = Clock::now();
+          for (int i = 0; i < orbit; ++i) {
+            view.orbit(3.0);
+            view.render();
+          }
+          const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count() / orbit;
+          std::fprintf(stderr, "camera motion (%s groom): %.1f ms per frame (%.1f frames/s) over %d frames\n",
+                       thinned ? "thinned" : "full", ms, 1000.0 / ms, orbit);
+        }
+        view.set_interacting(false);
+      }
       view.save_png(screenshot);
       if (boxes) {
         std::printf("{");

@@ -67,6 +67,11 @@ TEST(Formats, SharedMeshesAndCacheHaveTheDocumentedCounts) {
   EXPECT_GT(mh.faces_num(), 0);
   const Mesh sintel = read_mesh(test::shared_path("data/sintel/sintel.obj"));
   EXPECT_GT(sintel.faces_num(), 0);
+  const Mesh cap = read_mesh(test::shared_path("data/makehuman_head/helper_hair_scalp_cap.obj"));
+  EXPECT_GT(cap.faces_num(), 0);
+  for (const Mesh* m : {&ratboy, &head, &bear, &mh, &sintel, &cap}) {
+    for (const Vec3f& p : m->positions()) ASSERT_TRUE(p.allFinite());
+  }
 }
 
 TEST(Formats, ObjRoundTripsCurvesAndFaces) {

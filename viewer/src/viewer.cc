@@ -9,6 +9,7 @@
 #include <vtkCellPicker.h>
 #include <vtkCoordinate.h>
 #include <vtkFloatArray.h>
+#include <vtkIdList.h>
 #include <vtkLabeledDataMapper.h>
 #include <vtkNew.h>
 #include <vtkObjectFactory.h>
@@ -110,7 +111,42 @@ struct Viewer::Impl {
   vtkNew<vtkRenderWindow> window;
   vtkNew<vtkRenderWindowInteractor> interactor;
   vtkNew<vtkPolyData> groom;
+  vtkNew<vtkPolyData> groom_lod;
+  vtkNew<vtkPolyDataMapper> groom_mapper;
   vtkNew<vtkActor> groom_actor;
+  int lod_curves = 10000;
+  bool interacting = false;
+
+  /// Rebuilds the thinned copy of the groom (shares the points, every k-th line).
+  void rebuild_lod() {
+    const vtkIdType lines = groom->GetNumberOfLines();
+    if (lod_curves <= 0 || lines <= lod_curves) {
+      groom_lod->ShallowCopy(groom);
+      return;
+    }
+    const vtkIdType step = (lines + lod_curves - 1) / lod_curves;
+    vtkNew<vtkCellArray> thin;
+    vtkNew<vtkUnsignedCharArray> colors;
+    colors->SetNumberOfComponents(3);
+    colors->SetName("colors");
+    auto* all = vtkUnsignedCharArray::SafeDownCast(groom->GetCellData()->GetScalars());
+    vtkCellArray* source = groom->GetLines();
+    vtkNew<vtkIdList> ids;
+    for (vtkIdType c = 0; c < lines; c += step) {
+      source->GetCellAtId(c, ids);
+      thin->InsertNextCell(ids);
+      if (all != nullptr) colors->InsertNextTypedTuple(all->GetPointer(3 * c));
+    }
+    groom_lod->Initialize();
+    groom_lod->SetPoints(groom->GetPoints());
+    groom_lod->SetLines(thin);
+    if (all != nullptr) groom_lod->GetCellData()->SetScalars(colors);
+  }
+
+  void show_lod(bool on) {
+    interacting = on;
+    groom_mapper->SetInputData(on ? groom_lod.Get() : groom.Get());
+  }
   vtkNew<vtkPolyData> skin;
   vtkNew<vtkActor> skin_actor;
   vtkNew<vtkPolyData> guides;
@@ -160,7 +196,10 @@ Viewer::Viewer(const ViewerOptions& options) : impl_(std::make_unique<Impl>()) {
   m.window->AddRenderer(m.overlay);
 
   const float hair[3] = {0.72f, 0.62f, 0.48f};
-  m.add_mapper(m.groom, m.groom_actor, true);
+  m.groom_mapper->SetInputData(m.groom);
+  m.groom_mapper->SetColorModeToDirectScalars();
+  m.groom_mapper->ScalarVisibilityOn();
+  m.groom_actor->SetMapper(m.groom_mapper);
   set_flat(m.groom_actor, hair, 1.0f);
   m.groom_actor->GetProperty()->SetOpacity(1.0);
   m.renderer->AddActor(m.groom_actor);
@@ -246,6 +285,7 @@ void Viewer::update_groom(const CurveSet& deformed, std::span<const float> curve
   colors->SetName("colors");
   m.groom->GetCellData()->SetScalars(colors);
   m.groom->Modified();
+  m.rebuild_lod();
   if (!m.camera_set) reset_camera();
 }
 
@@ -341,6 +381,15 @@ void Viewer::reset_camera() {
   m.renderer->ResetCameraClippingRange();
   m.camera_set = true;
 }
+
+void Viewer::orbit(double degrees) { impl_->renderer->GetActiveCamera()->Azimuth(degrees); }
+
+void Viewer::set_interaction_lod(int curves) {
+  impl_->lod_curves = curves;
+  impl_->rebuild_lod();
+}
+
+void Viewer::set_interacting(bool interacting) { impl_->show_lod(interacting); }
 
 void Viewer::render() {
   impl_->renderer->ResetCameraClippingRange();
@@ -447,6 +496,20 @@ void Viewer::run(const std::function<void(const std::string&)>& on_key,
     if (v->impl_->on_slider) v->impl_->on_slider(frame);
     v->render();
   });
+  // Thinned groom while the camera moves.
+  vtkNew<vtkCallbackCommand> start_motion;
+  start_motion->SetClientData(this);
+  start_motion->SetCallback([](vtkObject*, unsigned long, void* data, void*) {
+    static_cast<Viewer*>(data)->impl_->show_lod(true);
+  });
+  vtkNew<vtkCallbackCommand> end_motion;
+  end_motion->SetClientData(this);
+  end_motion->SetCallback([](vtkObject*, unsigned long, void* data, void*) {
+    static_cast<Viewer*>(data)->impl_->show_lod(false);
+    static_cast<Viewer*>(data)->render();
+  });
+  style->AddObserver(vtkCommand::StartInteractionEvent, start_motion);
+  style->AddObserver(vtkCommand::EndInteractionEvent, end_motion);
   if (m.slider_wanted) {
     m.slider->SetInteractor(m.interactor);
     m.slider->SetRepresentation(m.slider_rep);

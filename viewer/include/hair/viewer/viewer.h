@@ -66,6 +66,13 @@ class Viewer {
   bool visible(Layer layer) const;
 
   void reset_camera();
+  /// Turns the camera about the scene's vertical axis by `degrees`.
+  void orbit(double degrees);
+  /// While the camera moves, a groom of more than `curves` curves is drawn thinned to about
+  /// that many (every k-th curve), and in full again when the motion stops. 0 disables it.
+  void set_interaction_lod(int curves);
+  /// Draws the thinned groom (as during camera motion) or the full one.
+  void set_interacting(bool interacting);
   void render();
   /// Writes the current image as PNG.
   void save_png(const std::filesystem::path& path);
