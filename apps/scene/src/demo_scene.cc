@@ -140,11 +140,11 @@ class GuideSim {
           x_[i] = target;
           continue;
         }
-        const Vec3f velocity = (x_[i] - prev_[i]) * 0.9f;
+        const Vec3f velocity = (x_[i] - prev_[i]) * 0.85f;
         prev_[i] = x_[i];
         Vec3f next = x_[i] + velocity + gravity * dt * dt;
         const float u = float(j) / float(pts.size - 1);
-        const float k = 0.1f * (1.0f - u) + 0.04f;
+        const float k = 0.1f * (1.0f - u) + 0.06f;
         next += k * (target - next);
         x_[i] = next;
       }
