@@ -22,39 +22,42 @@ class GuideWalker {
     return std::clamp((u - rest_.u[a_]) * rest_.inv_du[a_], 0.0f, 1.0f);
   }
 
-  /// Position at u.
-  Vec3f position(float u) {
+  /// Position at u (padded to 4 floats, w = 0).
+  Eigen::Vector4f position(float u) {
     if (u >= 1.0f || a_ >= last_) {
-      if (u <= 1.0f) return state_.positions[last_];
+      if (u <= 1.0f) return state_.positions4[last_];
       Vec3f pos, tan;
       extension_point(state_, g_, (u - 1.0f) * state_.extensions[g_].length, pos, tan);
-      return pos;
+      return Eigen::Vector4f(pos.x(), pos.y(), pos.z(), 0.0f);
     }
     const float f = seek(u);
-    const Vec3f& p0 = state_.positions[a_];
-    return p0 + f * (state_.positions[a_ + 1] - p0);
+    const Eigen::Vector4f& p0 = state_.positions4[a_];
+    return p0 + f * (state_.positions4[a_ + 1] - p0);
   }
 
   /// Position, rotation (as xyzw coefficients), tangent (when kTangent) and twist at u.
   template <bool kTangent = true>
-  void read(float u, Vec3f& r_pos, Eigen::Vector4f& r_rot, Vec3f& r_tan, float& r_twist) {
+  void read(float u, Eigen::Vector4f& r_pos, Eigen::Vector4f& r_rot, Eigen::Vector4f& r_tan, float& r_twist) {
     if (u >= 1.0f || a_ >= last_) {
       tip_ = true;
       r_rot = state_.rotations[last_].coeffs();
       r_twist = state_.twist.empty() ? 0.0f : state_.twist[last_];
       if (u > 1.0f) {
-        extension_point(state_, g_, (u - 1.0f) * state_.extensions[g_].length, r_pos, r_tan);
+        Vec3f pos, tan;
+        extension_point(state_, g_, (u - 1.0f) * state_.extensions[g_].length, pos, tan);
+        r_pos = Eigen::Vector4f(pos.x(), pos.y(), pos.z(), 0.0f);
+        r_tan = Eigen::Vector4f(tan.x(), tan.y(), tan.z(), 0.0f);
       } else {
-        r_pos = state_.positions[last_];
-        r_tan = state_.tangents[last_];
+        r_pos = state_.positions4[last_];
+        r_tan = state_.tangents4[last_];
       }
       return;
     }
     const float f = seek(u);
     tip_ = false;
     f_ = f;
-    r_pos = state_.positions[a_] + f * (state_.positions[a_ + 1] - state_.positions[a_]);
-    if constexpr (kTangent) r_tan = state_.tangents[a_] + f * (state_.tangents[a_ + 1] - state_.tangents[a_]);
+    r_pos = state_.positions4[a_] + f * (state_.positions4[a_ + 1] - state_.positions4[a_]);
+    if constexpr (kTangent) r_tan = state_.tangents4[a_] + f * (state_.tangents4[a_ + 1] - state_.tangents4[a_]);
     const Eigen::Vector4f q0 = state_.rotations[a_].coeffs();
     r_rot = q0 + f * (state_.rotations[a_ + 1].coeffs() - q0);
     // nlerp: |q|^2 = 1 - x with x = 2 f (1 - f) (1 - q0.q1) for unit q0, q1. For the small
@@ -66,25 +69,20 @@ class GuideWalker {
                                    : state_.twist[a_] + f * (state_.twist[a_ + 1] - state_.twist[a_]);
   }
 
-  /// Motion at the parameter of the last read(), whose position was `pos`: interpolated
-  /// between points, or past the tip carried rigidly from the tip (SPEC §3).
-  void motion(const GuideMotion& m, const Vec3f& pos, Vec3f& r_v, Vec3f& r_a, Vec3f& r_w,
-              Vec3f& r_alpha) const {
+  /// Packed motion (GuideMotion::packed) at the parameter of the last read(), whose position
+  /// was `pos`: interpolated between points, or past the tip carried rigidly from the tip (SPEC §3).
+  void motion(const GuideMotion& m, const Vec3f& pos, std::array<Eigen::Vector4f, 3>& r_packed) const {
     if (tip_) {
       const Vec3f& w = m.angular_velocity[last_];
       const Vec3f& alpha = m.angular_acceleration[last_];
       const Vec3f d = pos - state_.positions[last_];
-      r_w = w;
-      r_alpha = alpha;
-      r_v = m.velocity[last_] + w.cross(d);
-      r_a = m.acceleration[last_] + alpha.cross(d) + w.cross(w.cross(d));
+      r_packed = pack_motion(m.velocity[last_] + w.cross(d),
+                             m.acceleration[last_] + alpha.cross(d) + w.cross(w.cross(d)), w, alpha);
       return;
     }
-    const auto lerp = [&](const std::vector<Vec3f>& x) { return Vec3f(x[a_] + f_ * (x[a_ + 1] - x[a_])); };
-    r_v = lerp(m.velocity);
-    r_a = lerp(m.acceleration);
-    r_w = lerp(m.angular_velocity);
-    r_alpha = lerp(m.angular_acceleration);
+    const auto& a = m.packed[a_];
+    const auto& b = m.packed[a_ + 1];
+    for (int k = 0; k < 3; ++k) r_packed[k] = a[k] + f_ * (b[k] - a[k]);
   }
 
   /// Twist attribute at the tip.
@@ -167,9 +165,9 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
   }
   if (!want_frames) {
     for (int j = 0; j < n; ++j) {
-      Vec3f sum = Vec3f::Zero();
+      Eigen::Vector4f sum = Eigen::Vector4f::Zero();
       for (int i = 0; i < k; ++i) sum += weights[i] * walkers[i].position(arc[j] * inv_length[i]);
-      s.blend[j] = sum;
+      s.blend[j] = sum.head<3>();
     }
     return;
   }
@@ -179,17 +177,17 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
   const bool want_tangent = has_twist || (params.use_twist && params.twist != 0.0);
   s.has_tangent = want_tangent;
   for (int j = 0; j < n; ++j) {
-    Vec3f sum = Vec3f::Zero();
-    Vec3f tangent = Vec3f::Zero();
+    Eigen::Vector4f sum = Eigen::Vector4f::Zero();
+    Eigen::Vector4f tangent = Eigen::Vector4f::Zero();
     Eigen::Vector4f rotation = Eigen::Vector4f::Zero();
     Eigen::Vector4f reference = Eigen::Vector4f::Zero();
     float twist = 0.0f;
-    Vec3f velocity = Vec3f::Zero(), acceleration = Vec3f::Zero();
-    Vec3f angular_velocity = Vec3f::Zero(), angular_acceleration = Vec3f::Zero();
+    std::array<Eigen::Vector4f, 3> moving{Eigen::Vector4f::Zero(), Eigen::Vector4f::Zero(),
+                                          Eigen::Vector4f::Zero()};
     for (int i = 0; i < k; ++i) {
       const float w = weights[i];
       const float u = arc[j] * inv_length[i];
-      Vec3f pos, tan;
+      Eigen::Vector4f pos, tan;
       Eigen::Vector4f rot;
       float tw = 0.0f;
       if (want_tangent) {
@@ -207,12 +205,9 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
       rotation += w * rot;
       if (want_tangent) tangent += w * tan;
       if (motion != nullptr) {
-        Vec3f v, a, av, aa;
-        walkers[i].motion(*motion, pos, v, a, av, aa);
-        velocity += w * v;
-        acceleration += w * a;
-        angular_velocity += w * av;
-        angular_acceleration += w * aa;
+        std::array<Eigen::Vector4f, 3> packed;
+        walkers[i].motion(*motion, pos.head<3>(), packed);
+        for (int c = 0; c < 3; ++c) moving[c] += w * packed[c];
       }
       if (has_twist) {
         // The twist attribute past the tip follows twist_extension (SPEC §5).
@@ -228,15 +223,12 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
         twist += w * value;
       }
     }
-    s.blend[j] = sum;
+    s.blend[j] = sum.head<3>();
     s.rotation[j] = rotation;
-    s.tangent[j] = tangent;
+    s.tangent[j] = tangent.head<3>();
     s.twist[j] = twist;
     if (motion != nullptr) {
-      s.velocity[j] = velocity;
-      s.acceleration[j] = acceleration;
-      s.angular_velocity[j] = angular_velocity;
-      s.angular_acceleration[j] = angular_acceleration;
+      unpack_motion(moving, s.velocity[j], s.acceleration[j], s.angular_velocity[j], s.angular_acceleration[j]);
     }
   }
 }

@@ -184,6 +184,17 @@ void fill_rotation_dots(const GuideRest& rest, GuideState& state) {
 
 }  // namespace
 
+void pack_guide_state(GuideState& state) {
+  state.positions4.resize(state.positions.size());
+  state.tangents4.resize(state.tangents.size());
+  for (std::size_t i = 0; i < state.positions.size(); ++i) {
+    const Vec3f& p = state.positions[i];
+    const Vec3f& t = state.tangents[i];
+    state.positions4[i] = Eigen::Vector4f(p.x(), p.y(), p.z(), 0.0f);
+    state.tangents4[i] = Eigen::Vector4f(t.x(), t.y(), t.z(), 0.0f);
+  }
+}
+
 GuideRest prepare_guides_rest(const CurveSet& guides_rest, const Capture& capture,
                               const Params& params) {
   GuideRest rest;
@@ -276,6 +287,7 @@ GuideRest prepare_guides_rest(const CurveSet& guides_rest, const Capture& captur
     fit_extension(p, arc, rest.length[g], rest.max_u[g], params.extrapolation,
                   rest.state.extensions[g], rest.state.sigma_table);
   }
+  pack_guide_state(rest.state);
   return rest;
 }
 
@@ -449,6 +461,7 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> position
     }
   });
   fill_rotation_dots(rest, r_state);
+  pack_guide_state(r_state);
   r_state.sigma_table.clear();
   for (int g = 0; g < guides_num; ++g) {
     if (r_state.extensions[g].table_size > 0) {

@@ -116,6 +116,10 @@ void compute_guide_motion(const GuideRest& rest, const CurveSet& guides_anim,
       }
     }
   });
+  m.packed.resize(points);
+  for (int i = 0; i < points; ++i) {
+    m.packed[i] = pack_motion(m.velocity[i], m.acceleration[i], m.angular_velocity[i], m.angular_acceleration[i]);
+  }
   if (r_warnings != nullptr) {
     std::string list;
     int count = 0;

@@ -41,6 +41,9 @@ struct GuideState {
   std::vector<Vec3f> positions;
   std::vector<Vec3f> tangents;
   std::vector<Quatf> rotations;
+  /// Positions and tangents padded to 4 floats (w = 0), for the vectorised per-curve reads.
+  std::vector<Eigen::Vector4f> positions4;
+  std::vector<Eigen::Vector4f> tangents4;
   /// Per point: rotations[k] . rotations[k+1] (1 at a guide's tip), so that the per-curve reads
   /// can normalise an interpolated quaternion without a square root.
   std::vector<float> rotation_dots;
@@ -102,6 +105,9 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> position
                           std::span<const Quatf> orient, std::span<const float> twist,
                           const Params& params, GuideState& r_state,
                           std::vector<std::string>* r_warnings = nullptr);
+
+/// Fills GuideState::positions4 and tangents4 from positions and tangents.
+void pack_guide_state(GuideState& state);
 
 /// Position and unit tangent of guide `g`'s extension at arc length `e >= 0` past its tip.
 /// Inline: it runs per curve point in the per-frame path.

@@ -6,6 +6,7 @@
 /// capture weights and transports each point rigidly about its blended guide.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -30,7 +31,26 @@ struct GuideMotion {
   std::vector<Vec3f> acceleration;
   std::vector<Vec3f> angular_velocity;
   std::vector<Vec3f> angular_acceleration;
+  /// The same four vectors per point packed into three 4-wide vectors — (v, a.x), (a.yz, w.xy),
+  /// (w.z, alpha) — so that the per-curve blend interpolates them with three vector operations.
+  std::vector<std::array<Eigen::Vector4f, 3>> packed;
 };
+
+/// Packs one point's motion (see GuideMotion::packed).
+inline std::array<Eigen::Vector4f, 3> pack_motion(const Vec3f& v, const Vec3f& a, const Vec3f& w,
+                                                  const Vec3f& alpha) {
+  return {Eigen::Vector4f(v.x(), v.y(), v.z(), a.x()), Eigen::Vector4f(a.y(), a.z(), w.x(), w.y()),
+          Eigen::Vector4f(w.z(), alpha.x(), alpha.y(), alpha.z())};
+}
+
+/// Unpacks one point's motion.
+inline void unpack_motion(const std::array<Eigen::Vector4f, 3>& m, Vec3f& r_v, Vec3f& r_a, Vec3f& r_w,
+                          Vec3f& r_alpha) {
+  r_v = m[0].head<3>();
+  r_a = Vec3f(m[0].w(), m[1].x(), m[1].y());
+  r_w = Vec3f(m[1].z(), m[1].w(), m[2].x());
+  r_alpha = m[2].tail<3>();
+}
 
 /// Reusable buffers for the reconstructed states.
 struct MotionWorkspace {
