@@ -14,6 +14,7 @@ add_executable(core_tests
   core/deform_test.cc
   core/guides_test.cc
   core/params_test.cc
+  core/skin_test.cc
   core/velocity_test.cc
 )
 target_link_libraries(core_tests PRIVATE hair::core hair::scene hair_test_support GTest::gtest_main TBB::tbb)

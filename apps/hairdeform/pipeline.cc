@@ -50,7 +50,9 @@ class SkinSource {
     }
   }
 
-  std::vector<Vec3f> frame(int frame) const {
+  /// Positions of the skin at `frame`; its point `v` into `r_velocity` when the frame's file has
+  /// one (per-frame meshes only: a point cache has no velocities).
+  std::vector<Vec3f> frame(int frame, std::vector<Vec3f>* r_velocity = nullptr) const {
     if (pattern_.empty()) return {};
     if (cache_) {
       const int sample = static_cast<int>(std::lround((float(frame) - cache_->start_frame) / cache_->sample_rate));
@@ -64,6 +66,15 @@ class SkinSource {
     }
     const std::string path = io::expand_frame_path(pattern_, frame);
     const Mesh mesh = io::read_mesh(path);
+    if (r_velocity != nullptr) {
+      r_velocity->clear();
+      if (const Attribute* v = mesh.point_attributes().find("v");
+          v != nullptr && v->type() == AttrType::Float32 && v->tuple_size() == 3 && !v->is_array()) {
+        const auto values = v->values<float>();
+        r_velocity->resize(mesh.points_num());
+        for (int i = 0; i < mesh.points_num(); ++i) (*r_velocity)[i] = Vec3f(values[3 * i], values[3 * i + 1], values[3 * i + 2]);
+      }
+    }
     if (rest_ != nullptr && (mesh.points_num() != rest_->points_num() || mesh.faces_num() != rest_->faces_num())) {
       throw io::IoError(path, "the animated skin has " + std::to_string(mesh.points_num()) + " points and " +
                                   std::to_string(mesh.faces_num()) + " polygons, the rest skin " +
@@ -82,6 +93,7 @@ struct FrameInput {
   int frame = 0;
   CurveSet guides;
   std::vector<Vec3f> skin;
+  std::vector<Vec3f> skin_velocity;
   double read_s = 0.0;
   std::string guides_path;
 };
@@ -176,7 +188,7 @@ void run_deform(const DeformJob& job) {
     in.guides_path = path_for(job.guides_anim, frame);
     io::Warnings w;
     in.guides = io::read_curves(in.guides_path, &w);
-    in.skin = skin_source.frame(frame);
+    in.skin = skin_source.frame(frame, &in.skin_velocity);
     in.read_s = seconds_since(start);
     return in;
   };
@@ -209,7 +221,7 @@ void run_deform(const DeformJob& job) {
     try {
       with_file(input.guides_path, [&] {
         cook_frame(setup, groom, guides_rest, input.guides, skin_rest ? &*skin_rest : nullptr, input.skin,
-                   workspace, result);
+                   workspace, result, input.skin_velocity);
         return 0;
       });
     } catch (...) {

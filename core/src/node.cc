@@ -102,7 +102,7 @@ NodeSetup setup_node(const CurveSet& groom_rest, const CurveSet& guides_rest, co
 
 void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& guides_rest,
                 const CurveSet& guides_anim, const Mesh* skin_rest, std::span<const Vec3f> skin_anim,
-                FrameWorkspace& ws, FrameResult& r) {
+                FrameWorkspace& ws, FrameResult& r, std::span<const Vec3f> skin_velocity) {
   const auto start = std::chrono::steady_clock::now();
   r.warnings.clear();
   check_guides_anim(guides_rest, guides_anim);
@@ -135,9 +135,13 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
   deform_groom(groom_rest, s.capture, s.binding, s.guides, ws.state, s.params, targets, ws.positions, &stats,
                moving ? &ws.motion : nullptr, ws.velocity, ws.acceleration);
   if (!s.skin_curves.empty()) {
+    const bool skin_moving = moving && static_cast<int>(skin_velocity.size()) == skin_rest->points_num();
     skin_deform_curves(groom_rest, *skin_rest, skin_rest->positions(), skin_anim, s.skin, s.skin_curves,
-                       ws.positions);
-    if (moving) r.warnings.push_back("curves moved with the skin get v = 0 (the skin carries no velocity)");
+                       ws.positions, skin_moving ? skin_velocity : std::span<const Vec3f>(),
+                       skin_moving ? std::span<Vec3f>(ws.velocity) : std::span<Vec3f>());
+    if (moving && !skin_moving) {
+      r.warnings.push_back("curves moved with the skin get v = 0 (the animated skin has no 'v')");
+    }
   }
   // Output 1: the template with the deformed positions of its curves.
   if (r.deformed.curves_num() != s.deformed_template.curves_num() ||

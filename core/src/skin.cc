@@ -261,8 +261,10 @@ void skin_attachment_points(const Mesh& skin, std::span<const Vec3f> pos, const 
 
 void skin_deform_curves(const CurveSet& groom_rest, const Mesh& skin, std::span<const Vec3f> skin_rest,
                         std::span<const Vec3f> skin_anim, const SkinBinding& b,
-                        std::span<const int> curves, std::span<Vec3f> r_positions) {
+                        std::span<const int> curves, std::span<Vec3f> r_positions,
+                        std::span<const Vec3f> skin_velocity, std::span<Vec3f> r_velocity) {
   const auto rest = groom_rest.positions();
+  const bool moving = !skin_velocity.empty() && !r_velocity.empty();
   parallel_for(static_cast<int>(curves.size()), 256, [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {
       const int c = curves[i];
@@ -270,6 +272,33 @@ void skin_deform_curves(const CurveSet& groom_rest, const Mesh& skin, std::span<
       const SkinFrame to = skin_attachment_frame(skin, skin_anim, b, c);
       const Eigen::Matrix3f r = to.axes * from.axes.transpose();
       for (const int p : groom_rest.points(c)) r_positions[p] = to.origin + r * (rest[p] - from.origin);
+      if (!moving) continue;
+      // The containing triangle's velocity: its vertices' v, the attachment point's v by the
+      // same primuv, and the angular velocity minimising sum |w x r_k - (v_k - v_c)|^2.
+      const Vec3f v_attach = skin_attachment_point(skin, skin_velocity, b, c);
+      const int prim = b.prim[c];
+      const int k = containing_corner(skin.face_corners(prim).size, b.uv[c]);
+      const int corner[3] = {0, k, k + 1};
+      Vec3d centre = Vec3d::Zero(), v_centre = Vec3d::Zero();
+      Vec3d x[3], v[3];
+      for (int q = 0; q < 3; ++q) {
+        const int point = skin.corner_points()[skin.face_offsets()[prim] + corner[q]];
+        x[q] = skin_anim[point].cast<double>();
+        v[q] = skin_velocity[point].cast<double>();
+        centre += x[q] / 3.0;
+        v_centre += v[q] / 3.0;
+      }
+      Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+      Vec3d rhs = Vec3d::Zero();
+      for (int q = 0; q < 3; ++q) {
+        const Vec3d arm = x[q] - centre;
+        a += arm.squaredNorm() * Eigen::Matrix3d::Identity() - arm * arm.transpose();
+        rhs += arm.cross(v[q] - v_centre);
+      }
+      const Vec3d w = std::abs(a.determinant()) > 1e-30 ? Vec3d(a.inverse() * rhs) : Vec3d::Zero();
+      for (const int p : groom_rest.points(c)) {
+        r_velocity[p] = v_attach + w.cast<float>().cross(r_positions[p] - to.origin);
+      }
     }
   });
 }

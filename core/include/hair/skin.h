@@ -49,10 +49,14 @@ SkinFrame skin_attachment_frame(const Mesh& skin, std::span<const Vec3f> skin_po
 void skin_attachment_points(const Mesh& skin, std::span<const Vec3f> skin_positions,
                             const SkinBinding& binding, std::span<Vec3f> r_targets);
 
-/// Moves the listed curves rigidly with their attachment frames from rest to anim.
+/// Moves the listed curves rigidly with their attachment frames from rest to anim. With
+/// `skin_velocity` (per skin point, units/s), the curves' points get the velocity of their
+/// triangle moving rigidly: the attachment point's velocity plus the triangle's best-fit angular
+/// velocity crossed with the arm (into `r_velocity`, groom-sized).
 void skin_deform_curves(const CurveSet& groom_rest, const Mesh& skin,
                         std::span<const Vec3f> skin_rest, std::span<const Vec3f> skin_anim,
                         const SkinBinding& binding, std::span<const int> curves,
-                        std::span<Vec3f> r_positions);
+                        std::span<Vec3f> r_positions, std::span<const Vec3f> skin_velocity = {},
+                        std::span<Vec3f> r_velocity = {});
 
 }  // namespace hair
