@@ -2,7 +2,6 @@
 // line on stderr naming the file and element, and exits non-zero on any error.
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <optional>
 #include <iostream>
@@ -33,29 +32,6 @@ int run_info(const std::string& file, bool as_json) {
   std::fwrite(text.data(), 1, text.size(), stdout);
   if (!as_json) print_warnings(warnings);
   return 0;
-}
-
-/// The collection file beside a .vtp sequence: the pattern with its frame token (and the
-/// separator before it) removed, e.g. out/groom.$F4.vtp -> out/groom.pvd.
-std::filesystem::path pvd_path_for(const std::string& pattern) {
-  const std::string marker = "\x01";
-  std::string stripped = pattern;
-  for (const char* token : {"$F9", "$F8", "$F7", "$F6", "$F5", "$F4", "$F3", "$F2", "$F1", "$F"}) {
-    for (std::size_t at; (at = stripped.find(token)) != std::string::npos;) {
-      stripped.replace(at, std::strlen(token), marker);
-    }
-  }
-  for (std::size_t at; (at = stripped.find('#')) != std::string::npos;) {
-    std::size_t end = at;
-    while (end < stripped.size() && stripped[end] == '#') ++end;
-    stripped.replace(at, end - at, marker);
-  }
-  for (std::size_t at; (at = stripped.find(marker)) != std::string::npos;) {
-    const bool dot_before = at > 0 && (stripped[at - 1] == '.' || stripped[at - 1] == '_');
-    stripped.erase(dot_before ? at - 1 : at, dot_before ? 2 : 1);
-  }
-  std::filesystem::path path(stripped);
-  return path.replace_extension(".pvd");
 }
 
 int run_convert(const std::string& in, const std::string& out, const std::string& frames_text,
@@ -93,7 +69,7 @@ int run_convert(const std::string& in, const std::string& out, const std::string
                  static_cast<long long>(geometry.points_num()), geometry.prims_num());
   }
   if (sequence && hair::io::format_suffix(out) == ".vtp") {
-    const std::filesystem::path pvd = pvd_path_for(out);
+    const std::filesystem::path pvd = hair::io::collection_path_for(out);
     hair::io::write_pvd(pvd, collection);
     std::fprintf(stderr, "wrote %s (%zu frames)\n", pvd.c_str(), collection.size());
   }

@@ -127,22 +127,6 @@ void write_curves(const std::string& path, const CurveSet& curves, double time,
   }
 }
 
-/// The .pvd beside a .vtp pattern: out/groom.$F4.vtp -> out/groom.pvd.
-std::filesystem::path collection_path(const std::string& pattern) {
-  std::string s = io::expand_frame_path(pattern, 0);
-  const std::filesystem::path p(pattern);
-  std::string stem = p.filename().string();
-  const std::size_t token = stem.find_first_of("$#");
-  if (token != std::string::npos) {
-    stem = stem.substr(0, token);
-    while (!stem.empty() && (stem.back() == '.' || stem.back() == '_')) stem.pop_back();
-  } else {
-    stem = p.stem().string();
-  }
-  (void)s;
-  return p.parent_path() / (stem + ".pvd");
-}
-
 }  // namespace
 
 void run_deform(const DeformJob& job) {
@@ -291,7 +275,7 @@ void run_deform(const DeformJob& job) {
   finish_write();
   if (job.progress) std::fprintf(stderr, "\n");
   for (std::size_t o = 0; o < job.out.size(); ++o) {
-    if (!collections[o].empty() && sequence) io::write_pvd(collection_path(job.out[o]), collections[o]);
+    if (!collections[o].empty() && sequence) io::write_pvd(io::collection_path_for(job.out[o]), collections[o]);
   }
   report["warnings"] = warnings;
   report["seconds"] = seconds_since(total_start);

@@ -67,6 +67,21 @@ std::string expand_frame_path(std::string_view pattern, int frame) {
   return out;
 }
 
+std::filesystem::path collection_path_for(std::string_view pattern) {
+  const std::filesystem::path path{std::string(pattern)};
+  const std::string name = path.filename().string();
+  std::string stem;
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    int width = 0;
+    const std::size_t n = token_at(name, i, width);
+    if (n == 0) continue;
+    stem = name.substr(0, i);
+    while (!stem.empty() && (stem.back() == '.' || stem.back() == '_')) stem.pop_back();
+    return path.parent_path() / (stem + ".pvd");
+  }
+  return std::filesystem::path(path).replace_extension(".pvd");
+}
+
 std::vector<int> parse_frame_range(std::string_view text) {
   std::string_view body = text;
   int step = 1;

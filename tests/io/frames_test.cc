@@ -22,6 +22,12 @@ TEST(Frames, ExpandsEveryTokenForm) {
   EXPECT_FALSE(has_frame_token("x.$G"));
 }
 
+TEST(Frames, CollectionPathDropsTheFrameToken) {
+  EXPECT_EQ(collection_path_for("out/vtk/groom.$F4.vtp"), std::filesystem::path("out/vtk/groom.pvd"));
+  EXPECT_EQ(collection_path_for("a/seq_####.vtp"), std::filesystem::path("a/seq.pvd"));
+  EXPECT_EQ(collection_path_for("one.vtp"), std::filesystem::path("one.pvd"));
+}
+
 TEST(Frames, ParsesRanges) {
   EXPECT_EQ(parse_frame_range("1-4"), (std::vector<int>{1, 2, 3, 4}));
   EXPECT_EQ(parse_frame_range("1-10x4"), (std::vector<int>{1, 5, 9}));

@@ -4,6 +4,7 @@
 /// `A-B`, `A-BxS` or a single frame.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -16,6 +17,10 @@ bool has_frame_token(std::string_view pattern);
 /// Returns `pattern` with every frame token replaced by `frame` (negative frames keep their
 /// sign before the padding: -0012).
 std::string expand_frame_path(std::string_view pattern, int frame);
+
+/// The `.pvd` collection beside a per-frame pattern: the pattern without its frame token (and
+/// the '.' or '_' before it), e.g. out/groom.$F4.vtp -> out/groom.pvd.
+std::filesystem::path collection_path_for(std::string_view pattern);
 
 /// Parses "A", "A-B" or "A-BxS" (S > 0, B >= A; negative frames allowed as in "-5-10").
 /// Throws std::invalid_argument with a message naming the text.
