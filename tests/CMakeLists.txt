@@ -78,3 +78,8 @@ if(HAIR_XVFB_RUN)
 else()
   message(SEND_ERROR "xvfb-run not found: the viewer tests need it (scripts/setup.sh installs xvfb)")
 endif()
+
+# Its own program: it replaces the global operator new to count allocations.
+add_executable(allocation_tests core/allocation_test.cc)
+target_link_libraries(allocation_tests PRIVATE hair::core hair_test_support GTest::gtest_main)
+gtest_discover_tests(allocation_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "core")

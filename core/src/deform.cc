@@ -314,8 +314,15 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
   // Per chunk maxima, reduced in chunk order afterwards (max is order-independent anyway).
   constexpr int kGrain = 128;
   const int chunks = (curves_num + kGrain - 1) / kGrain;
-  std::vector<float> chunk_segment_error(std::max(chunks, 1), 0.0f);
-  std::vector<float> chunk_tightening(std::max(chunks, 1), 0.0f);
+  // Reused across calls (resize keeps the capacity): no allocation after the first frame.
+  // (The calling thread's buffers, bound here: inside the parallel loop a thread_local name
+  // would mean each worker's own.)
+  thread_local std::vector<float> segment_error_buffer;
+  thread_local std::vector<float> tightening_buffer;
+  std::vector<float>& chunk_segment_error = segment_error_buffer;
+  std::vector<float>& chunk_tightening = tightening_buffer;
+  chunk_segment_error.assign(std::max(chunks, 1), 0.0f);
+  chunk_tightening.assign(std::max(chunks, 1), 0.0f);
 
   parallel_for(chunks, 1, [&](int chunk_begin, int chunk_end) {
     Lanes& lanes = thread_lanes();

@@ -363,12 +363,15 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> position
 
   // Per guide: tables are built into per-guide slots, then concatenated in guide order so the
   // result does not depend on the thread schedule.
-  std::vector<std::vector<Eigen::Vector2f>> tables(guides_num);
-  std::vector<std::uint8_t> flat_neighborhood(guides_num, 0);
+  std::vector<std::vector<Eigen::Vector2f>>& tables = r_state.guide_tables;
+  tables.resize(guides_num);
+  std::vector<std::uint8_t>& flat_neighborhood = r_state.flat_neighborhood;
+  flat_neighborhood.assign(guides_num, 0);
   parallel_for(guides_num, 16, [&](int begin, int end) {
-    std::vector<Vec3d> p, t;
-    std::vector<double> arc;
-    std::vector<Mat3d> frames;
+    // Per-thread buffers: grown once, then reused frame after frame.
+    thread_local std::vector<Vec3d> p, t;
+    thread_local std::vector<double> arc;
+    thread_local std::vector<Mat3d> frames;
     for (int g = begin; g < end; ++g) {
       if (rest.degenerate[g]) continue;
       const IndexRange pts = rest.points(g);
@@ -483,7 +486,8 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> position
 
 void prepare_guides_anim(const GuideRest& rest, const CurveSet& guides_anim, const Params& params,
                          GuideState& r_state, std::vector<std::string>* r_warnings) {
-  std::vector<Quatf> orient;
+  std::vector<Quatf>& orient = r_state.input_orient;
+  orient.clear();
   if (!rest.orient.empty()) {
     const Attribute* a = guides_anim.point_attributes().find("orient");
     HAIR_CHECK(a != nullptr && a->tuple_size() == 4);
@@ -496,7 +500,8 @@ void prepare_guides_anim(const GuideRest& rest, const CurveSet& guides_anim, con
       orient[i] = Quatf(q(3), q(0), q(1), q(2)).normalized();
     }
   }
-  std::vector<float> twist;
+  std::vector<float>& twist = r_state.input_twist;
+  twist.clear();
   if (const Attribute* a = guides_anim.point_attributes().find("twist");
       a != nullptr && a->is_numeric() && !a->is_array() && a->tuple_size() == 1) {
     twist.resize(guides_anim.points_num());
@@ -505,7 +510,8 @@ void prepare_guides_anim(const GuideRest& rest, const CurveSet& guides_anim, con
       if (!rest.twist.empty()) twist[i] -= rest.twist[i];  // anim minus rest
     }
   }
-  std::vector<Vec3d> positions(guides_anim.points_num());
+  std::vector<Vec3d>& positions = r_state.input_positions;
+  positions.resize(guides_anim.points_num());
   for (int i = 0; i < guides_anim.points_num(); ++i) positions[i] = guides_anim.positions()[i].cast<double>();
   prepare_guides_state(rest, positions, orient, twist, params, r_state, r_warnings);
 }

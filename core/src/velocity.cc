@@ -57,11 +57,12 @@ void compute_guide_motion(const GuideRest& rest, const CurveSet& guides_anim,
   const auto p = guides_anim.positions();
 
   // Neighbouring states by the same frame code as the positions (orient and twist as now).
-  std::vector<Quatf> orient;
+  std::vector<Quatf>& orient = ws.orient;
+  orient.clear();
   if (!rest.orient.empty()) {
     // The rotation comes from the orient attribute: it has no neighbouring values, so the
     // frames at t +- h use the current orient (angular velocity from twist_rate only).
-    orient = std::vector<Quatf>(anim.rotations.size());
+    orient.resize(anim.rotations.size());
     for (std::size_t i = 0; i < orient.size(); ++i) orient[i] = anim.rotations[i] * rest.orient[i];
   }
   ws.positions.resize(points);
@@ -78,7 +79,8 @@ void compute_guide_motion(const GuideRest& rest, const CurveSet& guides_anim,
     prepare_guides_state(rest, ws.positions, orient, anim.twist, params, ws.plus);
   }
 
-  std::vector<float> twist_rate;
+  std::vector<float>& twist_rate = ws.twist_rate;
+  twist_rate.clear();
   if (const Attribute* a = guides_anim.point_attributes().find("twist_rate");
       a != nullptr && a->is_numeric() && !a->is_array() && a->tuple_size() == 1) {
     twist_rate.resize(points);
@@ -88,7 +90,8 @@ void compute_guide_motion(const GuideRest& rest, const CurveSet& guides_anim,
   }
   m.angular_velocity.assign(points, Vec3f::Zero());
   m.angular_acceleration.assign(points, Vec3f::Zero());
-  std::vector<std::uint8_t> aliased(rest.guides_num(), 0);
+  std::vector<std::uint8_t>& aliased = ws.aliased;
+  aliased.assign(rest.guides_num(), 0);
   const double hd = 1.0 / params.fps;
   parallel_for(rest.guides_num(), 16, [&](int begin, int end) {
     for (int g = begin; g < end; ++g) {

@@ -53,6 +53,13 @@ struct GuideState {
   std::vector<GuideExtension> extensions;
   /// Extension tables: (σ, dσ/de) pairs.
   std::vector<Eigen::Vector2f> sigma_table;
+
+  /// Buffers of the preparation itself, kept so that later frames allocate nothing.
+  std::vector<Vec3d> input_positions;
+  std::vector<Quatf> input_orient;
+  std::vector<float> input_twist;
+  std::vector<std::vector<Eigen::Vector2f>> guide_tables;
+  std::vector<std::uint8_t> flat_neighborhood;
 };
 
 /// Rest data of all guides, computed once.

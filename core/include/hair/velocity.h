@@ -57,6 +57,9 @@ struct MotionWorkspace {
   GuideState plus;
   GuideState minus;
   std::vector<Vec3d> positions;
+  std::vector<Quatf> orient;
+  std::vector<float> twist_rate;
+  std::vector<std::uint8_t> aliased;
 };
 
 /// Computes the guides' motion for the frame whose state is `anim` (from `guides_anim`).
