@@ -69,7 +69,7 @@ void run_demo(const std::string& out_dir, int curves, int frames, bool progress)
       "  uncaptured.####.bgeo.sc curves no guide captured, at rest\n"
       "  debug.####.bgeo.sc      guide selection of curves %lld, %lld, %lld (rest blue, deformed red)\n"
       "  report.json             capture statistics and per-frame timings\n"
-      "Look at it: hairdeform info %s/groom.0001.bgeo.sc, or open %s/vtk/groom.pvd in ParaView.\n"
+      "Look at it: hairdeform-view %s (click curves to see their guides), or open %s/vtk/groom.pvd in ParaView.\n"
       "Re-run by hand: hairdeform deform --groom %s --guides-rest %s --guides-anim '%s' --frames 1-%d "
       "--skin-rest %s --skin-anim '%s' --out 'out/groom.$F4.bgeo.sc'\n",
       seconds, out_dir.c_str(), options.frames, static_cast<long long>(job.params.debug_ids[0]),
