@@ -397,7 +397,11 @@ int main(int argc, char** argv) {
   app.add_option("--keys", keys, "With --screenshot: key presses to replay first (VTK key names)")->delimiter(',');
   app.add_option("--orbit", orbit, "With --screenshot: first render N camera steps of 3 degrees and print the mean time per frame");
   app.add_option("--pick", picks, "With --screenshot: clicks to replay first, as X:Y pixels")->delimiter(',');
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // usage errors exit 2, like bad parameters
+  }
 
   try {
     if (!demo_dir.empty()) {

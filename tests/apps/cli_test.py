@@ -270,6 +270,12 @@ class Params(unittest.TestCase):
             self.assertIn("p.json", r.stderr)
             self.assertIn("'max_guidez'", r.stderr)
 
+    def test_usage_errors_exit_2(self):
+        self.assertEqual(run("info").returncode, 2)
+        self.assertEqual(run("no-such-command").returncode, 2)
+        self.assertEqual(run("deform", "--groom", "g.bgeo.sc").returncode, 2)
+        self.assertEqual(run("--help").returncode, 0)
+
     def test_out_of_range_names_the_key(self):
         for assignment, key in (("max_guides=0", "max_guides"), ("tightening=2", "tightening"),
                                 ("mode=swing", "mode"), ("bogus=1", "bogus")):
