@@ -117,14 +117,18 @@ void write_report(const std::string& path, ordered_json report) {
   io::write_file_atomic(path, report.dump(2) + "\n");
 }
 
-void write_curves(const std::string& path, const CurveSet& curves, double time,
-                  std::vector<std::string>& r_warnings) {
-  const io::Geometry g = io::from_curves(curves);
+void write_geometry_file(const std::string& path, const io::Geometry& g, double time,
+                         std::vector<std::string>& r_warnings) {
   if (io::format_suffix(path) == ".vtp") {
     io::write_vtp(path, g, time, &r_warnings);
   } else {
     io::write_geometry(path, g, &r_warnings);
   }
+}
+
+void write_curves(const std::string& path, const CurveSet& curves, double time,
+                  std::vector<std::string>& r_warnings) {
+  write_geometry_file(path, io::from_curves(curves), time, r_warnings);
 }
 
 }  // namespace
@@ -252,7 +256,9 @@ void run_deform(const DeformJob& job) {
     writing = std::async(std::launch::async, [&, frame, time, &result = result]() {
       const auto start = Clock::now();
       std::vector<std::string> w;
-      for (const std::string& pattern : job.out) write_curves(path_for(pattern, frame), result.deformed, time, w);
+      // One conversion per frame, shared by every output format.
+      const io::Geometry deformed = io::from_curves(result.deformed);
+      for (const std::string& pattern : job.out) write_geometry_file(path_for(pattern, frame), deformed, time, w);
       if (!job.uncaptured_out.empty()) {
         const CurveSet& uncaptured = result.velocity == VelocityMode::None ? setup.uncaptured_output : uncaptured_at_rest;
         write_curves(path_for(job.uncaptured_out, frame), uncaptured, time, w);
