@@ -10,6 +10,8 @@ set(HAIR_IO_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/params_io.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/scf.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/text_formats.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/usd_read.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/usd_write.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/vtk_formats.cc
   CACHE INTERNAL "hair::io sources (also compiled into the sanitizer test build)")
 add_library(hair_io ${HAIR_IO_SOURCES})

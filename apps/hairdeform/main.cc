@@ -12,6 +12,7 @@
 #include "hair/io/file_util.h"
 #include "hair/io/frames.h"
 #include "hair/io/params_io.h"
+#include "hair/io/usd.h"
 #include "hair/params.h"
 #include "demo.h"
 #include "info.h"
@@ -35,7 +36,8 @@ int run_info(const std::string& file, bool as_json) {
 }
 
 int run_convert(const std::string& in, const std::string& out, const std::string& frames_text,
-                double fps) {
+                hair::io::UsdOptions usd) {
+  const double fps = usd.fps;
   if (!hair::io::can_write_geometry(out)) {
     throw hair::io::IoError(out, "cannot write this format (writable: " +
                                      hair::io::writable_suffixes() + ")");
@@ -43,8 +45,10 @@ int run_convert(const std::string& in, const std::string& out, const std::string
   std::vector<int> frames;
   if (!frames_text.empty()) {
     frames = hair::io::parse_frame_range(frames_text);
-    if (!hair::io::has_frame_token(in) || !hair::io::has_frame_token(out)) {
-      throw std::invalid_argument("--frames needs a frame token ($F, $F4 or ####) in IN and OUT");
+    const bool one_layer = hair::io::format_suffix(out) == ".usda" && !hair::io::has_frame_token(out);
+    const bool in_layer = hair::io::format_suffix(in) == ".usda" && !hair::io::has_frame_token(in);
+    if ((!hair::io::has_frame_token(in) && !in_layer) || (!hair::io::has_frame_token(out) && !one_layer)) {
+      throw std::invalid_argument("--frames needs a frame token ($F, $F4 or ####) in IN and OUT (or OUT a .usda layer)");
     }
   } else if (hair::io::has_frame_token(out)) {
     throw std::invalid_argument("OUT has a frame token; give --frames");
@@ -52,13 +56,31 @@ int run_convert(const std::string& in, const std::string& out, const std::string
   const bool sequence = !frames.empty();
   if (!sequence) frames.push_back(0);
   std::vector<hair::io::PvdEntry> collection;
+  std::optional<hair::io::UsdSequenceWriter> layer;
+  if (sequence && !hair::io::has_frame_token(out)) layer.emplace(out, usd);
+  std::optional<hair::io::UsdLayer> in_layer;
+  if (sequence && !hair::io::has_frame_token(in)) in_layer.emplace(in);
   for (const int frame : frames) {
     const std::string in_path = sequence ? hair::io::expand_frame_path(in, frame) : in;
     const std::string out_path = sequence ? hair::io::expand_frame_path(out, frame) : out;
     hair::io::Warnings warnings;
-    const hair::io::Geometry geometry = hair::io::read_geometry(in_path, &warnings);
+    const hair::io::Geometry geometry =
+        in_layer ? in_layer->geometry(frame, &warnings) : hair::io::read_geometry(in_path, &warnings);
     const double time = sequence ? frame / fps : 0.0;
-    if (hair::io::format_suffix(out_path) == ".vtp") {
+    if (layer) {
+      layer->add_frame(geometry, frame, &warnings);
+      print_warnings(warnings);
+      continue;
+    }
+    if (hair::io::format_suffix(out_path) == ".usda") {
+      if (sequence) {
+        hair::io::UsdSequenceWriter one(out_path, usd);
+        one.add_frame(geometry, frame, &warnings);
+        one.finish();
+      } else {
+        hair::io::write_usda(out_path, geometry, usd, &warnings);
+      }
+    } else if (hair::io::format_suffix(out_path) == ".vtp") {
       hair::io::write_vtp(out_path, geometry, time, &warnings);
       collection.push_back({time, std::filesystem::path(out_path).filename().string()});
     } else {
@@ -67,6 +89,10 @@ int run_convert(const std::string& in, const std::string& out, const std::string
     print_warnings(warnings);
     std::fprintf(stderr, "wrote %s (%lld points, %d primitives)\n", out_path.c_str(),
                  static_cast<long long>(geometry.points_num()), geometry.prims_num());
+  }
+  if (layer) {
+    layer->finish();
+    std::fprintf(stderr, "wrote %s (%zu frames as time samples)\n", out.c_str(), frames.size());
   }
   if (sequence && hair::io::format_suffix(out) == ".vtp") {
     const std::filesystem::path pvd = hair::io::collection_path_for(out);
@@ -112,13 +138,23 @@ int main(int argc, char** argv) {
   convert->add_option("IN", convert_in, "Input (" + hair::io::readable_suffixes() + ")")->required();
   convert->add_option("OUT", convert_out, "Output (" + hair::io::writable_suffixes() + ")")->required();
   std::string convert_frames;
-  double convert_fps = 24.0;
+  hair::io::UsdOptions convert_usd;
   convert->add_option("--frames", convert_frames,
                       "Convert a sequence: A-B or A-BxS, with $F/$F4/#### in IN and OUT (a .vtp "
-                      "sequence also gets a .pvd collection)");
-  convert->add_option("--fps", convert_fps, "Frames per second for the .pvd time values")
+                      "sequence also gets a .pvd collection; a .usda without a token holds all frames)");
+  convert->add_option("--fps", convert_usd.fps, "Frames per second (.pvd time values, USD timeCodesPerSecond)")
       ->check(CLI::PositiveNumber)
       ->default_val(24.0);
+  // Stage settings of written .usda layers.
+  const auto add_usd_options = [](CLI::App* cmd, hair::io::UsdOptions& o) {
+    cmd->add_option("--up-axis", o.up_axis, "USD upAxis of .usda outputs")->check(CLI::IsMember({"Y", "Z"}))->default_val("Y");
+    cmd->add_option("--meters-per-unit", o.meters_per_unit, "USD metersPerUnit of .usda outputs")
+        ->check(CLI::PositiveNumber)->default_val(1.0);
+    cmd->add_option("--width", o.width,
+                    "Curve width for .usda outputs when the curves have no width/pscale (default 0.1 mm in scene units)")
+        ->check(CLI::PositiveNumber);
+  };
+  add_usd_options(convert, convert_usd);
 
   std::string params_file;
   std::vector<std::string> params_set;
@@ -163,6 +199,7 @@ int main(int argc, char** argv) {
   std::string deform_report;
   deform->add_option("--report", job.report, "Write a JSON run report");
   add_param_options(deform, deform_params);
+  add_usd_options(deform, job.usd);
 
   std::string capture_groom, capture_guides, capture_out, capture_report;
   ParamOptions capture_params;
@@ -218,7 +255,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*info) return run_info(info_file, info_json);
-    if (*convert) return run_convert(convert_in, convert_out, convert_frames, convert_fps);
+    if (*convert) return run_convert(convert_in, convert_out, convert_frames, convert_usd);
     if (*params) return run_params(params_file, params_set);
   } catch (const hair::io::IoError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -5,12 +5,14 @@
 #include <chrono>
 #include <cstdio>
 #include <future>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "hair/check.h"
 #include "hair/io/file_util.h"
 #include "hair/io/frames.h"
 #include "hair/io/params_io.h"
+#include "hair/io/usd.h"
 #include "hair/node.h"
 
 namespace hair::app {
@@ -133,6 +135,45 @@ void write_curves(const std::string& path, const CurveSet& curves, double time,
 
 }  // namespace
 
+OutputSink::OutputSink(std::string pattern, std::size_t frames_num, const io::UsdOptions& usd)
+    : pattern_(std::move(pattern)), sequence_(io::has_frame_token(pattern_)), usd_(usd) {
+  if (!sequence_ && frames_num > 1) {
+    if (io::format_suffix(pattern_) != ".usda") {
+      throw std::invalid_argument("output '" + pattern_ + "' has no frame token ($F, $F4 or ####) for " +
+                                  std::to_string(frames_num) + " frames; only a .usda layer holds a whole sequence");
+    }
+    layer_.emplace(pattern_, usd_);
+  }
+}
+
+OutputSink::~OutputSink() = default;
+
+void OutputSink::write(const io::Geometry& geometry, int frame, double time, std::vector<std::string>& r_warnings) {
+  if (layer_) {
+    layer_->add_frame(geometry, frame, &r_warnings);
+    return;
+  }
+  const std::string path = sequence_ ? io::expand_frame_path(pattern_, frame) : pattern_;
+  const std::string suffix = io::format_suffix(path);
+  if (suffix == ".usda") {
+    if (sequence_) {  // one frame's file, time-sampled at its frame (usable as a value clip)
+      io::UsdSequenceWriter one(path, usd_);
+      one.add_frame(geometry, frame, &r_warnings);
+      one.finish();
+    } else {
+      io::write_usda(path, geometry, usd_, &r_warnings);
+    }
+    return;
+  }
+  write_geometry_file(path, geometry, time, r_warnings);
+  if (suffix == ".vtp" && sequence_) collection_.push_back({time, std::filesystem::path(path).filename().string()});
+}
+
+void OutputSink::finish() {
+  if (layer_) layer_->finish();
+  if (!collection_.empty()) io::write_pvd(io::collection_path_for(pattern_), collection_);
+}
+
 void run_deform(const DeformJob& job) {
   const auto total_start = Clock::now();
   std::vector<std::string> warnings;
@@ -165,32 +206,66 @@ void run_deform(const DeformJob& job) {
   report["frames"] = ordered_json::array();
   report["velocity"] = "none";
 
-  const bool sequence = io::has_frame_token(job.guides_anim);
+  // Animated guides: per-frame files, or one .usda layer sampled at each frame.
+  std::optional<io::UsdLayer> guides_layer;
+  if (!io::has_frame_token(job.guides_anim) && io::format_suffix(job.guides_anim) == ".usda") {
+    guides_layer.emplace(job.guides_anim);
+  }
+  const bool sequence = io::has_frame_token(job.guides_anim) || guides_layer.has_value();
+  if (!sequence && job.frames.size() > 1) {
+    throw std::invalid_argument("--guides-anim '" + job.guides_anim + "' has no frame token but --frames names " +
+                                std::to_string(job.frames.size()) + " frames");
+  }
   const auto path_for = [&](const std::string& pattern, int frame) {
-    return sequence ? io::expand_frame_path(pattern, frame) : pattern;
+    return sequence && io::has_frame_token(pattern) ? io::expand_frame_path(pattern, frame) : pattern;
   };
+  io::UsdOptions usd = job.usd;
+  usd.fps = job.params.fps;
+  std::vector<std::unique_ptr<OutputSink>> outputs;
+  for (const std::string& pattern : job.out) outputs.push_back(std::make_unique<OutputSink>(pattern, job.frames.size(), usd));
+  std::unique_ptr<OutputSink> uncaptured_output;
+  if (!job.uncaptured_out.empty()) uncaptured_output = std::make_unique<OutputSink>(job.uncaptured_out, job.frames.size(), usd);
+  std::unique_ptr<OutputSink> debug_output;
+  if (!job.debug_out.empty() && job.params.debug != DebugMode::None) {
+    debug_output = std::make_unique<OutputSink>(job.debug_out, job.frames.size(), usd);
+  }
   const auto load = [&](int frame) {
     const auto start = Clock::now();
     FrameInput in;
     in.frame = frame;
     in.guides_path = path_for(job.guides_anim, frame);
     io::Warnings w;
-    in.guides = io::read_curves(in.guides_path, &w);
+    if (guides_layer) {
+      in.guides = io::to_curves(guides_layer->geometry(frame, &w), in.guides_path, &w);
+    } else {
+      in.guides = io::read_curves(in.guides_path, &w);
+    }
     in.skin = skin_source.frame(frame, &in.skin_velocity);
     in.read_s = seconds_since(start);
     return in;
   };
 
-  std::vector<std::vector<io::PvdEntry>> collections(job.out.size());
   FrameResult results[2];
   FrameWorkspace workspace;
   std::future<FrameInput> next = std::async(std::launch::async, load, job.frames.front());
-  std::future<double> writing;
+  // A write's duration and the warnings of its writers (reported once each, not every frame).
+  struct Written {
+    double seconds = 0.0;
+    std::vector<std::string> warnings;
+  };
+  std::future<Written> writing;
+  std::set<std::string> write_warnings_seen;
   ordered_json* pending_frame = nullptr;
   const auto finish_write = [&] {
     if (writing.valid()) {
-      const double write_s = writing.get();
-      if (pending_frame != nullptr) (*pending_frame)["write_s"] = write_s;
+      const Written written = writing.get();
+      if (pending_frame != nullptr) (*pending_frame)["write_s"] = written.seconds;
+      for (const std::string& w : written.warnings) {
+        if (write_warnings_seen.insert(w).second) {
+          print_warnings({w}, "");
+          warnings.push_back(w);
+        }
+      }
     }
   };
   std::size_t points_done = 0;
@@ -248,25 +323,18 @@ void run_deform(const DeformJob& job) {
     print_warnings(result.warnings, "frame " + std::to_string(frame));
     for (const std::string& w : result.warnings) warnings.push_back("frame " + std::to_string(frame) + ": " + w);
     const double time = frame / job.params.fps;
-    for (std::size_t o = 0; o < job.out.size(); ++o) {
-      if (io::format_suffix(job.out[o]) == ".vtp") {
-        collections[o].push_back({time, std::filesystem::path(path_for(job.out[o], frame)).filename().string()});
-      }
-    }
     writing = std::async(std::launch::async, [&, frame, time, &result = result]() {
       const auto start = Clock::now();
       std::vector<std::string> w;
       // One conversion per frame, shared by every output format.
       const io::Geometry deformed = io::from_curves(result.deformed);
-      for (const std::string& pattern : job.out) write_geometry_file(path_for(pattern, frame), deformed, time, w);
-      if (!job.uncaptured_out.empty()) {
+      for (const auto& output : outputs) output->write(deformed, frame, time, w);
+      if (uncaptured_output) {
         const CurveSet& uncaptured = result.velocity == VelocityMode::None ? setup.uncaptured_output : uncaptured_at_rest;
-        write_curves(path_for(job.uncaptured_out, frame), uncaptured, time, w);
+        uncaptured_output->write(io::from_curves(uncaptured), frame, time, w);
       }
-      if (!job.debug_out.empty() && job.params.debug != DebugMode::None) {
-        write_curves(path_for(job.debug_out, frame), result.debug, time, w);
-      }
-      return seconds_since(start);
+      if (debug_output) debug_output->write(io::from_curves(result.debug), frame, time, w);
+      return Written{seconds_since(start), std::move(w)};
     });
     points_done += groom.points_num();
     if (job.progress) {
@@ -280,9 +348,9 @@ void run_deform(const DeformJob& job) {
   }
   finish_write();
   if (job.progress) std::fprintf(stderr, "\n");
-  for (std::size_t o = 0; o < job.out.size(); ++o) {
-    if (!collections[o].empty() && sequence) io::write_pvd(io::collection_path_for(job.out[o]), collections[o]);
-  }
+  for (const auto& output : outputs) output->finish();
+  if (uncaptured_output) uncaptured_output->finish();
+  if (debug_output) debug_output->finish();
   report["warnings"] = warnings;
   report["seconds"] = seconds_since(total_start);
   if (!job.report.empty()) write_report(job.report, report);

@@ -10,6 +10,7 @@
 
 #include "hair/curves.h"
 #include "hair/io/formats.h"
+#include "hair/io/usd.h"
 #include "hair/mesh.h"
 #include "hair/params.h"
 
@@ -31,6 +32,28 @@ struct DeformJob {
   Params params;
   std::string report;
   bool progress = false;
+  /// Stage settings of .usda outputs (fps comes from the parameters).
+  io::UsdOptions usd;
+};
+
+/// One output of a frame run: per-frame files from a pattern with a frame token (a .pvd
+/// collection beside .vtp files), or, for a .usda name without a token, one layer holding every
+/// frame as time samples, written when the run finishes.
+class OutputSink {
+ public:
+  /// Throws std::invalid_argument when several frames go to a non-.usda name without a token.
+  OutputSink(std::string pattern, std::size_t frames_num, const io::UsdOptions& usd);
+  ~OutputSink();
+  void write(const io::Geometry& geometry, int frame, double time, std::vector<std::string>& r_warnings);
+  /// Writes what spans the sequence (the .usda layer, the .pvd collection).
+  void finish();
+
+ private:
+  std::string pattern_;
+  bool sequence_;
+  io::UsdOptions usd_;
+  std::optional<io::UsdSequenceWriter> layer_;
+  std::vector<io::PvdEntry> collection_;
 };
 
 /// Runs the job. Throws io::IoError / InputError (with the file named) on bad input; frames
