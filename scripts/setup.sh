@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Installs every system package hairdeform needs to build, test and run on Debian 12.
-# Idempotent: when everything is present it only runs dpkg queries and returns in well under
-# a second. Needs root (or sudo) only when something is missing.
+# Installs every system package hairdeform needs to build, test and run on Debian 12, and the
+# Python environment of the real-client checks (.venv: usd-core and OpenEXR from PyPI, pinned).
+# Idempotent: when everything is present it only runs dpkg queries and one import, and returns
+# in about a second. Needs root (or sudo) only when a system package is missing.
 set -euo pipefail
 
 packages=(
@@ -10,7 +11,7 @@ packages=(
   libvtk9-dev libopenmpi-dev libopenexr-dev libblosc-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
-  python3 python3-numpy python3-vtk9
+  python3 python3-numpy python3-vtk9 python3-venv
   xvfb xauth
 )
 
@@ -21,7 +22,20 @@ for p in "${packages[@]}"; do
   fi
 done
 
+setup_venv() {
+  # The USD and OpenEXR Python packages the ctest checks use as independent clients.
+  local venv
+  venv="$(cd "$(dirname "$0")/.." && pwd)/.venv"
+  if [ -x "$venv/bin/python" ] && "$venv/bin/python" -c "import pxr.UsdValidation, OpenEXR, numpy" 2>/dev/null; then
+    return 0
+  fi
+  echo "setup: creating $venv (usd-core, OpenEXR)" >&2
+  /usr/bin/python3 -m venv "$venv"
+  "$venv/bin/pip" install -q --disable-pip-version-check usd-core==25.8 OpenEXR==3.5.3 numpy==1.26.4
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
+  setup_venv
   exit 0
 fi
 
@@ -35,3 +49,4 @@ export DEBIAN_FRONTEND=noninteractive
 "${sudo_cmd[@]}" apt-get update -qq
 "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 echo "setup: done" >&2
+setup_venv

@@ -24,6 +24,7 @@ add_executable(io_tests
   io/formats_test.cc
   io/frames_test.cc
   io/houdini_test.cc
+  io/usd_test.cc
 )
 target_include_directories(io_tests PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
 target_link_libraries(io_tests PRIVATE hair::io hair_test_support GTest::gtest_main)
@@ -83,3 +84,12 @@ endif()
 add_executable(allocation_tests core/allocation_test.cc)
 target_link_libraries(allocation_tests PRIVATE hair::core hair_test_support GTest::gtest_main)
 gtest_discover_tests(allocation_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "core")
+# Checks with Python packages from PyPI (usd-core, OpenEXR) in the .venv scripts/setup.sh makes.
+set(HAIR_VENV_PYTHON ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+if(NOT EXISTS ${HAIR_VENV_PYTHON})
+  message(SEND_ERROR "${HAIR_VENV_PYTHON} not found: run scripts/setup.sh (it makes the .venv with usd-core and OpenEXR)")
+endif()
+add_test(NAME python.usd_core_reads_usda
+         COMMAND ${HAIR_VENV_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_usd.py
+                 $<TARGET_FILE:hairdeform> ${HAIR_SHARED_DIR} ${CMAKE_CURRENT_BINARY_DIR}/usd_check)
+set_tests_properties(python.usd_core_reads_usda PROPERTIES LABELS "client" TIMEOUT 300)

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <new>
 
+#include <tbb/task_arena.h>
+
 #include "parallel.h"
 
 namespace hair {
@@ -137,10 +139,6 @@ Scratch& thread_scratch() {
 constexpr int kBatch = 8;
 using Lanes = std::array<Scratch, kBatch>;
 
-Lanes& thread_lanes() {
-  thread_local Lanes lanes;
-  return lanes;
-}
 
 /// Blends the curve's guides at its points into the scratch buffers. Point-major: every guide
 /// of the curve is walked in step, so the sums stay in registers.
@@ -323,9 +321,21 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
   std::vector<float>& chunk_tightening = tightening_buffer;
   chunk_segment_error.assign(std::max(chunks, 1), 0.0f);
   chunk_tightening.assign(std::max(chunks, 1), 0.0f);
+  // Lane buffers per arena slot, all sized here for the longest curve: whichever threads the
+  // scheduler uses in a later frame, none of them allocates.
+  thread_local std::vector<Lanes> slot_lanes_buffer;
+  std::vector<Lanes>& slot_lanes = slot_lanes_buffer;
+  const int slots = std::max(1, tbb::this_task_arena::max_concurrency());
+  if (static_cast<int>(slot_lanes.size()) < slots) slot_lanes.resize(slots);
+  int longest_curve = 0;
+  for (int c = 0; c < curves_num; ++c) longest_curve = std::max(longest_curve, groom_rest.points(c).size);
+  for (Lanes& l : slot_lanes) {
+    for (Scratch& s : l) s.reserve(longest_curve);
+  }
 
   parallel_for(chunks, 1, [&](int chunk_begin, int chunk_end) {
-    Lanes& lanes = thread_lanes();
+    const int slot = tbb::this_task_arena::current_thread_index();
+    Lanes& lanes = slot_lanes[slot >= 0 && slot < static_cast<int>(slot_lanes.size()) ? slot : 0];
     for (int chunk = chunk_begin; chunk < chunk_end; ++chunk) {
       float max_segment_error = 0.0f;
       float max_move = 0.0f;

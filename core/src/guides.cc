@@ -367,18 +367,20 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> position
   tables.resize(guides_num);
   std::vector<std::uint8_t>& flat_neighborhood = r_state.flat_neighborhood;
   flat_neighborhood.assign(guides_num, 0);
+  // Working buffers, one range per guide: sized once, so no thread ever allocates in later
+  // frames, however the guides are scheduled.
+  r_state.work_positions.resize(points_num);
+  r_state.work_tangents.resize(points_num);
+  r_state.work_arc.resize(points_num);
+  r_state.work_frames.resize(points_num);
   parallel_for(guides_num, 16, [&](int begin, int end) {
-    // Per-thread buffers: grown once, then reused frame after frame.
-    thread_local std::vector<Vec3d> p, t;
-    thread_local std::vector<double> arc;
-    thread_local std::vector<Mat3d> frames;
     for (int g = begin; g < end; ++g) {
       if (rest.degenerate[g]) continue;
       const IndexRange pts = rest.points(g);
-      p.resize(pts.size);
-      t.resize(pts.size);
-      arc.resize(pts.size);
-      frames.resize(pts.size);
+      const std::span<Vec3d> p(r_state.work_positions.data() + pts.start, pts.size);
+      const std::span<Vec3d> t(r_state.work_tangents.data() + pts.start, pts.size);
+      const std::span<double> arc(r_state.work_arc.data() + pts.start, pts.size);
+      const std::span<Mat3d> frames(r_state.work_frames.data() + pts.start, pts.size);
       double s = 0.0;
       for (int j = 0; j < pts.size; ++j) {
         p[j] = positions[pts.start + j];

@@ -60,6 +60,11 @@ struct GuideState {
   std::vector<float> input_twist;
   std::vector<std::vector<Eigen::Vector2f>> guide_tables;
   std::vector<std::uint8_t> flat_neighborhood;
+  /// Per guide point (each guide uses its own range, whichever thread runs it).
+  std::vector<Vec3d> work_positions;
+  std::vector<Vec3d> work_tangents;
+  std::vector<double> work_arc;
+  std::vector<Eigen::Matrix3d> work_frames;
 };
 
 /// Rest data of all guides, computed once.
