@@ -5,6 +5,7 @@ add_executable(hairdeform
   hairdeform/info.cc
   hairdeform/main.cc
   hairdeform/pipeline.cc
+  hairdeform/real_scenes.cc
 )
 target_compile_definitions(hairdeform PRIVATE HAIR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hairdeform PRIVATE hair::core hair::io hair::scene hair_warnings CLI11::CLI11 TBB::tbb

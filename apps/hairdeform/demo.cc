@@ -12,13 +12,13 @@
 
 namespace hair::app {
 
-void run_demo(const std::string& out_dir, int curves, int frames, bool progress) {
+void run_demo(const std::string& out_dir, int curves, int frames, int guides, bool progress) {
   namespace fs = std::filesystem;
   const auto start = std::chrono::steady_clock::now();
   scene::DemoSceneOptions options;
   if (curves > 0) options.curves = curves;
   if (frames > 0) options.frames = frames;
-  options.guides = std::max(20, options.curves / 160);
+  options.guides = guides > 0 ? guides : std::max(20, options.curves / 160);
   std::fprintf(stderr, "demo: building the scene (%d curves, %d guides, %d frames)...\n", options.curves,
                options.guides, options.frames);
   const scene::DemoScene scene = scene::make_demo_scene(options);

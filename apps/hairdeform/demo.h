@@ -5,7 +5,7 @@
 
 namespace hair::app {
 
-/// Runs the demo into `out_dir`; `frames` and `curves` scale the scene (0: defaults).
-void run_demo(const std::string& out_dir, int curves, int frames, bool progress);
+/// Runs the demo into `out_dir`; `frames`, `curves` and `guides` scale the scene (0: defaults).
+void run_demo(const std::string& out_dir, int curves, int frames, int guides, bool progress);
 
 }  // namespace hair::app

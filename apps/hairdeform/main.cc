@@ -17,6 +17,7 @@
 #include "demo.h"
 #include "info.h"
 #include "pipeline.h"
+#include "real_scenes.h"
 
 #include <tbb/global_control.h>
 #include <unistd.h>
@@ -223,6 +224,16 @@ int main(int argc, char** argv) {
   demo->add_option("--out", demo_out, "Output folder")->default_val("out/demo");
   demo->add_option("--curves", demo_curves, "Dense curves (default 50000)")->check(CLI::PositiveNumber);
   demo->add_option("--frames", demo_frames, "Frames (default 48)")->check(CLI::PositiveNumber);
+  int demo_guides = 0;
+  demo->add_option("--guides", demo_guides, "Guides to choose from the groom (default: curves/160; bear 1200, ponytail 150)")
+      ->check(CLI::PositiveNumber);
+  std::string demo_scene = "default";
+  std::string demo_data;
+  demo->add_option("--scene", demo_scene,
+                   "default (built-in, no input files), bear or ponytail (real TressFX grooms from the shared data)")
+      ->check(CLI::IsMember({"default", "bear", "ponytail"}))
+      ->default_val("default");
+  demo->add_option("--data", demo_data, "Shared data folder for --scene (default: $HAIRDEFORM_DATA or ../shared/data)");
 
   try {
     app.parse(argc, argv);
@@ -251,7 +262,14 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*demo) {
-      hair::app::run_demo(demo_out, demo_curves, demo_frames, progress);
+      if (demo_scene != "default") {
+        if (demo_curves > 0 || demo_frames > 0) throw std::invalid_argument("--curves and --frames are for the default scene");
+        const std::filesystem::path data = demo_data.empty() ? hair::app::default_data_dir(argv[0]) : std::filesystem::path(demo_data);
+        hair::app::run_real_scene(demo_scene, data, demo_out == "out/demo" ? "out/" + demo_scene : demo_out, demo_guides,
+                                  progress);
+        return 0;
+      }
+      hair::app::run_demo(demo_out, demo_curves, demo_frames, demo_guides, progress);
       return 0;
     }
     if (*info) return run_info(info_file, info_json);
