@@ -243,6 +243,54 @@ class Deform(unittest.TestCase):
         self.assertTrue({"skinprim", "skinprimuv"} <= names)
 
 
+class RealScenes(unittest.TestCase):
+    """demo --scene: the real TressFX grooms, deformed from guides chosen from the fur."""
+
+    def run_scene(self, name, *extra):
+        data = os.path.join(SHARED, "data")
+        if not os.path.isdir(os.path.join(data, "tressfx_" + name)):
+            raise AssertionError(f"SHARED TEST DATA MISSING: {data}/tressfx_{name}")
+        work = tempfile.mkdtemp(prefix="scene_")
+        out = os.path.join(work, name)
+        r = subprocess.run([HAIRDEFORM, "demo", "--scene", name, "--data", data, "--out", out, *extra],
+                           capture_output=True, text=True, timeout=600)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(os.path.join(out, "deviation.json")) as f:
+            return out, json.load(f), r.stdout
+
+    def test_ponytail_rigid_head_motion_keeps_the_shape_in_swing_modes(self):
+        out, study, stdout = self.run_scene("ponytail")
+        self.assertEqual((study["strands"], study["frames"]), (4933, 48))
+        self.assertIn("swing_slide", stdout)
+        modes = study["modes"]
+        # The head moves rigidly, so every guide does: the swing modes keep each strand's shape
+        # (SPEC: rigid guide motion moves the groom rigidly), translate cannot rotate strands.
+        for mode in ("swing_pinned", "swing_slide"):
+            self.assertLess(modes[mode]["shape"]["p95_relative_to_length"], 1e-4, mode)
+        self.assertGreater(modes["translate"]["shape"]["p95_relative_to_length"], 0.05)
+        self.assertTrue(os.path.exists(os.path.join(out, "fur.0048.bgeo.sc")))
+        self.assertTrue(os.path.exists(os.path.join(out, "vtk", "fur.pvd")))
+
+    def test_bear_walk_reports_every_mode(self):
+        out, study, stdout = self.run_scene("bear")
+        self.assertEqual((study["strands"], study["guides"], study["frames"]), (48113, 1200, 41))
+        for mode in ("translate", "swing_pinned", "swing_slide"):
+            d = study["modes"][mode]
+            self.assertTrue(0 < d["mean"] <= d["p95"] <= d["max"], (mode, d))
+        self.assertTrue(os.path.exists(os.path.join(out, "fur.0041.bgeo.sc")))
+        with open(os.path.join(out, "report.json")) as f:
+            report = json.load(f)
+        self.assertEqual(len(report["frames"]), 41)
+        self.assertEqual(report["velocity"], "centred")
+
+    def test_every_strand_a_guide_follows_its_skin(self):
+        # With each strand its own guide, the deformed fur is the skin-rigid fur (shape to 1e-5
+        # of the strand length): the study measures the deformer, not its own set-up.
+        _, study, _ = self.run_scene("ponytail", "--guides", "4933")
+        for mode in ("translate", "swing_pinned", "swing_slide"):
+            self.assertLess(study["modes"][mode]["shape"]["p95_relative_to_length"], 1e-5, mode)
+
+
 class Params(unittest.TestCase):
     def test_prints_every_key_with_its_default(self):
         r = run("params")
