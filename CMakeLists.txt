@@ -21,6 +21,7 @@ find_package(TBB REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenEXR 3 REQUIRED)
 # Debian's VTK links InteractionStyle against its MPI module: MPI::MPI_C must exist first.
 find_package(MPI REQUIRED COMPONENTS C)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImage RenderingCore

@@ -8,7 +8,7 @@ add_executable(hairdeform
   hairdeform/real_scenes.cc
 )
 target_compile_definitions(hairdeform PRIVATE HAIR_VERSION="${PROJECT_VERSION}")
-target_link_libraries(hairdeform PRIVATE hair::core hair::io hair::scene hair_warnings CLI11::CLI11 TBB::tbb
+target_link_libraries(hairdeform PRIVATE hair::core hair::io hair::scene hair::viewer hair_warnings CLI11::CLI11 TBB::tbb
                                          nlohmann_json::nlohmann_json)
 
 add_executable(hairdeform-view hairdeform-view/main.cc)

@@ -52,7 +52,7 @@ if(HAIR_ASAN_TESTS AND NOT HAIR_SANITIZE)
   target_compile_options(hair_asan_lib PUBLIC ${hair_asan_flags})
   target_link_options(hair_asan_lib PUBLIC ${hair_asan_flags})
   target_link_libraries(hair_asan_lib PUBLIC Eigen3::Eigen GTest::gtest PkgConfig::BLOSC
-                        nlohmann_json::nlohmann_json VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+                        nlohmann_json::nlohmann_json OpenEXR::OpenEXR VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
   add_executable(corrupt_tests_asan io/corrupt_test.cc)
   target_link_libraries(corrupt_tests_asan PRIVATE hair_asan_lib GTest::gtest_main)
   gtest_discover_tests(corrupt_tests_asan DISCOVERY_TIMEOUT 120 TEST_SUFFIX ".asan"
@@ -93,3 +93,9 @@ add_test(NAME python.usd_core_reads_usda
          COMMAND ${HAIR_VENV_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_usd.py
                  $<TARGET_FILE:hairdeform> ${HAIR_SHARED_DIR} ${CMAKE_CURRENT_BINARY_DIR}/usd_check)
 set_tests_properties(python.usd_core_reads_usda PROPERTIES LABELS "client" TIMEOUT 300)
+if(HAIR_XVFB_RUN)
+  add_test(NAME python.openexr_reads_previews
+           COMMAND ${HAIR_XVFB_RUN} -a ${HAIR_VENV_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_exr.py
+                   $<TARGET_FILE:hairdeform> ${CMAKE_CURRENT_BINARY_DIR}/exr_check)
+  set_tests_properties(python.openexr_reads_previews PROPERTIES LABELS "client" TIMEOUT 300)
+endif()

@@ -1,4 +1,4 @@
-add_library(hair_viewer src/viewer.cc)
+add_library(hair_viewer src/preview.cc src/viewer.cc)
 add_library(hair::viewer ALIAS hair_viewer)
 target_include_directories(hair_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hair_viewer

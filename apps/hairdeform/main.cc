@@ -1,6 +1,7 @@
 // hairdeform: command-line front end. Parses options, calls io/core, reports errors as one
 // line on stderr naming the file and element, and exits non-zero on any error.
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -13,6 +14,7 @@
 #include "hair/io/frames.h"
 #include "hair/io/params_io.h"
 #include "hair/io/usd.h"
+#include "hair/viewer/preview.h"
 #include "hair/params.h"
 #include "demo.h"
 #include "info.h"
@@ -101,6 +103,39 @@ int run_convert(const std::string& in, const std::string& out, const std::string
     std::fprintf(stderr, "wrote %s (%zu frames)\n", pvd.c_str(), collection.size());
   }
   return 0;
+}
+
+hair::viewer::PreviewCamera parse_camera(const std::string& text) {
+  std::vector<float> v;
+  std::size_t at = 0;
+  while (at <= text.size()) {
+    const std::size_t end = std::min(text.find(',', at), text.size());
+    const std::string item = text.substr(at, end - at);
+    char* stop = nullptr;
+    const float x = std::strtof(item.c_str(), &stop);
+    if (item.empty() || *stop != '\0' || !std::isfinite(x)) {
+      throw std::invalid_argument("--camera: '" + item + "' is not a number (expected EX,EY,EZ,TX,TY,TZ[,FOV])");
+    }
+    v.push_back(x);
+    at = end + 1;
+  }
+  if (v.size() != 6 && v.size() != 7) throw std::invalid_argument("--camera needs 6 or 7 numbers: EX,EY,EZ,TX,TY,TZ[,FOV]");
+  hair::viewer::PreviewCamera c;
+  c.eye = hair::Vec3f(v[0], v[1], v[2]);
+  c.target = hair::Vec3f(v[3], v[4], v[5]);
+  if (v.size() == 7) c.fov = v[6];
+  if ((c.eye - c.target).norm() == 0.0f || !(c.fov > 0.0f && c.fov < 180.0f)) {
+    throw std::invalid_argument("--camera: the eye must differ from the target and the field of view lie in (0, 180)");
+  }
+  return c;
+}
+
+void parse_size(const std::string& text, int& r_width, int& r_height) {
+  char x = 0;
+  char rest = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &r_width, &x, &r_height, &rest) != 3 || x != 'x' || r_width <= 0 || r_height <= 0) {
+    throw std::invalid_argument("--size '" + text + "': expected WxH, e.g. 960x540");
+  }
 }
 
 int run_params(const std::string& params_file, const std::vector<std::string>& overrides) {
@@ -201,6 +236,15 @@ int main(int argc, char** argv) {
   deform->add_option("--report", job.report, "Write a JSON run report");
   add_param_options(deform, deform_params);
   add_usd_options(deform, job.usd);
+  std::string camera_text;
+  std::string size_text = "960x540";
+  deform->add_option("--render", job.render,
+                     "Render each frame offscreen into a multi-channel EXR: RGBA, Z, forward.u/v, backward.u/v "
+                     "(pattern with a frame token; needs an X display, e.g. xvfb-run)");
+  deform->add_option("--camera", camera_text,
+                     "Preview camera EX,EY,EZ,TX,TY,TZ[,FOV] (eye, target, vertical field of view in degrees; "
+                     "default: framed on the first frame, looking along -Z)");
+  deform->add_option("--size", size_text, "Preview size WxH")->default_val("960x540");
 
   std::string capture_groom, capture_guides, capture_out, capture_report;
   ParamOptions capture_params;
@@ -250,6 +294,8 @@ int main(int argc, char** argv) {
       job.params = make_params(deform_params);
       job.frames = hair::io::parse_frame_range(frames_text);
       job.progress = progress;
+      if (!camera_text.empty()) job.camera = parse_camera(camera_text);
+      parse_size(size_text, job.render_width, job.render_height);
       hair::app::run_deform(job);
       return 0;
     }

@@ -12,6 +12,7 @@
 #include "hair/io/file_util.h"
 #include "hair/io/frames.h"
 #include "hair/io/params_io.h"
+#include "hair/io/exr.h"
 #include "hair/io/usd.h"
 #include "hair/node.h"
 
@@ -131,6 +132,54 @@ void write_geometry_file(const std::string& path, const io::Geometry& g, double 
 void write_curves(const std::string& path, const CurveSet& curves, double time,
                   std::vector<std::string>& r_warnings) {
   write_geometry_file(path, io::from_curves(curves), time, r_warnings);
+}
+
+/// The preview as an EXR: RGBA (half), Z, forward.u/v and backward.u/v (float), camera header.
+io::ExrImage preview_exr(const viewer::PreviewImage& image, int frame, double fps) {
+  io::ExrImage exr;
+  exr.width = image.width;
+  exr.height = image.height;
+  const std::size_t pixels = static_cast<std::size_t>(image.width) * image.height;
+  const auto channel = [&](const char* name, const std::vector<float>& source, int stride, int offset, bool half) {
+    io::ExrChannel c{name, std::vector<float>(pixels), half};
+    for (std::size_t i = 0; i < pixels; ++i) c.values[i] = source[i * stride + offset];
+    exr.channels.push_back(std::move(c));
+  };
+  channel("R", image.rgba, 4, 0, true);
+  channel("G", image.rgba, 4, 1, true);
+  channel("B", image.rgba, 4, 2, true);
+  channel("A", image.rgba, 4, 3, true);
+  channel("Z", image.depth, 1, 0, false);
+  channel("forward.u", image.forward, 2, 0, false);
+  channel("forward.v", image.forward, 2, 1, false);
+  channel("backward.u", image.backward, 2, 0, false);
+  channel("backward.v", image.backward, 2, 1, false);
+  // OpenEXR's matrices act on row vectors (p' = p M): the transposes.
+  exr.world_to_camera = image.world_to_camera.transpose().cast<float>();
+  exr.world_to_ndc = image.world_to_ndc.transpose().cast<float>();
+  exr.frames_per_second = fps;
+  exr.ints.push_back({"hairdeform:frame", frame});
+  exr.floats.push_back({"hairdeform:fov", image.camera.fov});
+  const auto vec = [](const Vec3f& v) {
+    char text[96];
+    std::snprintf(text, sizeof text, "%.9g %.9g %.9g", v.x(), v.y(), v.z());
+    return std::string(text);
+  };
+  exr.strings.push_back({"hairdeform:cameraEye", vec(image.camera.eye)});
+  exr.strings.push_back({"hairdeform:cameraTarget", vec(image.camera.target)});
+  exr.strings.push_back({"hairdeform:cameraUp", vec(image.camera.up)});
+  exr.strings.push_back({"hairdeform:motionVectors",
+                         "forward.u/v: pixels to where the curve is one frame later, backward.u/v: one frame "
+                         "earlier; u right, v up; from the transferred v and accel"});
+  exr.strings.push_back({"hairdeform:depth", "Z: distance along the camera axis, +inf where there is no curve"});
+  return exr;
+}
+
+/// A point attribute of 3 floats as positions-like span (empty when absent).
+std::span<const Vec3f> vector_attribute(const CurveSet& curves, const char* name) {
+  const Attribute* a = curves.point_attributes().find(name);
+  if (a == nullptr || a->type() != AttrType::Float32 || a->tuple_size() != 3 || a->is_array()) return {};
+  return {reinterpret_cast<const Vec3f*>(a->values<float>().data()), static_cast<std::size_t>(a->size())};
 }
 
 }  // namespace
@@ -268,6 +317,17 @@ void run_deform(const DeformJob& job) {
       }
     }
   };
+  std::optional<viewer::PreviewRenderer> renderer;
+  if (!job.render.empty()) {
+    if (job.frames.size() > 1 && !io::has_frame_token(job.render)) {
+      throw std::invalid_argument("--render '" + job.render + "' needs a frame token for " + std::to_string(job.frames.size()) + " frames");
+    }
+    try {
+      renderer.emplace(job.render_width, job.render_height, job.camera);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(std::string("--render: ") + e.what());
+    }
+  }
   std::size_t points_done = 0;
   CurveSet uncaptured_at_rest;  // output 2 with v = 0 when velocity is written
   for (std::size_t i = 0; i < job.frames.size(); ++i) {
@@ -323,7 +383,14 @@ void run_deform(const DeformJob& job) {
     print_warnings(result.warnings, "frame " + std::to_string(frame));
     for (const std::string& w : result.warnings) warnings.push_back("frame " + std::to_string(frame) + ": " + w);
     const double time = frame / job.params.fps;
-    writing = std::async(std::launch::async, [&, frame, time, &result = result]() {
+    // Rendering stays on this thread (the GL context is bound to it); the EXR is written with
+    // the other outputs.
+    std::shared_ptr<viewer::PreviewImage> preview;
+    if (renderer) {
+      preview = std::make_shared<viewer::PreviewImage>(renderer->render(
+          result.deformed, vector_attribute(result.deformed, "v"), vector_attribute(result.deformed, "accel"), job.params.fps));
+    }
+    writing = std::async(std::launch::async, [&, frame, time, preview, &result = result]() {
       const auto start = Clock::now();
       std::vector<std::string> w;
       // One conversion per frame, shared by every output format.
@@ -334,6 +401,7 @@ void run_deform(const DeformJob& job) {
         uncaptured_output->write(io::from_curves(uncaptured), frame, time, w);
       }
       if (debug_output) debug_output->write(io::from_curves(result.debug), frame, time, w);
+      if (preview) io::write_exr(path_for(job.render, frame), preview_exr(*preview, frame, job.params.fps));
       return Written{seconds_since(start), std::move(w)};
     });
     points_done += groom.points_num();

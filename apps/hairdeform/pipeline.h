@@ -13,6 +13,7 @@
 #include "hair/io/usd.h"
 #include "hair/mesh.h"
 #include "hair/params.h"
+#include "hair/viewer/preview.h"
 
 namespace hair::app {
 
@@ -34,6 +35,11 @@ struct DeformJob {
   bool progress = false;
   /// Stage settings of .usda outputs (fps comes from the parameters).
   io::UsdOptions usd;
+  /// EXR preview pattern (empty: none), its camera (empty: framed on the first frame) and size.
+  std::string render;
+  std::optional<viewer::PreviewCamera> camera;
+  int render_width = 960;
+  int render_height = 540;
 };
 
 /// One output of a frame run: per-frame files from a pattern with a frame token (a .pvd
