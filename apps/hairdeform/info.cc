@@ -7,6 +7,7 @@
 
 #include "hair/io/file_util.h"
 #include "hair/io/formats.h"
+#include "hair/io/usd.h"
 
 namespace hair::app {
 namespace {
@@ -23,6 +24,7 @@ std::string format_name(const std::filesystem::path& path) {
   if (s == ".tfxmesh") return "AMD TressFX mesh";
   if (s == ".hair") return "cyHair";
   if (s == ".pc2") return "PC2 point cache";
+  if (s == ".usda") return "USD ASCII layer (BasisCurves)";
   return s;
 }
 
@@ -89,6 +91,11 @@ std::string to_text(const ordered_json& j) {
         << "\n  start frame " << j["start_frame"] << "\n  sample rate " << j["sample_rate"] << "\n";
   } else {
     out << "  points      " << j["points"] << "\n  vertices    " << j["vertices"] << "\n";
+    if (j.contains("time_codes") && !j["time_codes"].empty()) {
+      const auto& t = j["time_codes"];
+      out << "  time codes  " << t.front().get<double>() << " .. " << t.back().get<double>() << " (" << t.size()
+          << " samples; shown: the first)\n";
+    }
     out << "  primitives  " << j["primitives"] << " (" << j["open_curves"] << " open curves, "
         << j["closed_polygons"] << " closed polygons)\n";
     if (j.contains("vertices_per_primitive")) {
@@ -146,6 +153,13 @@ std::string describe_file(const std::filesystem::path& path, bool as_json,
     j["start_frame"] = cache.start_frame;
     j["sample_rate"] = cache.sample_rate;
     j["bounds"] = bounds_json(compute_bounds(cache.positions));
+  } else if (io::format_suffix(path) == ".usda") {
+    // A layer: the curves at their first time code, and the time codes it holds.
+    const io::UsdLayer layer(path);
+    const std::vector<double> times = layer.time_codes();
+    j = describe_geometry(layer.geometry(std::nullopt, &r_warnings), path);
+    j["time_codes"] = times;
+    j["time_codes_per_second"] = layer.metadata_number("timeCodesPerSecond");
   } else {
     j = describe_geometry(io::read_geometry(path, &r_warnings), path);
   }
