@@ -6,6 +6,7 @@
 #include <new>
 
 #include <tbb/task_arena.h>
+#include <xmmintrin.h>
 
 #include "parallel.h"
 
@@ -231,6 +232,121 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
   }
 }
 
+/// One guide of a curve as the fast blend walks it (see blend_displace).
+struct PackedWalker {
+  const PackedGuidePoint* points;  // the guide's first point
+  int a;                           // segment start, relative to the guide
+  int last;                        // the tip, relative
+  int g;
+  int start;  // the guide's first point in the state's arrays
+  float inv_length;
+  float weight;
+};
+
+/// The common case (no twist): blends the curve's guides at its points from the packed guide
+/// records and moves the points in the same pass — `out` = blended position + offset, rotated
+/// by the blended rotation in the swing modes (`kRotation`). Fills s.blend and, with
+/// `kMotion`, the blended motion.
+template <bool kRotation, bool kMotion>
+void blend_displace(const Capture& capture, const Binding& binding, const GuideRest& guides,
+                    const GuideState& state, int curve_i, IndexRange pts, Scratch& s, Vec3f* out,
+                    const GuideMotion* motion) {
+  constexpr int kMaxWalkers = 32;
+  const auto ids = capture.guides_of(curve_i);
+  const auto weights = capture.weights_of(curve_i);
+  const int k = static_cast<int>(ids.size());
+  HAIR_CHECK_LE(k, kMaxWalkers);
+  PackedWalker walkers[kMaxWalkers];
+  for (int i = 0; i < k; ++i) {
+    const int g = ids[i];
+    const int start = guides.offsets[g];
+    walkers[i] = {state.packed.data() + start, 0, guides.offsets[g + 1] - start - 1, g, start,
+                  1.0f / guides.length[g], weights[i]};
+  }
+  const float* arc = binding.arc_length.data() + pts.start;
+  const Vec3f* offset = binding.offset.data() + pts.start;
+  for (int j = 0; j < pts.size; ++j) {
+    Eigen::Vector4f sum = Eigen::Vector4f::Zero();
+    Eigen::Vector4f rotation = Eigen::Vector4f::Zero();
+    Eigen::Vector4f reference = Eigen::Vector4f::Zero();
+    std::array<Eigen::Vector4f, 3> moving{Eigen::Vector4f::Zero(), Eigen::Vector4f::Zero(), Eigen::Vector4f::Zero()};
+    for (int i = 0; i < k; ++i) {
+      PackedWalker& w = walkers[i];
+      const float u = arc[j] * w.inv_length;
+      const bool tip = !(u < 1.0f) || w.last == 0;
+      Eigen::Vector4f pos;
+      Eigen::Vector4f q;
+      float q_scale = 1.0f;
+      float f = 0.0f;
+      if (!tip) {
+        // The segment holding u; u < 1 = the tip's parameter, so the walk stops before the tip.
+        while (u >= w.points[w.a + 1].position.w()) ++w.a;
+        const PackedGuidePoint& a = w.points[w.a];
+        const PackedGuidePoint& b = w.points[w.a + 1];
+        f = std::clamp((u - a.position.w()) * a.inv_du, 0.0f, 1.0f);
+        pos = a.position + f * (b.position - a.position);
+        if constexpr (kRotation) {
+          q = a.rotation + f * (b.rotation - a.rotation);
+          // |q|^2 = 1 - x for unit ends; 1 / sqrt(1 - x) by its series when x is small (error
+          // 5x^3/16 < 4e-8 for x < 0.005), else the square root.
+          const float x = f * (1.0f - f) * a.nlerp;
+          q_scale = x < 0.005f ? 1.0f + x * (0.5f + 0.375f * x) : 1.0f / std::sqrt(1.0f - x);
+        }
+      } else {
+        const PackedGuidePoint& t = w.points[w.last];
+        if (u > 1.0f) {
+          const Vec3f e = extension_position(state, w.g, (u - 1.0f) * state.extensions[w.g].length);
+          pos = Eigen::Vector4f(e.x(), e.y(), e.z(), 0.0f);
+        } else {
+          pos = t.position;
+        }
+        if constexpr (kRotation) q = t.rotation;
+      }
+      sum += w.weight * pos;
+      if constexpr (kRotation) {
+        // Sign-aligned with the highest-weight guide's rotation.
+        float wq = w.weight * q_scale;
+        if (i == 0) {
+          reference = q;
+        } else if (q.dot(reference) < 0.0f) {
+          wq = -wq;
+        }
+        rotation += wq * q;
+      }
+      if constexpr (kMotion) {
+        if (!tip) {
+          const auto& ma = motion->packed[w.start + w.a];
+          const auto& mb = motion->packed[w.start + w.a + 1];
+          for (int c = 0; c < 3; ++c) moving[c] += w.weight * (ma[c] + f * (mb[c] - ma[c]));
+        } else {
+          // Past the tip the motion is carried rigidly from the tip (SPEC §3).
+          const int tip_i = w.start + w.last;
+          const Vec3f& av = motion->angular_velocity[tip_i];
+          const Vec3f& aa = motion->angular_acceleration[tip_i];
+          const Vec3f d = pos.head<3>() - state.positions[tip_i];
+          const auto packed = pack_motion(motion->velocity[tip_i] + av.cross(d),
+                                          motion->acceleration[tip_i] + aa.cross(d) + av.cross(av.cross(d)), av, aa);
+          for (int c = 0; c < 3; ++c) moving[c] += w.weight * packed[c];
+        }
+      }
+    }
+    const Vec3f blend = sum.head<3>();
+    s.blend[j] = blend;
+    const Vec3f& o = offset[j];
+    if constexpr (kRotation) {
+      // o rotated by rotation / |rotation|: o + (2 / |q|^2) (w (v x o) + v x (v x o)).
+      const Vec3f v = rotation.head<3>();
+      const Vec3f t = (2.0f / rotation.squaredNorm()) * v.cross(o);
+      out[j] = blend + (o + rotation.w() * t + v.cross(t));
+    } else {
+      out[j] = blend + o;
+    }
+    if constexpr (kMotion) {
+      unpack_motion(moving, s.velocity[j], s.acceleration[j], s.angular_velocity[j], s.angular_acceleration[j]);
+    }
+  }
+}
+
 /// T_B at one point, sampled on its own (for the rare fallback of length preservation).
 Vec3f blended_tangent(const Capture& capture, const Binding& binding, const GuideRest& guides,
                       const GuideState& state, int curve_i, int point_i) {
@@ -248,6 +364,40 @@ Vec3f rotate_about(const Vec3f& v, const Vec3f& axis, float angle) {
   const float c = std::cos(angle);
   const float sn = std::sin(angle);
   return v * c + axis.cross(v) * sn + axis * (axis.dot(v) * (1.0f - c));
+}
+
+/// Moves a curve's points with the blend of blend_curve: offset rotated by the blended rotation
+/// (swing), then about the blended tangent by the twist.
+void displace_twisted(const Binding& binding, const Params& params, bool swing, int c, IndexRange pts,
+                      const Scratch& s, Vec3f* out) {
+  const int n = pts.size;
+  const float blended_length = binding.blended_length[c];
+  const float curve_length = binding.curve_length[c];
+  for (int j = 0; j < n; ++j) {
+    const Vec3f& o = binding.offset[pts.start + j];
+    if (!swing) {
+      out[j] = s.blend[j] + o;
+      continue;
+    }
+    const Quatf q(Eigen::Vector4f(s.rotation[j] * (1.0f / s.rotation[j].norm())));
+    Vec3f v = q * o;
+    float angle = s.twist[j];
+    if (params.use_twist && params.twist != 0.0) {
+      const float arc = binding.arc_length[pts.start + j];
+      float f = 0.0f;
+      switch (params.twist_extension) {
+        case TwistExtension::Extrapolate: f = arc / blended_length; break;
+        case TwistExtension::Hold: f = std::min(arc, blended_length) / blended_length; break;
+        case TwistExtension::Normalize: f = arc / std::max(curve_length, blended_length); break;
+      }
+      angle += static_cast<float>(params.twist) * f;
+    }
+    if (angle != 0.0f) {
+      const float tn = s.tangent[j].norm();
+      if (tn > 0.0f) v = rotate_about(v, s.tangent[j] / tn, angle);
+    }
+    out[j] = s.blend[j] + v;
+  }
 }
 
 }  // namespace
@@ -308,6 +458,8 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
   const bool tighten = params.tightening > 0.0;
   const float tightening = static_cast<float>(params.tightening);
   const auto rest_positions = groom_rest.positions();
+  // Without any twist the packed records carry everything the blend needs.
+  const bool packed_path = anim.twist.empty() && !(params.use_twist && params.twist != 0.0);
 
   // Per chunk maxima, reduced in chunk order afterwards (max is order-independent anyway).
   constexpr int kGrain = 128;
@@ -361,34 +513,23 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           lane_curve[lanes_used++] = c;
           longest = std::max(longest, n);
           s.reserve(n);
-          // Translate needs no frames, unless velocity is transferred (w is read with them).
-          blend_curve(capture, binding, guides, anim, params, c, pts, s, swing || motion != nullptr, motion);
-          const float blended_length = binding.blended_length[c];
-          const float curve_length = binding.curve_length[c];
-          for (int j = 0; j < n; ++j) {
-            const Vec3f& o = binding.offset[pts.start + j];
-            if (!swing) {
-              out[j] = s.blend[j] + o;
-              continue;
-            }
-            const Quatf q(Eigen::Vector4f(s.rotation[j] * (1.0f / s.rotation[j].norm())));
-            Vec3f v = q * o;
-            float angle = s.twist[j];
-            if (params.use_twist && params.twist != 0.0) {
-              const float arc = binding.arc_length[pts.start + j];
-              float f = 0.0f;
-              switch (params.twist_extension) {
-                case TwistExtension::Extrapolate: f = arc / blended_length; break;
-                case TwistExtension::Hold: f = std::min(arc, blended_length) / blended_length; break;
-                case TwistExtension::Normalize: f = arc / std::max(curve_length, blended_length); break;
+          if (packed_path) {
+            s.has_tangent = false;
+            if (swing) {
+              if (motion != nullptr) {
+                blend_displace<true, true>(capture, binding, guides, anim, c, pts, s, out, motion);
+              } else {
+                blend_displace<true, false>(capture, binding, guides, anim, c, pts, s, out, motion);
               }
-              angle += static_cast<float>(params.twist) * f;
+            } else if (motion != nullptr) {
+              blend_displace<false, true>(capture, binding, guides, anim, c, pts, s, out, motion);
+            } else {
+              blend_displace<false, false>(capture, binding, guides, anim, c, pts, s, out, motion);
             }
-            if (angle != 0.0f) {
-              const float tn = s.tangent[j].norm();
-              if (tn > 0.0f) v = rotate_about(v, s.tangent[j] / tn, angle);
-            }
-            out[j] = s.blend[j] + v;
+          } else {
+            // Twist: the general reading (tangents, twist values), then the displacement.
+            blend_curve(capture, binding, guides, anim, params, c, pts, s, swing || motion != nullptr, motion);
+            displace_twisted(binding, params, swing, c, pts, s, out);
           }
           if (!root_targets.empty()) {
             const Vec3f shift = root_targets[c] - out[0];
@@ -397,25 +538,67 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           if (preserve) std::copy_n(out, n, s.before.data());
         }
         if (preserve) {
-          // Follow-the-leader from the root, all lanes in lock step.
+          // Follow-the-leader from the root, all lanes in lock step: the previous points stay
+          // in registers, four lanes per SSE operation (a dependent square root and division
+          // per point and lane).
+          alignas(16) float px[kBatch], py[kBatch], pz[kBatch];
+          alignas(16) float bx[kBatch], by[kBatch], bz[kBatch], rest_l[kBatch], length[kBatch];
+          IndexRange lane_pts[kBatch];
+          for (int lane = 0; lane < kBatch; ++lane) {
+            lane_pts[lane] = lane < lanes_used ? groom_rest.points(lane_curve[lane]) : IndexRange{0, 0};
+            const Vec3f p0 = lane < lanes_used ? r_positions[lane_pts[lane].start] : Vec3f::Zero();
+            px[lane] = p0.x();
+            py[lane] = p0.y();
+            pz[lane] = p0.z();
+          }
+          const float* arc = binding.arc_length.data();
           for (int j = 1; j < longest; ++j) {
+            for (int lane = 0; lane < kBatch; ++lane) {
+              const IndexRange& pts = lane_pts[lane];
+              if (j < pts.size) {
+                const Vec3f& b = lanes[lane].before[j];
+                bx[lane] = b.x();
+                by[lane] = b.y();
+                bz[lane] = b.z();
+                rest_l[lane] = arc[pts.start + j] - arc[pts.start + j - 1];
+              } else {  // a finished or unused lane: computes a harmless unit step
+                bx[lane] = px[lane] + 1.0f;
+                by[lane] = py[lane];
+                bz[lane] = pz[lane];
+                rest_l[lane] = 0.0f;
+              }
+            }
+            for (int g = 0; g < kBatch; g += 4) {
+              const __m128 dx = _mm_sub_ps(_mm_load_ps(bx + g), _mm_load_ps(px + g));
+              const __m128 dy = _mm_sub_ps(_mm_load_ps(by + g), _mm_load_ps(py + g));
+              const __m128 dz = _mm_sub_ps(_mm_load_ps(bz + g), _mm_load_ps(pz + g));
+              const __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz)));
+              const __m128 scale = _mm_div_ps(_mm_load_ps(rest_l + g), len);
+              _mm_store_ps(length + g, len);
+              _mm_store_ps(px + g, _mm_add_ps(_mm_load_ps(px + g), _mm_mul_ps(dx, scale)));
+              _mm_store_ps(py + g, _mm_add_ps(_mm_load_ps(py + g), _mm_mul_ps(dy, scale)));
+              _mm_store_ps(pz + g, _mm_add_ps(_mm_load_ps(pz + g), _mm_mul_ps(dz, scale)));
+            }
             for (int lane = 0; lane < lanes_used; ++lane) {
-              const IndexRange pts = groom_rest.points(lane_curve[lane]);
+              const IndexRange& pts = lane_pts[lane];
               if (j >= pts.size) continue;
-              const Scratch& s = lanes[lane];
               Vec3f* out = r_positions.data() + pts.start;
-              const float l = binding.arc_length[pts.start + j] - binding.arc_length[pts.start + j - 1];
-              Vec3f d = s.before[j] - out[j - 1];
-              float len = d.norm();
-              if (!(len > 0.0f)) {  // fall back to the segment before preservation, then T_B
-                d = s.before[j] - s.before[j - 1];
-                len = d.norm();
+              if (!(length[lane] > 0.0f)) {
+                // Fall back to the segment before preservation, then to T_B.
+                const Scratch& sc = lanes[lane];
+                const float l = rest_l[lane];
+                Vec3f d = sc.before[j] - sc.before[j - 1];
+                float len = d.norm();
                 if (!(len > 0.0f)) {
-                  d = s.has_tangent ? s.tangent[j] : blended_tangent(capture, binding, guides, anim, lane_curve[lane], pts.start + j);
+                  d = sc.has_tangent ? sc.tangent[j] : blended_tangent(capture, binding, guides, anim, lane_curve[lane], pts.start + j);
                   len = d.norm();
                 }
+                const Vec3f p = len > 0.0f ? Vec3f(out[j - 1] + d * (l / len)) : out[j - 1];
+                px[lane] = p.x();
+                py[lane] = p.y();
+                pz[lane] = p.z();
               }
-              out[j] = len > 0.0f ? Vec3f(out[j - 1] + d * (l / len)) : out[j - 1];
+              out[j] = Vec3f(px[lane], py[lane], pz[lane]);
             }
           }
         }

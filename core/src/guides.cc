@@ -184,14 +184,23 @@ void fill_rotation_dots(const GuideRest& rest, GuideState& state) {
 
 }  // namespace
 
-void pack_guide_state(GuideState& state) {
-  state.positions4.resize(state.positions.size());
-  state.tangents4.resize(state.tangents.size());
-  for (std::size_t i = 0; i < state.positions.size(); ++i) {
+void pack_guide_state(std::span<const float> u, std::span<const float> inv_du, GuideState& state) {
+  const std::size_t n = state.positions.size();
+  HAIR_CHECK_EQ(u.size(), n);
+  state.positions4.resize(n);
+  state.tangents4.resize(n);
+  state.packed.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
     const Vec3f& p = state.positions[i];
     const Vec3f& t = state.tangents[i];
     state.positions4[i] = Eigen::Vector4f(p.x(), p.y(), p.z(), 0.0f);
     state.tangents4[i] = Eigen::Vector4f(t.x(), t.y(), t.z(), 0.0f);
+    PackedGuidePoint& r = state.packed[i];
+    r.position = Eigen::Vector4f(p.x(), p.y(), p.z(), u[i]);
+    r.rotation = state.rotations[i].coeffs();
+    r.tangent = Eigen::Vector4f(t.x(), t.y(), t.z(), state.twist.empty() ? 0.0f : state.twist[i]);
+    r.inv_du = inv_du[i];
+    r.nlerp = 2.0f * (1.0f - state.rotation_dots[i]);
   }
 }
 
@@ -287,7 +296,7 @@ GuideRest prepare_guides_rest(const CurveSet& guides_rest, const Capture& captur
     fit_extension(p, arc, rest.length[g], rest.max_u[g], params.extrapolation,
                   rest.state.extensions[g], rest.state.sigma_table);
   }
-  pack_guide_state(rest.state);
+  pack_guide_state(rest.u, rest.inv_du, rest.state);
   return rest;
 }
 
@@ -466,7 +475,7 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> position
     }
   });
   fill_rotation_dots(rest, r_state);
-  pack_guide_state(r_state);
+  pack_guide_state(rest.u, rest.inv_du, r_state);
   r_state.sigma_table.clear();
   for (int g = 0; g < guides_num; ++g) {
     if (r_state.extensions[g].table_size > 0) {

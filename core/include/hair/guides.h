@@ -34,6 +34,23 @@ struct GuideExtension {
   int table_size = 0;
 };
 
+/// What the per-curve blend reads of one guide point, in one 64-byte record (two records, the
+/// ends of a segment, per reading).
+struct alignas(64) PackedGuidePoint {
+  /// Position; w = the rest parameter u of the point.
+  Eigen::Vector4f position;
+  /// Rotation rest -> this state (x, y, z, w).
+  Eigen::Vector4f rotation;
+  /// Unit tangent; w = twist (0 without).
+  Eigen::Vector4f tangent;
+  /// 1 / (u[k+1] - u[k]) (0 at the tip and across zero-length segments).
+  float inv_du = 0.0f;
+  /// 2 (1 - rotation[k] . rotation[k+1]): an interpolated rotation at fraction f has squared
+  /// norm 1 - f (1 - f) nlerp.
+  float nlerp = 0.0f;
+  float pad[2] = {0.0f, 0.0f};
+};
+
 /// All guides at one time: per point position, unit tangent, rotation rest -> this state and
 /// twist (this state minus rest, radians; empty when the guides have no `twist`); per guide its
 /// extension.
@@ -47,6 +64,8 @@ struct GuideState {
   /// Per point: rotations[k] . rotations[k+1] (1 at a guide's tip), so that the per-curve reads
   /// can normalise an interpolated quaternion without a square root.
   std::vector<float> rotation_dots;
+  /// Everything above per point in one record (see PackedGuidePoint).
+  std::vector<PackedGuidePoint> packed;
   /// The same rotations in double precision, for the finite differences of the velocity pass.
   std::vector<Eigen::Quaterniond> rotations_precise;
   std::vector<float> twist;
@@ -118,32 +137,45 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> position
                           const Params& params, GuideState& r_state,
                           std::vector<std::string>* r_warnings = nullptr);
 
-/// Fills GuideState::positions4 and tangents4 from positions and tangents.
-void pack_guide_state(GuideState& state);
+/// Fills GuideState::positions4, tangents4 and packed from the per-point arrays and the rest
+/// parameters `u` / `inv_du` (GuideRest's).
+void pack_guide_state(std::span<const float> u, std::span<const float> inv_du, GuideState& state);
+
+/// σ of guide `g`'s extension at arc length `e >= 0` past its tip.
+inline float extension_sigma(const GuideState& state, const GuideExtension& ext, float e);
 
 /// Position and unit tangent of guide `g`'s extension at arc length `e >= 0` past its tip.
 /// Inline: it runs per curve point in the per-frame path.
+inline float extension_sigma(const GuideState& state, const GuideExtension& ext, float e) {
+  if (ext.table_size == 0) return e;
+  const float x = e / ext.step;
+  const int last = ext.table_size - 1;
+  if (x < float(last)) {
+    const int m = std::max(0, static_cast<int>(x));
+    const float t = x - float(m);
+    const Eigen::Vector2f& a = state.sigma_table[ext.table_offset + m];
+    const Eigen::Vector2f& b = state.sigma_table[ext.table_offset + m + 1];
+    const float t2 = t * t, t3 = t2 * t;
+    // Cubic Hermite in e with the exact derivative dσ/de = 1 / |x'(σ)|.
+    return (2 * t3 - 3 * t2 + 1) * a.x() + (t3 - 2 * t2 + t) * ext.step * a.y() +
+           (-2 * t3 + 3 * t2) * b.x() + (t3 - t2) * ext.step * b.y();
+  }
+  // Past the table (no captured curve reads there): continue at the end's rate.
+  const Eigen::Vector2f& b = state.sigma_table[ext.table_offset + last];
+  return b.x() + (e - float(last) * ext.step) * b.y();
+}
+
+/// Position only of guide `g`'s extension at arc length `e >= 0` past its tip.
+inline Vec3f extension_position(const GuideState& state, int g, float e) {
+  const GuideExtension& ext = state.extensions[g];
+  const float sigma = extension_sigma(state, ext, e);
+  return ext.tip + ext.b * sigma + ext.c * (sigma * sigma);
+}
+
 inline void extension_point(const GuideState& state, int g, float e, Vec3f& r_position,
                             Vec3f& r_tangent) {
   const GuideExtension& ext = state.extensions[g];
-  float sigma = e;
-  if (ext.table_size > 0) {
-    const float x = e / ext.step;
-    const int last = ext.table_size - 1;
-    if (x < float(last)) {
-      const int m = std::max(0, static_cast<int>(x));
-      const float t = x - float(m);
-      const Eigen::Vector2f& a = state.sigma_table[ext.table_offset + m];
-      const Eigen::Vector2f& b = state.sigma_table[ext.table_offset + m + 1];
-      const float t2 = t * t, t3 = t2 * t;
-      // Cubic Hermite in e with the exact derivative dσ/de = 1 / |x'(σ)|.
-      sigma = (2 * t3 - 3 * t2 + 1) * a.x() + (t3 - 2 * t2 + t) * ext.step * a.y() +
-              (-2 * t3 + 3 * t2) * b.x() + (t3 - t2) * ext.step * b.y();
-    } else {  // past the table (no captured curve reads there): continue at the end's rate
-      const Eigen::Vector2f& b = state.sigma_table[ext.table_offset + last];
-      sigma = b.x() + (e - float(last) * ext.step) * b.y();
-    }
-  }
+  const float sigma = extension_sigma(state, ext, e);
   r_position = ext.tip + ext.b * sigma + ext.c * (sigma * sigma);
   const Vec3f d = ext.b + 2.0f * ext.c * sigma;
   const float norm = d.norm();
