@@ -280,6 +280,12 @@ void blend_displace(const Capture& capture, const Binding& binding, const GuideR
       float f = 0.0f;
       if (!tip) {
         // The segment holding u; u < 1 = the tip's parameter, so the walk stops before the tip.
+        // Usually one step or none per point. Without rotations two are taken without branches
+        // (faster there; with rotations the predicted loop measured faster).
+        if constexpr (!kRotation) {
+          w.a += u >= w.points[w.a + 1].position.w();
+          w.a += u >= w.points[w.a + 1].position.w();
+        }
         while (u >= w.points[w.a + 1].position.w()) ++w.a;
         const PackedGuidePoint& a = w.points[w.a];
         const PackedGuidePoint& b = w.points[w.a + 1];
@@ -457,6 +463,9 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
                         (params.mode == DeformMode::Translate && params.preserve_length);
   const bool tighten = params.tightening > 0.0;
   const float tightening = static_cast<float>(params.tightening);
+  // With length preservation and no tightening after it, the segment statistics are taken in
+  // the follow-the-leader chain itself.
+  const bool stats_in_chain = preserve && !tighten;
   const auto rest_positions = groom_rest.positions();
   // Without any twist the packed records carry everything the blend needs.
   const bool packed_path = anim.twist.empty() && !(params.use_twist && params.twist != 0.0);
@@ -543,6 +552,8 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           // per point and lane).
           alignas(16) float px[kBatch], py[kBatch], pz[kBatch];
           alignas(16) float bx[kBatch], by[kBatch], bz[kBatch], rest_l[kBatch], length[kBatch];
+          alignas(16) float ox[kBatch], oy[kBatch], oz[kBatch];
+          __m128 worst = _mm_setzero_ps();
           IndexRange lane_pts[kBatch];
           for (int lane = 0; lane < kBatch; ++lane) {
             lane_pts[lane] = lane < lanes_used ? groom_rest.points(lane_curve[lane]) : IndexRange{0, 0};
@@ -568,6 +579,9 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
                 rest_l[lane] = 0.0f;
               }
             }
+            std::copy_n(px, kBatch, ox);
+            std::copy_n(py, kBatch, oy);
+            std::copy_n(pz, kBatch, oz);
             for (int g = 0; g < kBatch; g += 4) {
               const __m128 dx = _mm_sub_ps(_mm_load_ps(bx + g), _mm_load_ps(px + g));
               const __m128 dy = _mm_sub_ps(_mm_load_ps(by + g), _mm_load_ps(py + g));
@@ -600,6 +614,25 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               }
               out[j] = Vec3f(px[lane], py[lane], pz[lane]);
             }
+            if (stats_in_chain) {
+              // |segment| / rest length - 1 of what was just placed (lanes with l = 0 masked).
+              for (int g = 0; g < kBatch; g += 4) {
+                const __m128 sx = _mm_sub_ps(_mm_load_ps(px + g), _mm_load_ps(ox + g));
+                const __m128 sy = _mm_sub_ps(_mm_load_ps(py + g), _mm_load_ps(oy + g));
+                const __m128 sz = _mm_sub_ps(_mm_load_ps(pz + g), _mm_load_ps(oz + g));
+                const __m128 l = _mm_load_ps(rest_l + g);
+                const __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(sx, sx), _mm_mul_ps(sy, sy)), _mm_mul_ps(sz, sz)));
+                const __m128 diff = _mm_sub_ps(len, l);
+                const __m128 magnitude = _mm_max_ps(diff, _mm_sub_ps(_mm_setzero_ps(), diff));
+                const __m128 error = _mm_and_ps(_mm_cmpgt_ps(l, _mm_setzero_ps()), _mm_div_ps(magnitude, l));
+                worst = _mm_max_ps(worst, error);
+              }
+            }
+          }
+          if (stats_in_chain) {
+            alignas(16) float w4[4];
+            _mm_store_ps(w4, worst);
+            for (const float e : w4) max_segment_error = std::max(max_segment_error, e);
           }
         }
         for (int lane = 0; lane < lanes_used; ++lane) {
@@ -620,7 +653,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               }
             }
           }
-          for (int j = 1; j < n; ++j) {
+          for (int j = 1; !stats_in_chain && j < n; ++j) {
             const float l = binding.arc_length[pts.start + j] - binding.arc_length[pts.start + j - 1];
             if (l > 0.0f) {
               max_segment_error = std::max(max_segment_error, std::abs((out[j] - out[j - 1]).norm() - l) / l);
