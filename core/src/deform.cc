@@ -6,7 +6,9 @@
 #include <new>
 
 #include <tbb/task_arena.h>
+#if defined(__SSE2__)
 #include <xmmintrin.h>
+#endif
 
 #include "parallel.h"
 
@@ -553,7 +555,11 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           alignas(16) float px[kBatch], py[kBatch], pz[kBatch];
           alignas(16) float bx[kBatch], by[kBatch], bz[kBatch], rest_l[kBatch], length[kBatch];
           alignas(16) float ox[kBatch], oy[kBatch], oz[kBatch];
+#if defined(__SSE2__)
           __m128 worst = _mm_setzero_ps();
+#else
+          float worst[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+#endif
           IndexRange lane_pts[kBatch];
           for (int lane = 0; lane < kBatch; ++lane) {
             lane_pts[lane] = lane < lanes_used ? groom_rest.points(lane_curve[lane]) : IndexRange{0, 0};
@@ -582,6 +588,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
             std::copy_n(px, kBatch, ox);
             std::copy_n(py, kBatch, oy);
             std::copy_n(pz, kBatch, oz);
+#if defined(__SSE2__)
             for (int g = 0; g < kBatch; g += 4) {
               const __m128 dx = _mm_sub_ps(_mm_load_ps(bx + g), _mm_load_ps(px + g));
               const __m128 dy = _mm_sub_ps(_mm_load_ps(by + g), _mm_load_ps(py + g));
@@ -593,6 +600,17 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               _mm_store_ps(py + g, _mm_add_ps(_mm_load_ps(py + g), _mm_mul_ps(dy, scale)));
               _mm_store_ps(pz + g, _mm_add_ps(_mm_load_ps(pz + g), _mm_mul_ps(dz, scale)));
             }
+#else
+            for (int lane = 0; lane < kBatch; ++lane) {
+              const float dx = bx[lane] - px[lane], dy = by[lane] - py[lane], dz = bz[lane] - pz[lane];
+              const float len = std::sqrt((dx * dx + dy * dy) + dz * dz);
+              const float scale = rest_l[lane] / len;
+              length[lane] = len;
+              px[lane] += dx * scale;
+              py[lane] += dy * scale;
+              pz[lane] += dz * scale;
+            }
+#endif
             for (int lane = 0; lane < lanes_used; ++lane) {
               const IndexRange& pts = lane_pts[lane];
               if (j >= pts.size) continue;
@@ -616,6 +634,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
             }
             if (stats_in_chain) {
               // |segment| / rest length - 1 of what was just placed (lanes with l = 0 masked).
+#if defined(__SSE2__)
               for (int g = 0; g < kBatch; g += 4) {
                 const __m128 sx = _mm_sub_ps(_mm_load_ps(px + g), _mm_load_ps(ox + g));
                 const __m128 sy = _mm_sub_ps(_mm_load_ps(py + g), _mm_load_ps(oy + g));
@@ -627,11 +646,22 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
                 const __m128 error = _mm_and_ps(_mm_cmpgt_ps(l, _mm_setzero_ps()), _mm_div_ps(magnitude, l));
                 worst = _mm_max_ps(worst, error);
               }
+#else
+              for (int lane = 0; lane < kBatch; ++lane) {
+                const float sx = px[lane] - ox[lane], sy = py[lane] - oy[lane], sz = pz[lane] - oz[lane];
+                const float l = rest_l[lane];
+                if (l > 0.0f) worst[lane % 4] = std::max(worst[lane % 4], std::abs(std::sqrt((sx * sx + sy * sy) + sz * sz) - l) / l);
+              }
+#endif
             }
           }
           if (stats_in_chain) {
             alignas(16) float w4[4];
+#if defined(__SSE2__)
             _mm_store_ps(w4, worst);
+#else
+            std::copy_n(worst, 4, w4);
+#endif
             for (const float e : w4) max_segment_error = std::max(max_segment_error, e);
           }
         }
