@@ -328,13 +328,11 @@ void blend_displace(const Capture& capture, const Binding& binding, const GuideR
           for (int c = 0; c < 3; ++c) moving[c] += w.weight * (ma[c] + f * (mb[c] - ma[c]));
         } else {
           // Past the tip the motion is carried rigidly from the tip (SPEC §3).
-          const int tip_i = w.start + w.last;
-          const Vec3f& av = motion->angular_velocity[tip_i];
-          const Vec3f& aa = motion->angular_acceleration[tip_i];
-          const Vec3f d = pos.head<3>() - state.positions[tip_i];
-          const auto packed = pack_motion(motion->velocity[tip_i] + av.cross(d),
-                                          motion->acceleration[tip_i] + aa.cross(d) + av.cross(av.cross(d)), av, aa);
-          for (int c = 0; c < 3; ++c) moving[c] += w.weight * packed[c];
+          const Eigen::Vector4f d = pos - w.points[w.last].position;
+          const auto& tl = motion->tip_linear[w.g];
+          for (int c = 0; c < 3; ++c) {
+            moving[c] += w.weight * (tl[c] + d.x() * tl[3 + c] + d.y() * tl[6 + c] + d.z() * tl[9 + c]);
+          }
         }
       }
     }

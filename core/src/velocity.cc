@@ -123,6 +123,21 @@ void compute_guide_motion(const GuideRest& rest, const CurveSet& guides_anim,
   for (int i = 0; i < points; ++i) {
     m.packed[i] = pack_motion(m.velocity[i], m.acceleration[i], m.angular_velocity[i], m.angular_acceleration[i]);
   }
+  m.tip_linear.resize(rest.guides_num());
+  for (int g = 0; g < rest.guides_num(); ++g) {
+    const int t = rest.offsets[g + 1] - 1;
+    if (t < rest.offsets[g]) continue;
+    const Vec3f& w = m.angular_velocity[t];
+    const Vec3f& alpha = m.angular_acceleration[t];
+    std::array<Eigen::Vector4f, 12>& r = m.tip_linear[g];
+    const auto constant = pack_motion(m.velocity[t], m.acceleration[t], w, alpha);
+    std::copy(constant.begin(), constant.end(), r.begin());
+    for (int axis = 0; axis < 3; ++axis) {
+      const Vec3f e = Vec3f::Unit(axis);
+      const auto linear = pack_motion(w.cross(e), alpha.cross(e) + w.cross(w.cross(e)), Vec3f::Zero(), Vec3f::Zero());
+      std::copy(linear.begin(), linear.end(), r.begin() + 3 * (axis + 1));
+    }
+  }
   if (r_warnings != nullptr) {
     std::string list;
     int count = 0;

@@ -34,6 +34,10 @@ struct GuideMotion {
   /// The same four vectors per point packed into three 4-wide vectors — (v, a.x), (a.yz, w.xy),
   /// (w.z, alpha) — so that the per-curve blend interpolates them with three vector operations.
   std::vector<std::array<Eigen::Vector4f, 3>> packed;
+  /// Per guide, its tip's motion carried rigidly past the tip as a linear function of the
+  /// offset d from the tip: packed(d) = [0..2] + d.x [3..5] + d.y [6..8] + d.z [9..11]
+  /// (v + w x d, a + alpha x d + w x (w x d), w, alpha; SPEC §3).
+  std::vector<std::array<Eigen::Vector4f, 12>> tip_linear;
 };
 
 /// Packs one point's motion (see GuideMotion::packed).
