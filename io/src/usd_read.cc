@@ -549,13 +549,7 @@ void append_values(Attribute& a, const Attribute& b) {
     const auto src = b.values<T>();
     std::copy(src.begin(), src.end(), a.values_for_write<T>().begin() + old * a.tuple_size());
   };
-  switch (a.type()) {
-    case AttrType::Float32: copy(float{}); break;
-    case AttrType::Float64: copy(double{}); break;
-    case AttrType::Int32: copy(std::int32_t{}); break;
-    case AttrType::Int64: copy(std::int64_t{}); break;
-    case AttrType::String: copy(std::string{}); break;
-  }
+  usd_detail::dispatch_type(a.type(), copy);
 }
 
 }  // namespace
@@ -777,13 +771,7 @@ Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> t
         }
         array.set_arrays(offsets, std::move(flat));
       };
-      switch (padded.type()) {
-        case AttrType::Float32: unpad(float{}); break;
-        case AttrType::Float64: unpad(double{}); break;
-        case AttrType::Int32: unpad(std::int32_t{}); break;
-        case AttrType::Int64: unpad(std::int64_t{}); break;
-        case AttrType::String: unpad(std::string{}); break;
-      }
+      usd_detail::dispatch_type(padded.type(), unpad);
       set.remove(name + "_count");
       set.add(std::move(array));
     }

@@ -132,13 +132,15 @@ Attribute padded_array(const Attribute& a, Attribute& r_count) {
     }
     out.set_values(std::move(flat));
   };
-  switch (a.type()) {
-    case AttrType::Float32: fill(std::numeric_limits<float>::quiet_NaN()); break;
-    case AttrType::Float64: fill(std::numeric_limits<double>::quiet_NaN()); break;
-    case AttrType::Int32: fill(std::int32_t{-1}); break;
-    case AttrType::Int64: fill(std::int64_t{-1}); break;
-    case AttrType::String: fill(std::string()); break;
-  }
+  usd_detail::dispatch_type(a.type(), [&]<class T>(T) {
+    if constexpr (std::is_floating_point_v<T>) {
+      fill(std::numeric_limits<T>::quiet_NaN());
+    } else if constexpr (std::is_integral_v<T>) {
+      fill(T{-1});
+    } else {
+      fill(T());
+    }
+  });
   return out;
 }
 
@@ -389,25 +391,14 @@ std::vector<Property> curve_properties(const Geometry& g, const UsdOptions& opti
 }
 
 std::string header_text(const UsdOptions& options, std::optional<std::pair<double, double>> range) {
+  using usd_detail::append_metadata_line;
   std::string out = "#usda 1.0\n(\n    defaultPrim = \"hair\"\n    doc = \"Written by hairdeform " HAIR_VERSION "\"\n";
-  if (range) {
-    out += "    endTimeCode = ";
-    append_number(out, range->second);
-    out += "\n";
-  }
-  out += "    framesPerSecond = ";
-  append_number(out, options.fps);
-  out += "\n    metersPerUnit = ";
-  append_number(out, options.meters_per_unit);
-  out += "\n";
-  if (range) {
-    out += "    startTimeCode = ";
-    append_number(out, range->first);
-    out += "\n";
-  }
-  out += "    timeCodesPerSecond = ";
-  append_number(out, options.fps);
-  out += "\n    upAxis = \"" + options.up_axis + "\"\n)\n\n";
+  if (range) append_metadata_line(out, "endTimeCode", range->second);
+  append_metadata_line(out, "framesPerSecond", options.fps);
+  append_metadata_line(out, "metersPerUnit", options.meters_per_unit);
+  if (range) append_metadata_line(out, "startTimeCode", range->first);
+  append_metadata_line(out, "timeCodesPerSecond", options.fps);
+  out += "    upAxis = \"" + options.up_axis + "\"\n)\n\n";
   out += "def Xform \"hair\" (\n    kind = \"component\"\n)\n{\n    def BasisCurves \"curves\"\n    {\n";
   return out;
 }
