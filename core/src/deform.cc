@@ -27,17 +27,17 @@ class GuideWalker {
     return std::clamp((u - rest_.u[a_]) * rest_.inv_du[a_], 0.0f, 1.0f);
   }
 
-  /// Position at u (padded to 4 floats, w = 0).
+  /// Position at u (w holds no meaning: callers use the first three components).
   Eigen::Vector4f position(float u) {
     if (u >= 1.0f || a_ >= last_) {
-      if (u <= 1.0f) return state_.positions4[last_];
+      if (u <= 1.0f) return state_.packed[last_].position;
       Vec3f pos, tan;
       extension_point(state_, g_, (u - 1.0f) * state_.extensions[g_].length, pos, tan);
       return Eigen::Vector4f(pos.x(), pos.y(), pos.z(), 0.0f);
     }
     const float f = seek(u);
-    const Eigen::Vector4f& p0 = state_.positions4[a_];
-    return p0 + f * (state_.positions4[a_ + 1] - p0);
+    const Eigen::Vector4f& p0 = state_.packed[a_].position;
+    return p0 + f * (state_.packed[a_ + 1].position - p0);
   }
 
   /// Position, rotation (as xyzw coefficients), tangent (when kTangent) and twist at u.
@@ -53,16 +53,16 @@ class GuideWalker {
         r_pos = Eigen::Vector4f(pos.x(), pos.y(), pos.z(), 0.0f);
         r_tan = Eigen::Vector4f(tan.x(), tan.y(), tan.z(), 0.0f);
       } else {
-        r_pos = state_.positions4[last_];
-        r_tan = state_.tangents4[last_];
+        r_pos = state_.packed[last_].position;
+        r_tan = state_.packed[last_].tangent;
       }
       return;
     }
     const float f = seek(u);
     tip_ = false;
     f_ = f;
-    r_pos = state_.positions4[a_] + f * (state_.positions4[a_ + 1] - state_.positions4[a_]);
-    if constexpr (kTangent) r_tan = state_.tangents4[a_] + f * (state_.tangents4[a_ + 1] - state_.tangents4[a_]);
+    r_pos = state_.packed[a_].position + f * (state_.packed[a_ + 1].position - state_.packed[a_].position);
+    if constexpr (kTangent) r_tan = state_.packed[a_].tangent + f * (state_.packed[a_ + 1].tangent - state_.packed[a_].tangent);
     const Eigen::Vector4f q0 = state_.rotations[a_].coeffs();
     r_rot = q0 + f * (state_.rotations[a_ + 1].coeffs() - q0);
     // nlerp: |q|^2 = 1 - x with x = 2 f (1 - f) (1 - q0.q1) for unit q0, q1. For the small

@@ -187,14 +187,10 @@ void fill_rotation_dots(const GuideRest& rest, GuideState& state) {
 void pack_guide_state(std::span<const float> u, std::span<const float> inv_du, GuideState& state) {
   const std::size_t n = state.positions.size();
   HAIR_CHECK_EQ(u.size(), n);
-  state.positions4.resize(n);
-  state.tangents4.resize(n);
   state.packed.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3f& p = state.positions[i];
     const Vec3f& t = state.tangents[i];
-    state.positions4[i] = Eigen::Vector4f(p.x(), p.y(), p.z(), 0.0f);
-    state.tangents4[i] = Eigen::Vector4f(t.x(), t.y(), t.z(), 0.0f);
     PackedGuidePoint& r = state.packed[i];
     r.position = Eigen::Vector4f(p.x(), p.y(), p.z(), u[i]);
     r.rotation = state.rotations[i].coeffs();

@@ -58,9 +58,6 @@ struct GuideState {
   std::vector<Vec3f> positions;
   std::vector<Vec3f> tangents;
   std::vector<Quatf> rotations;
-  /// Positions and tangents padded to 4 floats (w = 0), for the vectorised per-curve reads.
-  std::vector<Eigen::Vector4f> positions4;
-  std::vector<Eigen::Vector4f> tangents4;
   /// Per point: rotations[k] . rotations[k+1] (1 at a guide's tip), so that the per-curve reads
   /// can normalise an interpolated quaternion without a square root.
   std::vector<float> rotation_dots;
@@ -137,7 +134,7 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> position
                           const Params& params, GuideState& r_state,
                           std::vector<std::string>* r_warnings = nullptr);
 
-/// Fills GuideState::positions4, tangents4 and packed from the per-point arrays and the rest
+/// Fills GuideState::packed from the per-point arrays and the rest
 /// parameters `u` / `inv_du` (GuideRest's).
 void pack_guide_state(std::span<const float> u, std::span<const float> inv_du, GuideState& state);
 
