@@ -79,6 +79,17 @@ void BM_Deform(benchmark::State& state) {
   set_counters(state);
 }
 
+/// The per-frame guide preparation alone (part of every BM_Deform figure).
+void BM_PrepareGuides(benchmark::State& state) {
+  Fixture& f = fixture();
+  const CurveSet& anim = f.scene.guides_anim[1];
+  for (auto _ : state) {
+    prepare_guides_anim(f.rest, anim, f.params, f.state);
+    benchmark::DoNotOptimize(f.state.points4.data());
+  }
+  set_counters(state);
+}
+
 /// swing_slide with v and accel transferred (the guides carry both).
 void BM_Velocity(benchmark::State& state) {
   Fixture& f = fixture();
@@ -128,6 +139,7 @@ BENCHMARK(BM_Deform)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);
+BENCHMARK(BM_PrepareGuides)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_Velocity)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_StreamCopy)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_PeakMemory)->Iterations(1);

@@ -44,6 +44,7 @@ target_link_libraries(hjson_dump PRIVATE hair::io)
 option(HAIR_ASAN_TESTS "Also build the corrupt-input tests with AddressSanitizer" ON)
 if(HAIR_ASAN_TESTS AND NOT HAIR_SANITIZE)
   set(hair_asan_flags -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  hair_kernel_source_flags()
   add_library(hair_asan_lib STATIC ${HAIR_CORE_SOURCES} ${HAIR_IO_SOURCES} test_support/shared_data.cc)
   target_include_directories(hair_asan_lib PUBLIC ${PROJECT_SOURCE_DIR}/core/include
                              ${PROJECT_SOURCE_DIR}/io/include ${PROJECT_SOURCE_DIR}/io/src test_support)

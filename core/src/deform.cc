@@ -10,6 +10,7 @@
 #include <xmmintrin.h>
 #endif
 
+#include "blend.h"
 #include "parallel.h"
 
 namespace hair {
@@ -30,14 +31,14 @@ class GuideWalker {
   /// Position at u (w holds no meaning: callers use the first three components).
   Eigen::Vector4f position(float u) {
     if (u >= 1.0f || a_ >= last_) {
-      if (u <= 1.0f) return state_.packed[last_].position;
+      if (u <= 1.0f) return state_.points4[last_];
       Vec3f pos, tan;
       extension_point(state_, g_, (u - 1.0f) * state_.extensions[g_].length, pos, tan);
       return Eigen::Vector4f(pos.x(), pos.y(), pos.z(), 0.0f);
     }
     const float f = seek(u);
-    const Eigen::Vector4f& p0 = state_.packed[a_].position;
-    return p0 + f * (state_.packed[a_ + 1].position - p0);
+    const Eigen::Vector4f& p0 = state_.points4[a_];
+    return p0 + f * (state_.points4[a_ + 1] - p0);
   }
 
   /// Position, rotation (as xyzw coefficients), tangent (when kTangent) and twist at u.
@@ -53,16 +54,16 @@ class GuideWalker {
         r_pos = Eigen::Vector4f(pos.x(), pos.y(), pos.z(), 0.0f);
         r_tan = Eigen::Vector4f(tan.x(), tan.y(), tan.z(), 0.0f);
       } else {
-        r_pos = state_.packed[last_].position;
-        r_tan = state_.packed[last_].tangent;
+        r_pos = state_.points4[last_];
+        r_tan = tangent4(last_);
       }
       return;
     }
     const float f = seek(u);
     tip_ = false;
     f_ = f;
-    r_pos = state_.packed[a_].position + f * (state_.packed[a_ + 1].position - state_.packed[a_].position);
-    if constexpr (kTangent) r_tan = state_.packed[a_].tangent + f * (state_.packed[a_ + 1].tangent - state_.packed[a_].tangent);
+    r_pos = state_.points4[a_] + f * (state_.points4[a_ + 1] - state_.points4[a_]);
+    if constexpr (kTangent) r_tan = tangent4(a_) + f * (tangent4(a_ + 1) - tangent4(a_));
     const Eigen::Vector4f q0 = state_.rotations[a_].coeffs();
     r_rot = q0 + f * (state_.rotations[a_ + 1].coeffs() - q0);
     // nlerp: |q|^2 = 1 - x with x = 2 f (1 - f) (1 - q0.q1) for unit q0, q1. For the small
@@ -88,6 +89,11 @@ class GuideWalker {
     const auto& a = m.packed[a_];
     const auto& b = m.packed[a_ + 1];
     for (int k = 0; k < 3; ++k) r_packed[k] = a[k] + f_ * (b[k] - a[k]);
+  }
+
+  Eigen::Vector4f tangent4(int k) const {
+    const Vec3f& t = state_.tangents[k];
+    return Eigen::Vector4f(t.x(), t.y(), t.z(), 0.0f);
   }
 
   /// Twist attribute at the tip.
@@ -117,9 +123,12 @@ struct Scratch {
   std::vector<Vec3f> acceleration;
   std::vector<Vec3f> angular_velocity;
   std::vector<Vec3f> angular_acceleration;
+  /// The blend kernel's sums (blend::workspace_floats).
+  std::vector<float> work;
 
   void reserve(int n) {
     if (static_cast<int>(blend.size()) >= n) return;
+    work.resize(blend::workspace_floats(n));
     velocity.resize(n);
     acceleration.resize(n);
     angular_velocity.resize(n);
@@ -140,6 +149,8 @@ Scratch& thread_scratch() {
 
 /// Curves deformed together (see the batch loop in deform_groom).
 constexpr int kBatch = 8;
+/// How many curves ahead the guides a curve reads are prefetched.
+constexpr int kPrefetchAhead = 8;
 using Lanes = std::array<Scratch, kBatch>;
 
 
@@ -234,122 +245,90 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
   }
 }
 
-/// One guide of a curve as the fast blend walks it (see blend_displace).
-struct PackedWalker {
-  const PackedGuidePoint* points;  // the guide's first point
-  int a;                           // segment start, relative to the guide
-  int last;                        // the tip, relative
-  int g;
-  int start;  // the guide's first point in the state's arrays
-  float inv_length;
-  float weight;
-};
-
-/// The common case (no twist): blends the curve's guides at its points from the packed guide
-/// records and moves the points in the same pass — `out` = blended position + offset, rotated
-/// by the blended rotation in the swing modes (`kRotation`). Fills s.blend and, with
-/// `kMotion`, the blended motion.
-template <bool kRotation, bool kMotion>
-void blend_displace(const Capture& capture, const Binding& binding, const GuideRest& guides,
-                    const GuideState& state, int curve_i, IndexRange pts, Scratch& s, Vec3f* out,
-                    const GuideMotion* motion) {
-  constexpr int kMaxWalkers = 32;
-  const auto ids = capture.guides_of(curve_i);
-  const auto weights = capture.weights_of(curve_i);
-  const int k = static_cast<int>(ids.size());
-  HAIR_CHECK_LE(k, kMaxWalkers);
-  PackedWalker walkers[kMaxWalkers];
-  for (int i = 0; i < k; ++i) {
-    const int g = ids[i];
-    const int start = guides.offsets[g];
-    walkers[i] = {state.packed.data() + start, 0, guides.offsets[g + 1] - start - 1, g, start,
-                  1.0f / guides.length[g], weights[i]};
+/// The blend kernel's view of the guides in `state` (and their motion).
+blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, const GuideMotion* motion,
+                            std::vector<blend::Extension>& r_extensions) {
+  HAIR_CHECK_EQ(state.points4.size(), guides.u.size());
+  HAIR_CHECK_EQ(state.rotations.size(), guides.u.size());
+  HAIR_CHECK_EQ(static_cast<int>(guides.segment_table_offsets.size()), guides.guides_num() + 1);
+  static_assert(sizeof(Eigen::Vector4f) == 4 * sizeof(float) && sizeof(Quatf) == 4 * sizeof(float));
+  static_assert(sizeof(GuideMotion::packed[0]) == 12 * sizeof(float));
+  static_assert(sizeof(GuideMotion::tip_linear[0]) == 48 * sizeof(float));
+  blend::Guides g;
+  g.points = reinterpret_cast<const float*>(state.points4.data());
+  g.rotations = state.rotations.data()->coeffs().data();
+  g.inv_du = guides.inv_du.data();
+  if (motion != nullptr) {
+    HAIR_CHECK_EQ(motion->packed.size(), guides.u.size());
+    g.motion = reinterpret_cast<const float*>(motion->packed.data());
+    g.tip_linear = reinterpret_cast<const float*>(motion->tip_linear.data());
   }
-  const float* arc = binding.arc_length.data() + pts.start;
-  const Vec3f* offset = binding.offset.data() + pts.start;
-  for (int j = 0; j < pts.size; ++j) {
-    Eigen::Vector4f sum = Eigen::Vector4f::Zero();
-    Eigen::Vector4f rotation = Eigen::Vector4f::Zero();
-    Eigen::Vector4f reference = Eigen::Vector4f::Zero();
-    std::array<Eigen::Vector4f, 3> moving{Eigen::Vector4f::Zero(), Eigen::Vector4f::Zero(), Eigen::Vector4f::Zero()};
-    for (int i = 0; i < k; ++i) {
-      PackedWalker& w = walkers[i];
-      const float u = arc[j] * w.inv_length;
-      const bool tip = !(u < 1.0f) || w.last == 0;
-      Eigen::Vector4f pos;
-      Eigen::Vector4f q;
-      float q_scale = 1.0f;
-      float f = 0.0f;
-      if (!tip) {
-        // The segment holding u; u < 1 = the tip's parameter, so the walk stops before the tip.
-        // Usually one step or none per point. Without rotations two are taken without branches
-        // (faster there; with rotations the predicted loop measured faster).
-        if constexpr (!kRotation) {
-          w.a += u >= w.points[w.a + 1].position.w();
-          w.a += u >= w.points[w.a + 1].position.w();
-        }
-        while (u >= w.points[w.a + 1].position.w()) ++w.a;
-        const PackedGuidePoint& a = w.points[w.a];
-        const PackedGuidePoint& b = w.points[w.a + 1];
-        f = std::clamp((u - a.position.w()) * a.inv_du, 0.0f, 1.0f);
-        pos = a.position + f * (b.position - a.position);
-        if constexpr (kRotation) {
-          q = a.rotation + f * (b.rotation - a.rotation);
-          // |q|^2 = 1 - x for unit ends; 1 / sqrt(1 - x) by its series when x is small (error
-          // 5x^3/16 < 4e-8 for x < 0.005), else the square root.
-          const float x = f * (1.0f - f) * a.nlerp;
-          q_scale = x < 0.005f ? 1.0f + x * (0.5f + 0.375f * x) : 1.0f / std::sqrt(1.0f - x);
-        }
-      } else {
-        const PackedGuidePoint& t = w.points[w.last];
-        if (u > 1.0f) {
-          const Vec3f e = extension_position(state, w.g, (u - 1.0f) * state.extensions[w.g].length);
-          pos = Eigen::Vector4f(e.x(), e.y(), e.z(), 0.0f);
-        } else {
-          pos = t.position;
-        }
-        if constexpr (kRotation) q = t.rotation;
-      }
-      sum += w.weight * pos;
-      if constexpr (kRotation) {
-        // Sign-aligned with the highest-weight guide's rotation.
-        float wq = w.weight * q_scale;
-        if (i == 0) {
-          reference = q;
-        } else if (q.dot(reference) < 0.0f) {
-          wq = -wq;
-        }
-        rotation += wq * q;
-      }
-      if constexpr (kMotion) {
-        if (!tip) {
-          const auto& ma = motion->packed[w.start + w.a];
-          const auto& mb = motion->packed[w.start + w.a + 1];
-          for (int c = 0; c < 3; ++c) moving[c] += w.weight * (ma[c] + f * (mb[c] - ma[c]));
-        } else {
-          // Past the tip the motion is carried rigidly from the tip (SPEC §3).
-          const Eigen::Vector4f d = pos - w.points[w.last].position;
-          const auto& tl = motion->tip_linear[w.g];
-          for (int c = 0; c < 3; ++c) {
-            moving[c] += w.weight * (tl[c] + d.x() * tl[3 + c] + d.y() * tl[6 + c] + d.z() * tl[9 + c]);
-          }
-        }
-      }
+  g.offsets = guides.offsets.data();
+  g.u = guides.u.data();
+  g.lut = guides.segment_table.data();
+  g.lut_next = guides.segment_next.data();
+  g.lut_offsets = guides.segment_table_offsets.data();
+  g.walk = guides.segment_walk.data();
+  g.length = guides.length.data();
+  r_extensions.resize(state.extensions.size());
+  for (std::size_t i = 0; i < state.extensions.size(); ++i) {
+    const GuideExtension& e = state.extensions[i];
+    blend::Extension& r = r_extensions[i];
+    for (int k = 0; k < 3; ++k) {
+      r.tip[k] = e.tip[k];
+      r.b[k] = e.b[k];
+      r.c[k] = e.c[k];
     }
-    const Vec3f blend = sum.head<3>();
-    s.blend[j] = blend;
-    const Vec3f& o = offset[j];
-    if constexpr (kRotation) {
-      // o rotated by rotation / |rotation|: o + (2 / |q|^2) (w (v x o) + v x (v x o)).
-      const Vec3f v = rotation.head<3>();
-      const Vec3f t = (2.0f / rotation.squaredNorm()) * v.cross(o);
-      out[j] = blend + (o + rotation.w() * t + v.cross(t));
-    } else {
-      out[j] = blend + o;
-    }
-    if constexpr (kMotion) {
-      unpack_motion(moving, s.velocity[j], s.acceleration[j], s.angular_velocity[j], s.angular_acceleration[j]);
-    }
+    r.length = e.length;
+    r.step = e.step;
+    r.table_offset = e.table_offset;
+    r.table_size = e.table_size;
+  }
+  g.extensions = r_extensions.data();
+  static_assert(sizeof(Eigen::Vector2f) == 2 * sizeof(float));
+  g.sigma_table = reinterpret_cast<const float*>(state.sigma_table.data());
+  return g;
+}
+
+/// The kernel's view of curve c (n points from pts.start); out and blend as given.
+blend::Curve kernel_curve(const Capture& capture, const Binding& binding, int c, IndexRange pts,
+                          const Vec3f* offset, Vec3f* out, Vec3f* blend) {
+  static_assert(sizeof(Vec3f) == 3 * sizeof(float));
+  const auto ids = capture.guides_of(c);
+  const auto weights = capture.weights_of(c);
+  blend::Curve k;
+  k.arc = binding.arc_length.data() + pts.start;
+  k.offset = reinterpret_cast<const float*>(offset);
+  k.n = pts.size;
+  k.ids = ids.data();
+  k.weights = weights.data();
+  k.k = static_cast<int>(ids.size());
+  k.out = reinterpret_cast<float*>(out);
+  k.blend = reinterpret_cast<float*>(blend);
+  return k;
+}
+
+/// Asks for the cache lines of [begin, end) ahead of their use.
+void prefetch_lines(const void* begin, const void* end) {
+  const char* p = static_cast<const char*>(begin);
+  const char* e = static_cast<const char*>(end);
+  for (; p < e; p += 64) __builtin_prefetch(p, 0, 3);
+  if (e > begin) __builtin_prefetch(e - 1, 0, 3);
+}
+
+/// Starts loading what the kernel will read of curve c's guides. Curves lie in the groom in no
+/// particular order, so each reads guides from anywhere in the (L2-sized or larger) guide state;
+/// without this the kernel waits on one cache miss after another.
+void prefetch_guides(const Capture& capture, const GuideRest& guides, const blend::Guides& k, int c,
+                     bool rotation) {
+  for (const int g : capture.guides_of(c)) {
+    const int begin = guides.offsets[g];
+    const int end = guides.offsets[g + 1];
+    prefetch_lines(k.points + 4 * begin, k.points + 4 * end);
+    if (rotation) prefetch_lines(k.rotations + 4 * begin, k.rotations + 4 * end);
+    if (k.motion != nullptr) prefetch_lines(k.motion + 12 * begin, k.motion + 12 * end);
+    prefetch_lines(k.lut + k.lut_offsets[g], k.lut + k.lut_offsets[g + 1]);
+    prefetch_lines(k.lut_next + k.lut_offsets[g], k.lut_next + k.lut_offsets[g + 1]);
   }
 }
 
@@ -409,7 +388,7 @@ void displace_twisted(const Binding& binding, const Params& params, bool swing, 
 }  // namespace
 
 Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const GuideRest& guides,
-                   const Params& params) {
+                   const Params& /*params: the binding is the same for every mode*/) {
   Binding b;
   const int points_num = groom_rest.points_num();
   const int curves_num = groom_rest.curves_num();
@@ -418,6 +397,8 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
   b.curve_length.assign(curves_num, 0.0f);
   b.blended_length.assign(curves_num, 0.0f);
   const auto positions = groom_rest.positions();
+  std::vector<blend::Extension> rest_extensions;
+  const blend::Guides kernel_rest = kernel_guides(guides, guides.state, nullptr, rest_extensions);
   parallel_for(curves_num, 256, [&](int begin, int end) {
     Scratch& s = thread_scratch();
     for (int c = begin; c < end; ++c) {
@@ -438,12 +419,16 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
       for (std::size_t i = 0; i < ids.size(); ++i) blended += weights[i] * guides.length[ids[i]];
       b.blended_length[c] = blended;
       s.reserve(pts.size);
-      blend_curve(capture, b, guides, guides.state, params, c, pts, s, false);
+      // The rest blend by the same kernel as every frame's, so that rest guides give back the
+      // rest groom to the bit (out, not used here, gets positions + blend).
+      const blend::Curve k = kernel_curve(capture, b, c, pts, positions.data() + pts.start, s.before.data(), s.blend.data());
+      blend::kernel()(kernel_rest, k, s.work.data(), false, false);
       for (int j = 0; j < pts.size; ++j) {
         b.offset[pts.start + j] = positions[pts.start + j] - s.blend[j];
       }
     }
   });
+  for (int c = 0; c < curves_num; ++c) b.longest_curve = std::max(b.longest_curve, groom_rest.points(c).size);
   return b;
 }
 
@@ -467,8 +452,14 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
   // the follow-the-leader chain itself.
   const bool stats_in_chain = preserve && !tighten;
   const auto rest_positions = groom_rest.positions();
-  // Without any twist the packed records carry everything the blend needs.
+  // Without any twist: the blend kernel.
   const bool packed_path = anim.twist.empty() && !(params.use_twist && params.twist != 0.0);
+  thread_local std::vector<blend::Extension> extensions_buffer;
+  std::vector<blend::Extension>& extensions = extensions_buffer;
+  const blend::Guides kernel_anim = packed_path ? kernel_guides(guides, anim, motion, extensions) : blend::Guides{};
+  const blend::Kernel run_kernel = blend::kernel();
+  // The blended guide itself is read after the displacement by tightening and velocity.
+  const bool blend_wanted = tighten || motion != nullptr;
 
   // Per chunk maxima, reduced in chunk order afterwards (max is order-independent anyway).
   constexpr int kGrain = 128;
@@ -488,8 +479,10 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
   std::vector<Lanes>& slot_lanes = slot_lanes_buffer;
   const int slots = std::max(1, tbb::this_task_arena::max_concurrency());
   if (static_cast<int>(slot_lanes.size()) < slots) slot_lanes.resize(slots);
-  int longest_curve = 0;
-  for (int c = 0; c < curves_num; ++c) longest_curve = std::max(longest_curve, groom_rest.points(c).size);
+  int longest_curve = binding.longest_curve;
+  if (longest_curve == 0) {
+    for (int c = 0; c < curves_num; ++c) longest_curve = std::max(longest_curve, groom_rest.points(c).size);
+  }
   for (Lanes& l : slot_lanes) {
     for (Scratch& s : l) s.reserve(longest_curve);
   }
@@ -524,17 +517,16 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           s.reserve(n);
           if (packed_path) {
             s.has_tangent = false;
-            if (swing) {
-              if (motion != nullptr) {
-                blend_displace<true, true>(capture, binding, guides, anim, c, pts, s, out, motion);
-              } else {
-                blend_displace<true, false>(capture, binding, guides, anim, c, pts, s, out, motion);
-              }
-            } else if (motion != nullptr) {
-              blend_displace<false, true>(capture, binding, guides, anim, c, pts, s, out, motion);
-            } else {
-              blend_displace<false, false>(capture, binding, guides, anim, c, pts, s, out, motion);
+            if (c + kPrefetchAhead < curves_num) prefetch_guides(capture, guides, kernel_anim, c + kPrefetchAhead, swing);
+            blend::Curve k = kernel_curve(capture, binding, c, pts, binding.offset.data() + pts.start, out,
+                                          blend_wanted ? s.blend.data() : nullptr);
+            if (motion != nullptr) {
+              k.velocity = s.velocity.data()->data();
+              k.acceleration = s.acceleration.data()->data();
+              k.angular_velocity = s.angular_velocity.data()->data();
+              k.angular_acceleration = s.angular_acceleration.data()->data();
             }
+            run_kernel(kernel_anim, k, s.work.data(), swing, motion != nullptr);
           } else {
             // Twist: the general reading (tangents, twist values), then the displacement.
             blend_curve(capture, binding, guides, anim, params, c, pts, s, swing || motion != nullptr, motion);
@@ -716,6 +708,10 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
     r_stats->max_tightening_move = *std::max_element(chunk_tightening.begin(), chunk_tightening.end());
   }
 }
+
+const char* blend_kernel_name() { return blend::kernel_name(); }
+
+bool use_blend_kernel(std::string_view name) { return blend::use_kernel(name); }
 
 BlendedGuide blended_guide(const Capture& capture, const Binding& binding, const GuideRest& guides,
                            const GuideState& anim, const CurveSet& groom_rest, int curve_i) {

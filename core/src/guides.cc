@@ -3,6 +3,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "parallel.h"
@@ -182,21 +183,65 @@ void fill_rotation_dots(const GuideRest& rest, GuideState& state) {
   }
 }
 
+/// Per guide a table of bins over u: bin b holds the last segment start a whose u is at most
+/// b / bins - 1e-5, and the u of the point after it (+inf when that is the tip). A parameter u
+/// in [0, 1) of bin floor(u bins) — rounding included — lies at or past that start. The bins
+/// are made fine enough (from 2 (points - 1) up to 16 times that, at most 8192) that each holds
+/// at most one further segment start: u's segment is then a + (u >= next). A guide for which no
+/// such size exists (zero-length segments, very uneven spacing) is flagged to walk instead.
+void fill_segment_table(GuideRest& rest) {
+  const int guides_num = rest.guides_num();
+  rest.segment_table_offsets.assign(guides_num + 1, 0);
+  rest.segment_walk.assign(guides_num, 0);
+  rest.segment_table.clear();
+  rest.segment_next.clear();
+  const auto fill = [&](IndexRange pts, int bins, bool check) {
+    const float* u = rest.u.data() + pts.start;
+    const int last = pts.size - 1;
+    int a = 0;
+    for (int b = 0; b < bins; ++b) {
+      const double threshold = double(b) / bins - 1e-5;
+      while (a + 1 < last && double(u[a + 1]) <= threshold) ++a;
+      if (check) {
+        // Segment starts past a that a u of this bin can reach.
+        int reach = 0;
+        for (int k = a + 1; k < last && double(u[k]) <= double(b + 1) / bins + 1e-5; ++k) ++reach;
+        if (reach > 1) return false;
+      }
+      rest.segment_table.push_back(a);
+      rest.segment_next.push_back(a + 1 < last ? u[a + 1] : std::numeric_limits<float>::infinity());
+    }
+    return true;
+  };
+  for (int g = 0; g < guides_num; ++g) {
+    const IndexRange pts = rest.points(g);
+    const int base = std::max(1, 2 * (pts.size - 1));
+    const std::size_t mark = rest.segment_table.size();
+    bool exact = false;
+    for (int bins = base; !exact && bins <= std::min(16 * base, std::max(base, 8192)); bins *= 2) {
+      rest.segment_table.resize(mark);
+      rest.segment_next.resize(mark);
+      exact = fill(pts, bins, true);
+    }
+    if (!exact) {
+      rest.segment_table.resize(mark);
+      rest.segment_next.resize(mark);
+      fill(pts, base, false);
+      rest.segment_walk[g] = 1;
+    }
+    rest.segment_table_offsets[g + 1] = static_cast<int>(rest.segment_table.size());
+  }
+}
+
 }  // namespace
 
-void pack_guide_state(std::span<const float> u, std::span<const float> inv_du, GuideState& state) {
+void pack_guide_state(std::span<const float> u, GuideState& state) {
   const std::size_t n = state.positions.size();
   HAIR_CHECK_EQ(u.size(), n);
-  state.packed.resize(n);
+  state.points4.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3f& p = state.positions[i];
-    const Vec3f& t = state.tangents[i];
-    PackedGuidePoint& r = state.packed[i];
-    r.position = Eigen::Vector4f(p.x(), p.y(), p.z(), u[i]);
-    r.rotation = state.rotations[i].coeffs();
-    r.tangent = Eigen::Vector4f(t.x(), t.y(), t.z(), state.twist.empty() ? 0.0f : state.twist[i]);
-    r.inv_du = inv_du[i];
-    r.nlerp = 2.0f * (1.0f - state.rotation_dots[i]);
+    state.points4[i] = Eigen::Vector4f(p.x(), p.y(), p.z(), u[i]);
   }
 }
 
@@ -292,7 +337,8 @@ GuideRest prepare_guides_rest(const CurveSet& guides_rest, const Capture& captur
     fit_extension(p, arc, rest.length[g], rest.max_u[g], params.extrapolation,
                   rest.state.extensions[g], rest.state.sigma_table);
   }
-  pack_guide_state(rest.u, rest.inv_du, rest.state);
+  pack_guide_state(rest.u, rest.state);
+  fill_segment_table(rest);
   return rest;
 }
 
@@ -471,7 +517,7 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> position
     }
   });
   fill_rotation_dots(rest, r_state);
-  pack_guide_state(rest.u, rest.inv_du, r_state);
+  pack_guide_state(rest.u, r_state);
   r_state.sigma_table.clear();
   for (int g = 0; g < guides_num; ++g) {
     if (r_state.extensions[g].table_size > 0) {

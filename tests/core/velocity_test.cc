@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <numbers>
 
 #include "hair/deform.h"
@@ -205,6 +206,47 @@ TEST(Velocity, AgreesWithFiniteDifferencesOfTheDemoAnimation) {
   EXPECT_LT(rigid_max, 0.1);
   EXPECT_LT(default_rms, 0.15);
   EXPECT_LT(default_max, 1.0);
+}
+
+// The blend runs with eight lanes (AVX2) where the CPU has them and one elsewhere; a run must
+// give the same bits either way, with and without motion, at and past guide tips, rest included.
+TEST(Deform, GenericAndAvx2BlendsAreBitIdentical) {
+  if (!use_blend_kernel("avx2")) GTEST_SKIP() << "this CPU has no AVX2: only the generic blend runs here";
+  use_blend_kernel("auto");
+  scene::DemoSceneOptions o;
+  o.curves = 3000;
+  o.guides = 50;
+  o.frames = 4;
+  const scene::DemoScene s = scene::make_demo_scene(o);
+  const auto same = [](std::span<const Vec3f> a, std::span<const Vec3f> b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3f)) == 0;
+  };
+  int extended = 0;
+  for (const DeformMode mode : {DeformMode::Translate, DeformMode::SwingPinned, DeformMode::SwingSlide}) {
+    for (const Extrapolation ex : {Extrapolation::Linear, Extrapolation::Polynomial}) {
+      Params p;
+      p.mode = mode;
+      p.extrapolation = ex;
+      ASSERT_TRUE(use_blend_kernel("generic"));
+      const VelocityRun generic = run(s.groom, s.guides_rest, s.guides_anim[2], p);
+      ASSERT_TRUE(use_blend_kernel("avx2"));
+      const VelocityRun avx2 = run(s.groom, s.guides_rest, s.guides_anim[2], p);
+      use_blend_kernel("auto");
+      ASSERT_EQ(generic.mode, VelocityMode::Centred);
+      EXPECT_TRUE(same(generic.positions, avx2.positions)) << int(mode) << " " << int(ex);
+      EXPECT_TRUE(same(generic.velocity, avx2.velocity)) << int(mode) << " " << int(ex);
+      EXPECT_TRUE(same(generic.acceleration, avx2.acceleration)) << int(mode) << " " << int(ex);
+    }
+  }
+  // The scene reads guides past their tips (some guides are shorter than the curves they drive).
+  const Capture capture = capture_guides(s.groom, s.guides_rest, Params());
+  const GuideRest rest = prepare_guides_rest(s.guides_rest, capture, Params());
+  const Binding binding = bind_groom(s.groom, capture, rest, Params());
+  for (int c = 0; c < s.groom.curves_num(); ++c) {
+    const auto ids = capture.guides_of(c);
+    for (const int g : ids) extended += binding.curve_length[c] > rest.length[g] ? 1 : 0;
+  }
+  EXPECT_GT(extended, 100);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "hair/capture.h"
@@ -24,6 +25,8 @@ struct Binding {
   /// Per curve: rest length L_c and blended guide length L_B = sum w_i L_i.
   std::vector<float> curve_length;
   std::vector<float> blended_length;
+  /// Points of the longest curve (sizes the per-thread buffers).
+  int longest_curve = 0;
 };
 
 /// Computes the binding of `groom_rest` to the rest guides through `capture`.
@@ -48,6 +51,14 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
                   std::span<const Vec3f> root_targets, std::span<Vec3f> r_positions,
                   DeformStats* r_stats = nullptr, const GuideMotion* motion = nullptr,
                   std::span<Vec3f> r_velocity = {}, std::span<Vec3f> r_acceleration = {});
+
+/// The instruction set of the per-curve blend of the untwisted case: "avx2" when the CPU has it,
+/// else "generic" (HAIR_SIMD=generic in the environment forces it). Both give bit-identical
+/// results, so output does not depend on the machine.
+const char* blend_kernel_name();
+/// Selects the blend by name ("generic", "avx2", "auto"); false when it cannot run on this CPU.
+/// For comparisons and tests; not thread-safe against a running deform_groom.
+bool use_blend_kernel(std::string_view name);
 
 /// The blended guide of one curve, sampled at its points (for debug output and tests):
 /// positions at rest and in `anim`, and per point whether any guide was read past its tip.

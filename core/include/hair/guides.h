@@ -34,23 +34,6 @@ struct GuideExtension {
   int table_size = 0;
 };
 
-/// What the per-curve blend reads of one guide point, in one 64-byte record (two records, the
-/// ends of a segment, per reading).
-struct alignas(64) PackedGuidePoint {
-  /// Position; w = the rest parameter u of the point.
-  Eigen::Vector4f position;
-  /// Rotation rest -> this state (x, y, z, w).
-  Eigen::Vector4f rotation;
-  /// Unit tangent; w = twist (0 without).
-  Eigen::Vector4f tangent;
-  /// 1 / (u[k+1] - u[k]) (0 at the tip and across zero-length segments).
-  float inv_du = 0.0f;
-  /// 2 (1 - rotation[k] . rotation[k+1]): an interpolated rotation at fraction f has squared
-  /// norm 1 - f (1 - f) nlerp.
-  float nlerp = 0.0f;
-  float pad[2] = {0.0f, 0.0f};
-};
-
 /// All guides at one time: per point position, unit tangent, rotation rest -> this state and
 /// twist (this state minus rest, radians; empty when the guides have no `twist`); per guide its
 /// extension.
@@ -61,8 +44,9 @@ struct GuideState {
   /// Per point: rotations[k] . rotations[k+1] (1 at a guide's tip), so that the per-curve reads
   /// can normalise an interpolated quaternion without a square root.
   std::vector<float> rotation_dots;
-  /// Everything above per point in one record (see PackedGuidePoint).
-  std::vector<PackedGuidePoint> packed;
+  /// Per point the position with w = the rest parameter u of the point: what the per-curve
+  /// blend reads with the rotations (16 bytes each, so a guide's points share few cache lines).
+  std::vector<Eigen::Vector4f> points4;
   /// The same rotations in double precision, for the finite differences of the velocity pass.
   std::vector<Eigen::Quaterniond> rotations_precise;
   std::vector<float> twist;
@@ -90,6 +74,13 @@ struct GuideRest {
   std::vector<float> u;
   /// Per point: 1 / (u[k+1] - u[k]) (0 for zero-length segments and at the tip).
   std::vector<float> inv_du;
+  /// Per guide: a table over u of segment starts and the u after each, so that the per-curve
+  /// reads find a segment in one step (guide g's bins are [segment_table_offsets[g],
+  /// segment_table_offsets[g + 1]); segment_walk[g]: the table is only a lower bound there).
+  std::vector<int> segment_table;
+  std::vector<float> segment_next;
+  std::vector<int> segment_table_offsets;
+  std::vector<std::uint8_t> segment_walk;
   /// Per guide: rest length; degenerate flag (no part in anything).
   std::vector<float> length;
   std::vector<std::uint8_t> degenerate;
@@ -134,9 +125,8 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> position
                           const Params& params, GuideState& r_state,
                           std::vector<std::string>* r_warnings = nullptr);
 
-/// Fills GuideState::packed from the per-point arrays and the rest
-/// parameters `u` / `inv_du` (GuideRest's).
-void pack_guide_state(std::span<const float> u, std::span<const float> inv_du, GuideState& state);
+/// Fills GuideState::points4 from the positions and the rest parameters `u` (GuideRest's).
+void pack_guide_state(std::span<const float> u, GuideState& state);
 
 /// σ of guide `g`'s extension at arc length `e >= 0` past its tip.
 inline float extension_sigma(const GuideState& state, const GuideExtension& ext, float e);

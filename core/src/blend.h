@@ -1,0 +1,84 @@
+/// \file
+/// The untwisted per-curve blend and displacement (see blend_kernel.h), behind plain structs
+/// so that its two compiled copies — any CPU and AVX2 — need nothing but these declarations.
+#pragma once
+
+#include <string_view>
+
+namespace hair::blend {
+
+/// A guide's extension past its tip (the fields of hair::GuideExtension).
+struct Extension {
+  float tip[3];
+  float b[3];
+  float c[3];
+  float length;
+  float step;
+  int table_offset;
+  int table_size;
+};
+
+/// The guides of one frame as the kernel reads them.
+struct Guides {
+  /// Per guide point x, y, z, rest u (GuideState::points4) and the rotation x, y, z, w.
+  const float* points = nullptr;
+  const float* rotations = nullptr;
+  /// Per guide point 1 / (u[k+1] - u[k]) (GuideRest::inv_du).
+  const float* inv_du = nullptr;
+  /// GuideMotion::packed as floats (12 per guide point), or null.
+  const float* motion = nullptr;
+  /// GuideMotion::tip_linear as floats (48 per guide), or null.
+  const float* tip_linear = nullptr;
+  /// Guide g's points are [offsets[g], offsets[g + 1]).
+  const int* offsets = nullptr;
+  /// Rest parameter u per guide point.
+  const float* u = nullptr;
+  /// Per guide, a table of segment starts by u and the u after each (GuideRest::segment_table,
+  /// segment_next); walk[g] != 0: a lower bound only, walk forward from it.
+  const int* lut = nullptr;
+  const float* lut_next = nullptr;
+  const int* lut_offsets = nullptr;
+  const unsigned char* walk = nullptr;
+  /// Rest length per guide.
+  const float* length = nullptr;
+  /// Per guide its extension; the extension tables (σ, dσ/de pairs) as floats.
+  const Extension* extensions = nullptr;
+  const float* sigma_table = nullptr;
+};
+
+/// One curve: n points, k guides. Point arrays are x, y, z interleaved.
+struct Curve {
+  const float* arc = nullptr;
+  const float* offset = nullptr;
+  int n = 0;
+  const int* ids = nullptr;
+  const float* weights = nullptr;
+  int k = 0;
+  float* out = nullptr;
+  /// The blended guide position per point, or null when not wanted.
+  float* blend = nullptr;
+  /// The blended motion per point (with motion only).
+  float* velocity = nullptr;
+  float* acceleration = nullptr;
+  float* angular_velocity = nullptr;
+  float* angular_acceleration = nullptr;
+};
+
+/// Floats of workspace a curve of n points needs (kernel sums, structure of arrays).
+constexpr int workspace_floats(int n) { return 24 * ((n + 7) / 8 * 8); }
+
+using Kernel = void (*)(const Guides&, const Curve&, float* work, bool rotation, bool motion);
+
+/// One float per lane: runs on any CPU.
+void blend_displace_generic(const Guides& g, const Curve& c, float* work, bool rotation, bool motion);
+/// Eight floats per lane, or null when not compiled in (non-x86 builds).
+Kernel avx2_kernel();
+/// The kernel deform_groom uses: AVX2 when the CPU has it (HAIR_SIMD=generic in the
+/// environment forces the generic one). Both give bit-identical results.
+Kernel kernel();
+/// "avx2" or "generic".
+const char* kernel_name();
+/// Makes kernel() return the named one ("generic", "avx2", "auto"); false when it cannot run here.
+bool use_kernel(std::string_view name);
+
+}  // namespace hair::blend

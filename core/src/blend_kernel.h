@@ -1,0 +1,414 @@
+/// \file
+/// The per-curve blend and displacement of the untwisted case, written once over a lane type and
+/// compiled twice: with one float per lane (blend_generic.cc, any CPU) and with eight (AVX2,
+/// blend_avx2.cc). Both perform the same IEEE operations in the same order on every point, so
+/// their results are bit-identical and a run gives the same output on any x86-64 machine (no
+/// fused multiply-add, no approximate reciprocals; the files are compiled with
+/// -ffp-contract=off).
+///
+/// Layout: guide-major per curve. For each guide of the curve, blocks of lanes (consecutive
+/// points) find their segment (a per-guide table, one step), read the segment's ends (position
+/// and rest u, rotation: 16 bytes each) and accumulate into per-point sums held structure-of-arrays in a small
+/// workspace. The accumulation order over guides is the capture's order for every point.
+///
+/// Only for inclusion by those two files, inside an anonymous namespace: no name here may reach
+/// the linker, since the two copies are compiled for different instruction sets.
+
+// The lane types: F (floats), I (ints), M (masks), each with kLanes lanes.
+
+struct F1 {
+  float v;
+};
+struct I1 {
+  int v;
+};
+struct M1 {
+  bool v;
+};
+
+inline F1 splat(float x, F1) { return {x}; }
+inline F1 load(const float* p, F1) { return {*p}; }
+inline void store(float* p, F1 x) { *p = x.v; }
+inline F1 operator+(F1 a, F1 b) { return {a.v + b.v}; }
+inline F1 operator-(F1 a, F1 b) { return {a.v - b.v}; }
+inline F1 operator*(F1 a, F1 b) { return {a.v * b.v}; }
+inline F1 operator/(F1 a, F1 b) { return {a.v / b.v}; }
+inline F1 sqrt_lanes(F1 a) { return {__builtin_sqrtf(a.v)}; }
+/// min / max with the semantics of minps / maxps (the second operand when unordered).
+inline F1 min_lanes(F1 a, F1 b) { return {a.v < b.v ? a.v : b.v}; }
+inline F1 max_lanes(F1 a, F1 b) { return {a.v > b.v ? a.v : b.v}; }
+inline F1 negate(F1 a) { return {-a.v}; }
+inline M1 less(F1 a, F1 b) { return {a.v < b.v}; }
+inline M1 greater_equal(F1 a, F1 b) { return {a.v >= b.v}; }
+inline M1 operator&(M1 a, M1 b) { return {a.v && b.v}; }
+inline M1 operator|(M1 a, M1 b) { return {a.v || b.v}; }
+inline M1 operator!(M1 a) { return {!a.v}; }
+inline F1 select(M1 m, F1 a, F1 b) { return {m.v ? a.v : b.v}; }
+inline int lane_bits(M1 m) { return m.v ? 1 : 0; }
+inline I1 splat_int(int x, F1) { return {x}; }
+inline I1 operator+(I1 a, I1 b) { return {a.v + b.v}; }
+inline I1 step_where(I1 a, M1 m) { return {a.v + (m.v ? 1 : 0)}; }
+inline M1 less_int(I1 a, I1 b) { return {a.v < b.v}; }
+inline I1 truncate(F1 a) { return {static_cast<int>(a.v)}; }
+inline F1 to_float(I1 a) { return {static_cast<float>(a.v)}; }
+inline F1 gather(const float* base, I1 i) { return {base[i.v]}; }
+inline I1 gather_int(const int* base, I1 i) { return {base[i.v]}; }
+inline void store_int(int* p, I1 i) { *p = i.v; }
+/// Reads four consecutive floats at base + index[lane] for every lane, one vector per float.
+inline void load4(const float* base, const int* index, F1& r0, F1& r1, F1& r2, F1& r3) {
+  const float* p = base + index[0];
+  r0 = {p[0]};
+  r1 = {p[1]};
+  r2 = {p[2]};
+  r3 = {p[3]};
+}
+/// Reads x, y, z of consecutive 3-float elements (lane l reads element first + min(l, count - 1)).
+inline void load_xyz(const float* p, int first, int /*count*/, F1& x, F1& y, F1& z) {
+  x = {p[3 * first]};
+  y = {p[3 * first + 1]};
+  z = {p[3 * first + 2]};
+}
+template <typename F>
+constexpr int lanes_of = 1;
+
+#if defined(__AVX2__)
+struct F8 {
+  __m256 v;
+};
+struct I8 {
+  __m256i v;
+};
+struct M8 {
+  __m256 v;
+};
+template <>
+constexpr int lanes_of<F8> = 8;
+
+inline F8 splat(float x, F8) { return {_mm256_set1_ps(x)}; }
+inline F8 load(const float* p, F8) { return {_mm256_loadu_ps(p)}; }
+inline void store(float* p, F8 x) { _mm256_storeu_ps(p, x.v); }
+inline F8 operator+(F8 a, F8 b) { return {_mm256_add_ps(a.v, b.v)}; }
+inline F8 operator-(F8 a, F8 b) { return {_mm256_sub_ps(a.v, b.v)}; }
+inline F8 operator*(F8 a, F8 b) { return {_mm256_mul_ps(a.v, b.v)}; }
+inline F8 operator/(F8 a, F8 b) { return {_mm256_div_ps(a.v, b.v)}; }
+inline F8 sqrt_lanes(F8 a) { return {_mm256_sqrt_ps(a.v)}; }
+inline F8 min_lanes(F8 a, F8 b) { return {_mm256_min_ps(a.v, b.v)}; }
+inline F8 max_lanes(F8 a, F8 b) { return {_mm256_max_ps(a.v, b.v)}; }
+inline F8 negate(F8 a) { return {_mm256_xor_ps(a.v, _mm256_set1_ps(-0.0f))}; }
+inline M8 less(F8 a, F8 b) { return {_mm256_cmp_ps(a.v, b.v, _CMP_LT_OQ)}; }
+inline M8 greater_equal(F8 a, F8 b) { return {_mm256_cmp_ps(a.v, b.v, _CMP_GE_OQ)}; }
+inline M8 operator&(M8 a, M8 b) { return {_mm256_and_ps(a.v, b.v)}; }
+inline M8 operator|(M8 a, M8 b) { return {_mm256_or_ps(a.v, b.v)}; }
+inline M8 operator!(M8 a) { return {_mm256_xor_ps(a.v, _mm256_castsi256_ps(_mm256_set1_epi32(-1)))}; }
+inline F8 select(M8 m, F8 a, F8 b) { return {_mm256_blendv_ps(b.v, a.v, m.v)}; }
+inline int lane_bits(M8 m) { return _mm256_movemask_ps(m.v); }
+inline I8 splat_int(int x, F8) { return {_mm256_set1_epi32(x)}; }
+inline I8 operator+(I8 a, I8 b) { return {_mm256_add_epi32(a.v, b.v)}; }
+inline I8 step_where(I8 a, M8 m) { return {_mm256_sub_epi32(a.v, _mm256_castps_si256(m.v))}; }
+inline M8 less_int(I8 a, I8 b) { return {_mm256_castsi256_ps(_mm256_cmpgt_epi32(b.v, a.v))}; }
+inline I8 truncate(F8 a) { return {_mm256_cvttps_epi32(a.v)}; }
+inline F8 to_float(I8 a) { return {_mm256_cvtepi32_ps(a.v)}; }
+inline F8 gather(const float* base, I8 i) { return {_mm256_i32gather_ps(base, i.v, 4)}; }
+inline I8 gather_int(const int* base, I8 i) { return {_mm256_i32gather_epi32(base, i.v, 4)}; }
+inline void store_int(int* p, I8 i) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), i.v); }
+inline void load4(const float* base, const int* index, F8& r0, F8& r1, F8& r2, F8& r3) {
+  // Lanes l and l + 4 share a register, then a 4 x 4 transpose within each half.
+  const __m256 t0 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + index[0])), _mm_loadu_ps(base + index[4]), 1);
+  const __m256 t1 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + index[1])), _mm_loadu_ps(base + index[5]), 1);
+  const __m256 t2 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + index[2])), _mm_loadu_ps(base + index[6]), 1);
+  const __m256 t3 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + index[3])), _mm_loadu_ps(base + index[7]), 1);
+  const __m256 lo01 = _mm256_unpacklo_ps(t0, t1);
+  const __m256 hi01 = _mm256_unpackhi_ps(t0, t1);
+  const __m256 lo23 = _mm256_unpacklo_ps(t2, t3);
+  const __m256 hi23 = _mm256_unpackhi_ps(t2, t3);
+  r0 = {_mm256_shuffle_ps(lo01, lo23, _MM_SHUFFLE(1, 0, 1, 0))};
+  r1 = {_mm256_shuffle_ps(lo01, lo23, _MM_SHUFFLE(3, 2, 3, 2))};
+  r2 = {_mm256_shuffle_ps(hi01, hi23, _MM_SHUFFLE(1, 0, 1, 0))};
+  r3 = {_mm256_shuffle_ps(hi01, hi23, _MM_SHUFFLE(3, 2, 3, 2))};
+}
+inline void load_xyz(const float* p, int first, int count, F8& x, F8& y, F8& z) {
+  // Lanes past the end repeat the last element (their results are not stored).
+  const __m256i lane = _mm256_min_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(count - 1));
+  const __m256i index = _mm256_add_epi32(_mm256_set1_epi32(3 * first), _mm256_mullo_epi32(lane, _mm256_set1_epi32(3)));
+  x = {_mm256_i32gather_ps(p, index, 4)};
+  y = {_mm256_i32gather_ps(p + 1, index, 4)};
+  z = {_mm256_i32gather_ps(p + 2, index, 4)};
+}
+#endif
+
+template <typename F>
+using IntOf = decltype(splat_int(0, F{}));
+template <typename F>
+using MaskOf = decltype(less(F{}, F{}));
+
+/// Floats per point of GuideMotion::packed (three 4-wide vectors).
+constexpr int kMotionFloats = 12;
+
+/// The structure-of-arrays sums of one curve in the workspace, `stride` floats apart.
+enum Sum { kSumX, kSumY, kSumZ, kRotX, kRotY, kRotZ, kRotW, kRefX, kRefY, kRefZ, kRefW, kArc, kMotion0, kSums = kMotion0 + 12 };
+
+/// σ of an extension at arc lengths e >= 0 past the tip: hair::extension_sigma per lane.
+template <typename F>
+F extension_sigma(const hair::blend::Extension& ext, const float* table, F e) {
+  using I = IntOf<F>;
+  using M = MaskOf<F>;
+  if (ext.table_size == 0) return e;
+  const int last = ext.table_size - 1;
+  // Past the table (no captured curve reads there): continue at the end's rate.
+  const float* end = table + 2 * (ext.table_offset + last);
+  const F beyond = splat(end[0], F{}) + (e - splat(float(last) * ext.step, F{})) * splat(end[1], F{});
+  if (last == 0) return beyond;
+  const F step = splat(ext.step, F{});
+  const F x = e / step;
+  const M inside = less(x, splat(float(last), F{}));
+  // Cubic Hermite in e with the exact derivative dσ/de = 1 / |x'(σ)| (lanes past the table
+  // read its last interval, and are replaced below).
+  const I m = truncate(min_lanes(max_lanes(x, splat(0.0f, F{})), splat(float(last - 1), F{})));
+  const F t = x - to_float(m);
+  const I at = m + m + splat_int(2 * ext.table_offset, F{});
+  const float* pairs = table;
+  const F ax = gather(pairs, at), ay = gather(pairs + 1, at), bx = gather(pairs + 2, at), by = gather(pairs + 3, at);
+  const F t2 = t * t, t3 = t2 * t;
+  const F two = splat(2.0f, F{}), three = splat(3.0f, F{});
+  const F hermite = (((two * t3 - three * t2) + splat(1.0f, F{})) * ax + (((t3 - two * t2) + t) * step) * ay) +
+                    (splat(-2.0f, F{}) * t3 + three * t2) * bx + ((t3 - t2) * step) * by;
+  return select(inside, hermite, beyond);
+}
+
+/// Blends the curve's guides at its points and moves the points: out = blend + offset, the
+/// offset rotated by the normalised blended rotation when kRotation. With kMotion also the
+/// blended packed motion (velocity, acceleration, angular velocity and acceleration).
+template <typename F, bool kRotation, bool kMotion>
+void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work) {
+  using I = IntOf<F>;
+  using M = MaskOf<F>;
+  constexpr int L = lanes_of<F>;
+  const F zero = splat(0.0f, F{});
+  const F one = splat(1.0f, F{});
+  const int n = c.n;
+  const int stride = (n + L - 1) / L * L;
+  float* sums[kSums];
+  for (int k = 0; k < kSums; ++k) sums[k] = work + k * stride;
+  const auto clear = [&](int first, int count) {
+    for (int k = first; k < first + count; ++k) {
+      for (int j = 0; j < stride; ++j) sums[k][j] = 0.0f;
+    }
+  };
+  clear(kSumX, 3);
+  if (kRotation) clear(kRotX, 4);
+  if (kMotion) clear(kMotion0, kMotionFloats);
+  for (int j = 0; j < stride; ++j) sums[kArc][j] = c.arc[j < n ? j : n - 1];
+
+  alignas(32) int index[L];
+  for (int i = 0; i < c.k; ++i) {
+    const int gid = c.ids[i];
+    const int start = g.offsets[gid];
+    const int last = g.offsets[gid + 1] - start - 1;
+    const float* points = g.points + 4 * start;
+    const float* rotations = g.rotations + 4 * start;
+    const float* inv_dus = g.inv_du + start;
+    const float* motion = kMotion ? g.motion + kMotionFloats * start : nullptr;
+    const float* guide_u = g.u + start;
+    const int* lut = g.lut + g.lut_offsets[gid];
+    const float* lut_next = g.lut_next + g.lut_offsets[gid];
+    const bool walk = g.walk[gid] != 0;
+    const float bins = static_cast<float>(g.lut_offsets[gid + 1] - g.lut_offsets[gid]);
+    const F inv_length = splat(1.0f / g.length[gid], F{});
+    const F weight = splat(c.weights[i], F{});
+    const F top_bin = splat(bins - 1.0f, F{});
+    const F scaled_bins = splat(bins, F{});
+    const I last_index = splat_int(last, F{});
+    const I one_index = splat_int(1, F{});
+    for (int j = 0; j < stride; j += L) {
+      const F u = load(sums[kArc] + j, F{}) * inv_length;
+      F px = zero, py = zero, pz = zero, qx = zero, qy = zero, qz = zero, qw = zero, qs = one;
+      F m[kMotionFloats];
+      for (F& v : m) v = zero;
+      int tip_lanes = (1 << L) - 1;
+      if (last > 0) {
+        // The segment: from the table, one step at most; a guide flagged to walk goes forward
+        // while the next point's u is still <= u (never onto the tip, which the u >= 1 lanes
+        // reach as tip lanes).
+        const I bin = truncate(min_lanes(u * scaled_bins, top_bin));
+        I a = gather_int(lut, bin);
+        if (!walk) {
+          a = step_where(a, greater_equal(u, gather(lut_next, bin)));
+        } else {
+          for (;;) {
+            const I next = a + one_index;
+            const auto step = greater_equal(u, gather(guide_u, next)) & less_int(next, last_index);
+            if (lane_bits(step) == 0) break;
+            a = step_where(a, step);
+          }
+        }
+        tip_lanes = lane_bits(!less(u, one));
+        const I a4 = (a + a) + (a + a);
+        store_int(index, a4);
+        F pau, pbu, pbx, pby, pbz;
+        load4(points, index, px, py, pz, pau);
+        load4(points + 4, index, pbx, pby, pbz, pbu);
+        const F f = min_lanes(max_lanes((u - pau) * gather(inv_dus, a), zero), one);
+        px = px + f * (pbx - px);
+        py = py + f * (pby - py);
+        pz = pz + f * (pbz - pz);
+        if constexpr (kRotation) {
+          F bx, by, bz, bw;
+          load4(rotations, index, qx, qy, qz, qw);
+          load4(rotations + 4, index, bx, by, bz, bw);
+          // An interpolated rotation of unit ends has |q|^2 = 1 - x, x = 2 f (1 - f) (1 - qa.qb).
+          const F ends = ((qx * bx + qy * by) + qz * bz) + qw * bw;
+          qx = qx + f * (bx - qx);
+          qy = qy + f * (by - qy);
+          qz = qz + f * (bz - qz);
+          qw = qw + f * (bw - qw);
+          // 1 / sqrt(1 - x) by its series when x is small (error 5x^3/16 < 4e-8 for
+          // x < 0.005), else the square root.
+          const F x = f * (one - f) * (splat(2.0f, F{}) * (one - ends));
+          const F series = one + x * (splat(0.5f, F{}) + splat(0.375f, F{}) * x);
+          qs = select(less(x, splat(0.005f, F{})), series, one / sqrt_lanes(one - x));
+        }
+        if constexpr (kMotion) {
+          // Motion records are 12 floats: a * 12 = a * 4 * 3.
+          store_int(index, (a4 + a4) + a4);
+          for (int v = 0; v < 3; ++v) {
+            F b0, b1, b2, b3;
+            load4(motion + 4 * v, index, m[4 * v], m[4 * v + 1], m[4 * v + 2], m[4 * v + 3]);
+            load4(motion + kMotionFloats + 4 * v, index, b0, b1, b2, b3);
+            m[4 * v] = m[4 * v] + f * (b0 - m[4 * v]);
+            m[4 * v + 1] = m[4 * v + 1] + f * (b1 - m[4 * v + 1]);
+            m[4 * v + 2] = m[4 * v + 2] + f * (b2 - m[4 * v + 2]);
+            m[4 * v + 3] = m[4 * v + 3] + f * (b3 - m[4 * v + 3]);
+          }
+        }
+      }
+      if (tip_lanes != 0) {
+        // At and past the tip (u >= 1): the tip's rotation, the tip or its extension (SPEC §3),
+        // and the tip's motion carried rigidly to the point.
+        const M tip = last > 0 ? !less(u, one) : greater_equal(u, u);
+        const float* t = points + 4 * last;
+        const float* tq = rotations + 4 * last;
+        const F tx = splat(t[0], F{});
+        const F ty = splat(t[1], F{});
+        const F tz = splat(t[2], F{});
+        F ex = tx, ey = ty, ez = tz;
+        const M past = less(one, u);
+        if (lane_bits(past) != 0) {
+          const hair::blend::Extension& e = g.extensions[gid];
+          const F sigma = extension_sigma(e, g.sigma_table, (u - one) * splat(e.length, F{}));
+          const F sigma2 = sigma * sigma;
+          ex = (tx + splat(e.b[0], F{}) * sigma) + splat(e.c[0], F{}) * sigma2;
+          ey = (ty + splat(e.b[1], F{}) * sigma) + splat(e.c[1], F{}) * sigma2;
+          ez = (tz + splat(e.b[2], F{}) * sigma) + splat(e.c[2], F{}) * sigma2;
+        }
+        px = select(tip, select(past, ex, tx), px);
+        py = select(tip, select(past, ey, ty), py);
+        pz = select(tip, select(past, ez, tz), pz);
+        qx = select(tip, splat(tq[0], F{}), qx);
+        qy = select(tip, splat(tq[1], F{}), qy);
+        qz = select(tip, splat(tq[2], F{}), qz);
+        qw = select(tip, splat(tq[3], F{}), qw);
+        qs = select(tip, one, qs);
+        if constexpr (kMotion) {
+          const float* tl = g.tip_linear + 48 * gid;
+          const F dx = px - tx, dy = py - ty, dz = pz - tz;
+          for (int v = 0; v < kMotionFloats; ++v) {
+            const F carried = ((splat(tl[v], F{}) + dx * splat(tl[12 + v], F{})) + dy * splat(tl[24 + v], F{})) +
+                              dz * splat(tl[36 + v], F{});
+            m[v] = select(tip, carried, m[v]);
+          }
+        }
+      }
+      store(sums[kSumX] + j, load(sums[kSumX] + j, F{}) + weight * px);
+      store(sums[kSumY] + j, load(sums[kSumY] + j, F{}) + weight * py);
+      store(sums[kSumZ] + j, load(sums[kSumZ] + j, F{}) + weight * pz);
+      if constexpr (kRotation) {
+        // Sign-aligned with the first (highest-weight) guide's rotation.
+        F wq = weight * qs;
+        if (i == 0) {
+          store(sums[kRefX] + j, qx);
+          store(sums[kRefY] + j, qy);
+          store(sums[kRefZ] + j, qz);
+          store(sums[kRefW] + j, qw);
+        } else {
+          const F dot = ((qx * load(sums[kRefX] + j, F{}) + qy * load(sums[kRefY] + j, F{})) +
+                         qz * load(sums[kRefZ] + j, F{})) + qw * load(sums[kRefW] + j, F{});
+          wq = select(less(dot, zero), negate(wq), wq);
+        }
+        store(sums[kRotX] + j, load(sums[kRotX] + j, F{}) + wq * qx);
+        store(sums[kRotY] + j, load(sums[kRotY] + j, F{}) + wq * qy);
+        store(sums[kRotZ] + j, load(sums[kRotZ] + j, F{}) + wq * qz);
+        store(sums[kRotW] + j, load(sums[kRotW] + j, F{}) + wq * qw);
+      }
+      if constexpr (kMotion) {
+        for (int v = 0; v < kMotionFloats; ++v) {
+          store(sums[kMotion0 + v] + j, load(sums[kMotion0 + v] + j, F{}) + weight * m[v]);
+        }
+      }
+    }
+  }
+
+  // The displacement: out = blend + offset (rotated by q / |q| in the swing modes:
+  // o + (2 / |q|^2) (w (v x o) + v x (v x o)) with v the vector part).
+  alignas(32) float out_x[L], out_y[L], out_z[L];
+  for (int j = 0; j < stride; j += L) {
+    const int count = n - j < L ? n - j : L;
+    F ox, oy, oz;
+    load_xyz(c.offset, j, count, ox, oy, oz);
+    const F sx = load(sums[kSumX] + j, F{});
+    const F sy = load(sums[kSumY] + j, F{});
+    const F sz = load(sums[kSumZ] + j, F{});
+    F dx = ox, dy = oy, dz = oz;
+    if constexpr (kRotation) {
+      const F vx = load(sums[kRotX] + j, F{});
+      const F vy = load(sums[kRotY] + j, F{});
+      const F vz = load(sums[kRotZ] + j, F{});
+      const F w = load(sums[kRotW] + j, F{});
+      const F scale = splat(2.0f, F{}) / (((vx * vx + vy * vy) + vz * vz) + w * w);
+      const F tx = scale * (vy * oz - vz * oy);
+      const F ty = scale * (vz * ox - vx * oz);
+      const F tz = scale * (vx * oy - vy * ox);
+      dx = (ox + w * tx) + (vy * tz - vz * ty);
+      dy = (oy + w * ty) + (vz * tx - vx * tz);
+      dz = (oz + w * tz) + (vx * ty - vy * tx);
+    }
+    store(out_x, sx + dx);
+    store(out_y, sy + dy);
+    store(out_z, sz + dz);
+    for (int l = 0; l < count; ++l) {
+      c.out[3 * (j + l)] = out_x[l];
+      c.out[3 * (j + l) + 1] = out_y[l];
+      c.out[3 * (j + l) + 2] = out_z[l];
+      if (c.blend != nullptr) {
+        c.blend[3 * (j + l)] = sums[kSumX][j + l];
+        c.blend[3 * (j + l) + 1] = sums[kSumY][j + l];
+        c.blend[3 * (j + l) + 2] = sums[kSumZ][j + l];
+      }
+    }
+  }
+  if constexpr (kMotion) {
+    // Unpacked: (v, a.x), (a.yz, w.xy), (w.z, alpha).
+    for (int j = 0; j < n; ++j) {
+      for (int k = 0; k < 3; ++k) {
+        c.velocity[3 * j + k] = sums[kMotion0 + k][j];
+        c.acceleration[3 * j + k] = sums[kMotion0 + 3 + k][j];
+        c.angular_velocity[3 * j + k] = sums[kMotion0 + 6 + k][j];
+        c.angular_acceleration[3 * j + k] = sums[kMotion0 + 9 + k][j];
+      }
+    }
+  }
+}
+
+template <typename F>
+void blend_displace_variant(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work, bool rotation, bool motion) {
+  if (rotation) {
+    if (motion) {
+      blend_displace_lanes<F, true, true>(g, c, work);
+    } else {
+      blend_displace_lanes<F, true, false>(g, c, work);
+    }
+  } else if (motion) {
+    blend_displace_lanes<F, false, true>(g, c, work);
+  } else {
+    blend_displace_lanes<F, false, false>(g, c, work);
+  }
+}
