@@ -41,8 +41,9 @@ struct GuideState {
   std::vector<Vec3f> positions;
   std::vector<Vec3f> tangents;
   std::vector<Quatf> rotations;
-  /// Per point: rotations[k] . rotations[k+1] (1 at a guide's tip), so that the per-curve reads
-  /// can normalise an interpolated quaternion without a square root.
+  /// Per point: rotations[k] . rotations[k+1] (1 at a guide's tip), so that the twisted path's
+  /// per-curve reads can normalise an interpolated quaternion without a square root (the blend
+  /// kernel of the untwisted case takes the dot product itself).
   std::vector<float> rotation_dots;
   /// Per point the position with w = the rest parameter u of the point: what the per-curve
   /// blend reads with the rotations (16 bytes each, so a guide's points share few cache lines).
