@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <new>
+#include <utility>
+
+#include <Eigen/Geometry>
 
 #include <tbb/task_arena.h>
 #if defined(__SSE2__)
@@ -166,7 +170,7 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
   const int k = static_cast<int>(ids.size());
   HAIR_CHECK_LE(k, kMaxWalkers);
   const float curve_length = binding.curve_length[curve_i];
-  const float* arc = binding.arc_length.data() + pts.start;
+  const float* arc = binding.arc_lengths(curve_i);
   alignas(16) float inv_length[kMaxWalkers];
   // Walkers are constructed in place (no default constructor).
   alignas(GuideWalker) unsigned char storage[kMaxWalkers * sizeof(GuideWalker)];
@@ -297,7 +301,7 @@ blend::Curve kernel_curve(const Capture& capture, const Binding& binding, int c,
   const auto ids = capture.guides_of(c);
   const auto weights = capture.weights_of(c);
   blend::Curve k;
-  k.arc = binding.arc_length.data() + pts.start;
+  k.arc = binding.arc_lengths(c);
   k.offset = reinterpret_cast<const float*>(offset);
   k.n = pts.size;
   k.ids = ids.data();
@@ -334,12 +338,12 @@ void prefetch_guides(const Capture& capture, const GuideRest& guides, const blen
 
 /// T_B at one point, sampled on its own (for the rare fallback of length preservation).
 Vec3f blended_tangent(const Capture& capture, const Binding& binding, const GuideRest& guides,
-                      const GuideState& state, int curve_i, int point_i) {
+                      const GuideState& state, int curve_i, int j) {
   Vec3f t = Vec3f::Zero();
   const auto ids = capture.guides_of(curve_i);
   const auto weights = capture.weights_of(curve_i);
   for (std::size_t i = 0; i < ids.size(); ++i) {
-    t += weights[i] * sample_guide(guides, state, ids[i], binding.arc_length[point_i] / guides.length[ids[i]]).tangent;
+    t += weights[i] * sample_guide(guides, state, ids[i], binding.arc_lengths(curve_i)[j] / guides.length[ids[i]]).tangent;
   }
   return t;
 }
@@ -359,7 +363,7 @@ void displace_twisted(const Binding& binding, const Params& params, bool swing, 
   const float blended_length = binding.blended_length[c];
   const float curve_length = binding.curve_length[c];
   for (int j = 0; j < n; ++j) {
-    const Vec3f& o = binding.offset[pts.start + j];
+    const Vec3f& o = binding.offsets(c)[j];
     if (!swing) {
       out[j] = s.blend[j] + o;
       continue;
@@ -368,7 +372,7 @@ void displace_twisted(const Binding& binding, const Params& params, bool swing, 
     Vec3f v = q * o;
     float angle = s.twist[j];
     if (params.use_twist && params.twist != 0.0) {
-      const float arc = binding.arc_length[pts.start + j];
+      const float arc = binding.arc_lengths(c)[j];
       float f = 0.0f;
       switch (params.twist_extension) {
         case TwistExtension::Extrapolate: f = arc / blended_length; break;
@@ -385,6 +389,48 @@ void displace_twisted(const Binding& binding, const Params& params, bool swing, 
   }
 }
 
+/// Spreads the low 21 bits of x to every third bit (for a 63-bit Morton code).
+std::uint64_t spread_bits(std::uint64_t x) {
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffULL;
+  x = (x | x << 16) & 0x1f0000ff0000ffULL;
+  x = (x | x << 8) & 0x100f00f00f00f00fULL;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+  x = (x | x << 2) & 0x1249249249249249ULL;
+  return x;
+}
+
+/// The curves ordered along a Morton (Z-order) curve of their roots in the groom's bounding
+/// box, ties by index: curves next to each other in this order grow side by side and so share
+/// guides. Deterministic for a given groom.
+std::vector<int> morton_order(const CurveSet& groom) {
+  const int curves_num = groom.curves_num();
+  const auto positions = groom.positions();
+  Eigen::AlignedBox3f box;
+  for (int c = 0; c < curves_num; ++c) {
+    if (groom.points(c).size > 0) box.extend(positions[groom.points(c).start]);
+  }
+  const Vec3f low = box.isEmpty() ? Vec3f::Zero() : box.min();
+  const float extent = box.isEmpty() ? 0.0f : box.sizes().maxCoeff();
+  const float scale = extent > 0.0f ? float((1 << 21) - 1) / extent : 0.0f;
+  std::vector<std::pair<std::uint64_t, int>> keyed(curves_num);
+  parallel_for(curves_num, 4096, [&](int begin, int end) {
+    for (int c = begin; c < end; ++c) {
+      std::uint64_t code = 0;
+      if (groom.points(c).size > 0) {
+        const Vec3f q = ((positions[groom.points(c).start] - low) * scale).cwiseMax(0.0f);
+        const auto axis = [&](int k) { return spread_bits(static_cast<std::uint64_t>(std::min(q[k], float((1 << 21) - 1)))); };
+        code = axis(0) | axis(1) << 1 | axis(2) << 2;
+      }
+      keyed[c] = {code, c};
+    }
+  });
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<int> order(curves_num);
+  for (int i = 0; i < curves_num; ++i) order[i] = keyed[i].second;
+  return order;
+}
+
 }  // namespace
 
 Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const GuideRest& guides,
@@ -392,6 +438,13 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
   Binding b;
   const int points_num = groom_rest.points_num();
   const int curves_num = groom_rest.curves_num();
+  b.order = morton_order(groom_rest);
+  b.first.assign(curves_num, 0);
+  int next = 0;
+  for (const int c : b.order) {
+    b.first[c] = next;
+    next += groom_rest.points(c).size;
+  }
   b.arc_length.assign(points_num, 0.0f);
   b.offset.assign(points_num, Vec3f::Zero());
   b.curve_length.assign(curves_num, 0.0f);
@@ -406,11 +459,11 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
       double arc = 0.0;
       for (int j = 0; j < pts.size; ++j) {
         if (j > 0) arc += (positions[pts.start + j] - positions[pts.start + j - 1]).cast<double>().norm();
-        b.arc_length[pts.start + j] = static_cast<float>(arc);
+        b.arc_length[b.first[c] + j] = static_cast<float>(arc);
       }
       b.curve_length[c] = static_cast<float>(arc);
       if (!capture.is_captured(c)) {
-        for (int j = 0; j < pts.size; ++j) b.offset[pts.start + j] = positions[pts.start + j];
+        for (int j = 0; j < pts.size; ++j) b.offset[b.first[c] + j] = positions[pts.start + j];
         continue;
       }
       float blended = 0.0f;
@@ -424,7 +477,7 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
       const blend::Curve k = kernel_curve(capture, b, c, pts, positions.data() + pts.start, s.before.data(), s.blend.data());
       blend::kernel()(kernel_rest, k, s.work.data(), false, false);
       for (int j = 0; j < pts.size; ++j) {
-        b.offset[pts.start + j] = positions[pts.start + j] - s.blend[j];
+        b.offset[b.first[c] + j] = positions[pts.start + j] - s.blend[j];
       }
     }
   });
@@ -443,6 +496,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
   const bool want_accel = motion != nullptr && motion->mode == VelocityMode::Centred && !r_acceleration.empty();
   HAIR_CHECK_EQ(static_cast<int>(r_positions.size()), groom_rest.points_num());
   HAIR_CHECK(root_targets.empty() || static_cast<int>(root_targets.size()) == curves_num);
+  HAIR_CHECK_EQ(static_cast<int>(binding.order.size()), curves_num);
   const bool swing = params.mode != DeformMode::Translate;
   const bool preserve = params.mode == DeformMode::SwingSlide ||
                         (params.mode == DeformMode::Translate && params.preserve_length);
@@ -493,15 +547,16 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
     for (int chunk = chunk_begin; chunk < chunk_end; ++chunk) {
       float max_segment_error = 0.0f;
       float max_move = 0.0f;
-      const int c_end = std::min(curves_num, (chunk + 1) * kGrain);
+      const int v_end = std::min(curves_num, (chunk + 1) * kGrain);
       // Curves go through in batches so that the follow-the-leader chains of several curves,
       // each a sequence of dependent square roots, run interleaved instead of one after another.
-      for (int batch = chunk * kGrain; batch < c_end; batch += kBatch) {
-        const int batch_end = std::min(c_end, batch + kBatch);
+      for (int batch = chunk * kGrain; batch < v_end; batch += kBatch) {
+        const int batch_end = std::min(v_end, batch + kBatch);
         int lane_curve[kBatch];
         int lanes_used = 0;
         int longest = 0;
-        for (int c = batch; c < batch_end; ++c) {
+        for (int visit = batch; visit < batch_end; ++visit) {
+          const int c = binding.order[visit];
           const IndexRange pts = groom_rest.points(c);
           const int n = pts.size;
           Vec3f* out = r_positions.data() + pts.start;
@@ -517,8 +572,16 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           s.reserve(n);
           if (packed_path) {
             s.has_tangent = false;
-            if (c + kPrefetchAhead < curves_num) prefetch_guides(capture, guides, kernel_anim, c + kPrefetchAhead, swing);
-            blend::Curve k = kernel_curve(capture, binding, c, pts, binding.offset.data() + pts.start, out,
+            if (visit + kPrefetchAhead < curves_num) {
+              const int ahead = binding.order[visit + kPrefetchAhead];
+              prefetch_guides(capture, guides, kernel_anim, ahead, swing);
+              const IndexRange ahead_pts = groom_rest.points(ahead);
+              const char* o = reinterpret_cast<const char*>(r_positions.data() + ahead_pts.start);
+              const char* oe = reinterpret_cast<const char*>(r_positions.data() + ahead_pts.start + ahead_pts.size);
+              for (; o < oe; o += 64) __builtin_prefetch(o, 1, 3);
+              __builtin_prefetch(oe - 1, 1, 3);
+            }
+            blend::Curve k = kernel_curve(capture, binding, c, pts, binding.offsets(c), out,
                                           blend_wanted ? s.blend.data() : nullptr);
             if (motion != nullptr) {
               k.velocity = s.velocity.data()->data();
@@ -551,14 +614,15 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           float worst[4] = {0.0f, 0.0f, 0.0f, 0.0f};
 #endif
           IndexRange lane_pts[kBatch];
+          const float* lane_arc[kBatch];
           for (int lane = 0; lane < kBatch; ++lane) {
             lane_pts[lane] = lane < lanes_used ? groom_rest.points(lane_curve[lane]) : IndexRange{0, 0};
+            lane_arc[lane] = lane < lanes_used ? binding.arc_lengths(lane_curve[lane]) : nullptr;
             const Vec3f p0 = lane < lanes_used ? r_positions[lane_pts[lane].start] : Vec3f::Zero();
             px[lane] = p0.x();
             py[lane] = p0.y();
             pz[lane] = p0.z();
           }
-          const float* arc = binding.arc_length.data();
           for (int j = 1; j < longest; ++j) {
             for (int lane = 0; lane < kBatch; ++lane) {
               const IndexRange& pts = lane_pts[lane];
@@ -567,7 +631,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
                 bx[lane] = b.x();
                 by[lane] = b.y();
                 bz[lane] = b.z();
-                rest_l[lane] = arc[pts.start + j] - arc[pts.start + j - 1];
+                rest_l[lane] = lane_arc[lane][j] - lane_arc[lane][j - 1];
               } else {  // a finished or unused lane: computes a harmless unit step
                 bx[lane] = px[lane] + 1.0f;
                 by[lane] = py[lane];
@@ -612,7 +676,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
                 Vec3f d = sc.before[j] - sc.before[j - 1];
                 float len = d.norm();
                 if (!(len > 0.0f)) {
-                  d = sc.has_tangent ? sc.tangent[j] : blended_tangent(capture, binding, guides, anim, lane_curve[lane], pts.start + j);
+                  d = sc.has_tangent ? sc.tangent[j] : blended_tangent(capture, binding, guides, anim, lane_curve[lane], j);
                   len = d.norm();
                 }
                 const Vec3f p = len > 0.0f ? Vec3f(out[j - 1] + d * (l / len)) : out[j - 1];
@@ -662,7 +726,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           const int n = pts.size;
           if (tighten) {
             for (int j = 0; j < n; ++j) {
-              const float d_rest = binding.offset[pts.start + j].norm();
+              const float d_rest = binding.offsets(lane_curve[lane])[j].norm();
               const Vec3f r = out[j] - s.blend[j];
               const float d_anim = r.norm();
               if (d_anim > d_rest) {
@@ -674,7 +738,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
             }
           }
           for (int j = 1; !stats_in_chain && j < n; ++j) {
-            const float l = binding.arc_length[pts.start + j] - binding.arc_length[pts.start + j - 1];
+            const float l = binding.arc_lengths(lane_curve[lane])[j] - binding.arc_lengths(lane_curve[lane])[j - 1];
             if (l > 0.0f) {
               max_segment_error = std::max(max_segment_error, std::abs((out[j] - out[j - 1]).norm() - l) / l);
             }
@@ -724,7 +788,7 @@ BlendedGuide blended_guide(const Capture& capture, const Binding& binding, const
   const auto weights = capture.weights_of(curve_i);
   for (std::size_t i = 0; i < ids.size(); ++i) {
     for (int j = 0; j < pts.size; ++j) {
-      const float u = binding.arc_length[pts.start + j] / guides.length[ids[i]];
+      const float u = binding.arc_lengths(curve_i)[j] / guides.length[ids[i]];
       const GuideSample r = sample_guide(guides, guides.state, ids[i], u);
       const GuideSample a = sample_guide(guides, anim, ids[i], u);
       out.rest[j] += weights[i] * r.position;

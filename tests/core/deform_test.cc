@@ -47,6 +47,43 @@ double max_error(std::span<const Vec3f> a, std::span<const Vec3f> b) {
 
 const DeformMode kModes[] = {DeformMode::Translate, DeformMode::SwingPinned, DeformMode::SwingSlide};
 
+TEST(Binding, VisitOrderIsAPermutationAlongTheScalp) {
+  const Rig rig = patch_rig(Params{});
+  const Binding& b = rig.binding;
+  const int curves = rig.groom.curves_num();
+  ASSERT_EQ(static_cast<int>(b.order.size()), curves);
+  // Every curve once, its points a block of the per point arrays, the blocks in visit order.
+  std::vector<int> seen(curves, 0);
+  int next = 0;
+  for (const int c : b.order) {
+    ASSERT_GE(c, 0);
+    ASSERT_LT(c, curves);
+    ++seen[c];
+    EXPECT_EQ(b.first[c], next) << "curve " << c;
+    next += rig.groom.points(c).size;
+  }
+  EXPECT_EQ(next, rig.groom.points_num());
+  for (int c = 0; c < curves; ++c) EXPECT_EQ(seen[c], 1) << "curve " << c;
+  EXPECT_EQ(b.arc_lengths(b.order[0]), b.arc_length.data());
+  // The patch groom's curves are in random root order; consecutive visits are much closer.
+  const auto root = [&](int c) { return rig.groom.positions()[rig.groom.points(c).start]; };
+  double groom_step = 0.0, visit_step = 0.0;
+  for (int i = 1; i < curves; ++i) {
+    groom_step += (root(i) - root(i - 1)).norm();
+    visit_step += (root(b.order[i]) - root(b.order[i - 1])).norm();
+  }
+  EXPECT_LT(visit_step, 0.25 * groom_step);
+  // The arc lengths are the curve's own, wherever they are stored.
+  for (int c = 0; c < curves; ++c) {
+    const IndexRange pts = rig.groom.points(c);
+    double arc = 0.0;
+    for (int j = 1; j < pts.size; ++j) {
+      arc += (rig.groom.positions()[pts.start + j] - rig.groom.positions()[pts.start + j - 1]).norm();
+      ASSERT_NEAR(b.arc_lengths(c)[j], arc, 1e-4) << "curve " << c << " point " << j;
+    }
+  }
+}
+
 TEST(Deform, RestGuidesGiveTheRestGroom) {
   for (const DeformMode mode : kModes) {
     for (const Extrapolation ex : {Extrapolation::Linear, Extrapolation::Polynomial}) {
@@ -162,7 +199,7 @@ TEST(Deform, TighteningOnlyPullsPointsThatDrifted) {
     const BlendedGuide blend = blended_guide(tight.capture, tight.binding, tight.rest, state, tight.groom, c);
     const IndexRange pts = tight.groom.points(c);
     for (int j = 0; j < pts.size; ++j) {
-      const float d_rest = tight.binding.offset[pts.start + j].norm();
+      const float d_rest = tight.binding.offsets(c)[j].norm();
       const float d_before = (a[pts.start + j] - blend.anim[j]).norm();
       // Points within rounding of their rest distance may go either way.
       if (d_before < d_rest * (1.0f - 1e-5f)) {

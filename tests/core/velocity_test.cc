@@ -130,7 +130,7 @@ TEST(Velocity, TranslateUsesTheBlendedGuideVelocity) {
       Vec3f expected = Vec3f::Zero();
       for (std::size_t i = 0; i < ids.size(); ++i) {
         const IndexRange gp = rest.points(ids[i]);
-        const float u = binding.arc_length[j] / rest.length[ids[i]];
+        const float u = binding.arc_lengths(c)[j - groom.points(c).start] / rest.length[ids[i]];
         if (u >= 1.0f) {  // past the tip v also has w x d: covered by the spin test
           expected = Vec3f::Constant(NAN);
           break;

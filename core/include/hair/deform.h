@@ -17,16 +17,29 @@
 namespace hair {
 
 /// Per groom point and curve rest quantities, computed once.
+///
+/// The per point arrays are stored in the order deform_groom visits the curves (`order`), not in
+/// the groom's: along a Morton curve of the roots, so that curves deformed one after another lie
+/// side by side on the scalp and read the same guides while they are still in cache. Curve c's
+/// points are [first[c], first[c] + n) of them; use arc_lengths(c) and offsets(c).
 struct Binding {
-  /// Per point: rest arc length from the root.
+  /// Curves in visit order (a permutation of the groom's curves).
+  std::vector<int> order;
+  /// Per curve: index of its first point in arc_length and offset.
+  std::vector<int> first;
+  /// Per point (visit order): rest arc length from the root.
   std::vector<float> arc_length;
-  /// Per point: rest position minus the blended rest guide at the same arc length.
+  /// Per point (visit order): rest position minus the blended rest guide at the same arc length
+  /// (for an uncaptured curve, its rest position).
   std::vector<Vec3f> offset;
   /// Per curve: rest length L_c and blended guide length L_B = sum w_i L_i.
   std::vector<float> curve_length;
   std::vector<float> blended_length;
   /// Points of the longest curve (sizes the per-thread buffers).
   int longest_curve = 0;
+
+  const float* arc_lengths(int c) const { return arc_length.data() + first[c]; }
+  const Vec3f* offsets(int c) const { return offset.data() + first[c]; }
 };
 
 /// Computes the binding of `groom_rest` to the rest guides through `capture`.
