@@ -294,19 +294,17 @@ blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, co
   return g;
 }
 
-/// The kernel's view of curve c (n points from pts.start); out and blend as given.
-blend::Curve kernel_curve(const Capture& capture, const Binding& binding, int c, IndexRange pts,
-                          const Vec3f* offset, Vec3f* out, Vec3f* blend) {
+/// The kernel's view of the visited curve v; its offsets, out and blend as given.
+blend::Curve kernel_curve(const Binding& binding, const Binding::Visit& v, const Vec3f* offset, Vec3f* out,
+                          Vec3f* blend) {
   static_assert(sizeof(Vec3f) == 3 * sizeof(float));
-  const auto ids = capture.guides_of(c);
-  const auto weights = capture.weights_of(c);
   blend::Curve k;
-  k.arc = binding.arc_lengths(c);
+  k.arc = binding.arc_length.data() + v.first;
   k.offset = reinterpret_cast<const float*>(offset);
-  k.n = pts.size;
-  k.ids = ids.data();
-  k.weights = weights.data();
-  k.k = static_cast<int>(ids.size());
+  k.n = v.points;
+  k.ids = binding.guide_ids.data() + v.guides_first;
+  k.weights = binding.guide_weights.data() + v.guides_first;
+  k.k = v.guides;
   k.out = reinterpret_cast<float*>(out);
   k.blend = reinterpret_cast<float*>(blend);
   return k;
@@ -320,12 +318,13 @@ void prefetch_lines(const void* begin, const void* end) {
   if (e > begin) __builtin_prefetch(e - 1, 0, 3);
 }
 
-/// Starts loading what the kernel will read of curve c's guides. Curves lie in the groom in no
-/// particular order, so each reads guides from anywhere in the (L2-sized or larger) guide state;
-/// without this the kernel waits on one cache miss after another.
-void prefetch_guides(const Capture& capture, const GuideRest& guides, const blend::Guides& k, int c,
-                     bool rotation) {
-  for (const int g : capture.guides_of(c)) {
+/// Starts loading what the kernel will read of the visited curve's guides. Even in visit order
+/// the guides change from one curve to the next, and the guide state is larger than the first
+/// level cache; without this the kernel waits on one cache miss after another.
+void prefetch_guides(const Binding& binding, const Binding::Visit& v, const GuideRest& guides,
+                     const blend::Guides& k, bool rotation) {
+  for (int i = 0; i < v.guides; ++i) {
+    const int g = binding.guide_ids[v.guides_first + i];
     const int begin = guides.offsets[g];
     const int end = guides.offsets[g + 1];
     prefetch_lines(k.points + 4 * begin, k.points + 4 * end);
@@ -438,12 +437,20 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
   Binding b;
   const int points_num = groom_rest.points_num();
   const int curves_num = groom_rest.curves_num();
-  b.order = morton_order(groom_rest);
   b.first.assign(curves_num, 0);
+  b.visits.reserve(curves_num);
+  b.guide_ids.reserve(capture.guide_ids.size());
+  b.guide_weights.reserve(capture.weights.size());
   int next = 0;
-  for (const int c : b.order) {
+  for (const int c : morton_order(groom_rest)) {
+    const IndexRange pts = groom_rest.points(c);
+    const auto ids = capture.guides_of(c);
+    const auto weights = capture.weights_of(c);
     b.first[c] = next;
-    next += groom_rest.points(c).size;
+    b.visits.push_back({c, pts.start, pts.size, next, static_cast<int>(b.guide_ids.size()), static_cast<int>(ids.size())});
+    b.guide_ids.insert(b.guide_ids.end(), ids.begin(), ids.end());
+    b.guide_weights.insert(b.guide_weights.end(), weights.begin(), weights.end());
+    next += pts.size;
   }
   b.arc_length.assign(points_num, 0.0f);
   b.offset.assign(points_num, Vec3f::Zero());
@@ -454,31 +461,33 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
   const blend::Guides kernel_rest = kernel_guides(guides, guides.state, nullptr, rest_extensions);
   parallel_for(curves_num, 256, [&](int begin, int end) {
     Scratch& s = thread_scratch();
-    for (int c = begin; c < end; ++c) {
-      const IndexRange pts = groom_rest.points(c);
+    for (int visit = begin; visit < end; ++visit) {
+      const Binding::Visit& v = b.visits[visit];
+      const int c = v.curve;
+      const Vec3f* rest = positions.data() + v.points_start;
+      float* arc_out = b.arc_length.data() + v.first;
+      Vec3f* offset_out = b.offset.data() + v.first;
       double arc = 0.0;
-      for (int j = 0; j < pts.size; ++j) {
-        if (j > 0) arc += (positions[pts.start + j] - positions[pts.start + j - 1]).cast<double>().norm();
-        b.arc_length[b.first[c] + j] = static_cast<float>(arc);
+      for (int j = 0; j < v.points; ++j) {
+        if (j > 0) arc += (rest[j] - rest[j - 1]).cast<double>().norm();
+        arc_out[j] = static_cast<float>(arc);
       }
       b.curve_length[c] = static_cast<float>(arc);
-      if (!capture.is_captured(c)) {
-        for (int j = 0; j < pts.size; ++j) b.offset[b.first[c] + j] = positions[pts.start + j];
+      if (v.guides == 0) {
+        std::copy_n(rest, v.points, offset_out);
         continue;
       }
       float blended = 0.0f;
-      const auto ids = capture.guides_of(c);
-      const auto weights = capture.weights_of(c);
-      for (std::size_t i = 0; i < ids.size(); ++i) blended += weights[i] * guides.length[ids[i]];
+      for (int i = 0; i < v.guides; ++i) {
+        blended += b.guide_weights[v.guides_first + i] * guides.length[b.guide_ids[v.guides_first + i]];
+      }
       b.blended_length[c] = blended;
-      s.reserve(pts.size);
+      s.reserve(v.points);
       // The rest blend by the same kernel as every frame's, so that rest guides give back the
       // rest groom to the bit (out, not used here, gets positions + blend).
-      const blend::Curve k = kernel_curve(capture, b, c, pts, positions.data() + pts.start, s.before.data(), s.blend.data());
+      const blend::Curve k = kernel_curve(b, v, rest, s.before.data(), s.blend.data());
       blend::kernel()(kernel_rest, k, s.work.data(), false, false);
-      for (int j = 0; j < pts.size; ++j) {
-        b.offset[b.first[c] + j] = positions[pts.start + j] - s.blend[j];
-      }
+      for (int j = 0; j < v.points; ++j) offset_out[j] = rest[j] - s.blend[j];
     }
   });
   for (int c = 0; c < curves_num; ++c) b.longest_curve = std::max(b.longest_curve, groom_rest.points(c).size);
@@ -496,7 +505,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
   const bool want_accel = motion != nullptr && motion->mode == VelocityMode::Centred && !r_acceleration.empty();
   HAIR_CHECK_EQ(static_cast<int>(r_positions.size()), groom_rest.points_num());
   HAIR_CHECK(root_targets.empty() || static_cast<int>(root_targets.size()) == curves_num);
-  HAIR_CHECK_EQ(static_cast<int>(binding.order.size()), curves_num);
+  HAIR_CHECK_EQ(static_cast<int>(binding.visits.size()), curves_num);
   const bool swing = params.mode != DeformMode::Translate;
   const bool preserve = params.mode == DeformMode::SwingSlide ||
                         (params.mode == DeformMode::Translate && params.preserve_length);
@@ -553,35 +562,39 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
       for (int batch = chunk * kGrain; batch < v_end; batch += kBatch) {
         const int batch_end = std::min(v_end, batch + kBatch);
         int lane_curve[kBatch];
+        const Binding::Visit* lane_visit[kBatch];
         int lanes_used = 0;
         int longest = 0;
         for (int visit = batch; visit < batch_end; ++visit) {
-          const int c = binding.order[visit];
-          const IndexRange pts = groom_rest.points(c);
+          const Binding::Visit& v = binding.visits[visit];
+          const int c = v.curve;
+          const IndexRange pts{v.points_start, v.points};
           const int n = pts.size;
           Vec3f* out = r_positions.data() + pts.start;
-          if (!capture.is_captured(c)) {
+          if (v.guides == 0) {
             std::copy_n(rest_positions.data() + pts.start, n, out);
             if (motion != nullptr) std::fill_n(r_velocity.data() + pts.start, n, Vec3f::Zero());
             if (want_accel) std::fill_n(r_acceleration.data() + pts.start, n, Vec3f::Zero());
             continue;
           }
           Scratch& s = lanes[lanes_used];
+          lane_visit[lanes_used] = &v;
           lane_curve[lanes_used++] = c;
           longest = std::max(longest, n);
           s.reserve(n);
           if (packed_path) {
             s.has_tangent = false;
             if (visit + kPrefetchAhead < curves_num) {
-              const int ahead = binding.order[visit + kPrefetchAhead];
-              prefetch_guides(capture, guides, kernel_anim, ahead, swing);
-              const IndexRange ahead_pts = groom_rest.points(ahead);
-              const char* o = reinterpret_cast<const char*>(r_positions.data() + ahead_pts.start);
-              const char* oe = reinterpret_cast<const char*>(r_positions.data() + ahead_pts.start + ahead_pts.size);
-              for (; o < oe; o += 64) __builtin_prefetch(o, 1, 3);
-              __builtin_prefetch(oe - 1, 1, 3);
+              // Its guides, and the output lines it will write (curves in visit order land
+              // anywhere in the output).
+              const Binding::Visit& ahead = binding.visits[visit + kPrefetchAhead];
+              prefetch_guides(binding, ahead, guides, kernel_anim, swing);
+              const char* o = reinterpret_cast<const char*>(r_positions.data() + ahead.points_start);
+              const char* o_end = reinterpret_cast<const char*>(r_positions.data() + ahead.points_start + ahead.points);
+              for (; o < o_end; o += 64) __builtin_prefetch(o, 1, 3);
+              __builtin_prefetch(o_end - 1, 1, 3);
             }
-            blend::Curve k = kernel_curve(capture, binding, c, pts, binding.offsets(c), out,
+            blend::Curve k = kernel_curve(binding, v, binding.offset.data() + v.first, out,
                                           blend_wanted ? s.blend.data() : nullptr);
             if (motion != nullptr) {
               k.velocity = s.velocity.data()->data();
@@ -601,6 +614,13 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           }
           if (preserve) std::copy_n(out, n, s.before.data());
         }
+        IndexRange lane_pts[kBatch];
+        const float* lane_arc[kBatch];
+        for (int lane = 0; lane < kBatch; ++lane) {
+          lane_pts[lane] = lane < lanes_used ? IndexRange{lane_visit[lane]->points_start, lane_visit[lane]->points}
+                                             : IndexRange{0, 0};
+          lane_arc[lane] = lane < lanes_used ? binding.arc_length.data() + lane_visit[lane]->first : nullptr;
+        }
         if (preserve) {
           // Follow-the-leader from the root, all lanes in lock step: the previous points stay
           // in registers, four lanes per SSE operation (a dependent square root and division
@@ -613,11 +633,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
 #else
           float worst[4] = {0.0f, 0.0f, 0.0f, 0.0f};
 #endif
-          IndexRange lane_pts[kBatch];
-          const float* lane_arc[kBatch];
           for (int lane = 0; lane < kBatch; ++lane) {
-            lane_pts[lane] = lane < lanes_used ? groom_rest.points(lane_curve[lane]) : IndexRange{0, 0};
-            lane_arc[lane] = lane < lanes_used ? binding.arc_lengths(lane_curve[lane]) : nullptr;
             const Vec3f p0 = lane < lanes_used ? r_positions[lane_pts[lane].start] : Vec3f::Zero();
             px[lane] = p0.x();
             py[lane] = p0.y();
@@ -720,13 +736,13 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           }
         }
         for (int lane = 0; lane < lanes_used; ++lane) {
-          const IndexRange pts = groom_rest.points(lane_curve[lane]);
+          const IndexRange pts = lane_pts[lane];
           const Scratch& s = lanes[lane];
           Vec3f* out = r_positions.data() + pts.start;
           const int n = pts.size;
           if (tighten) {
             for (int j = 0; j < n; ++j) {
-              const float d_rest = binding.offsets(lane_curve[lane])[j].norm();
+              const float d_rest = binding.offset[lane_visit[lane]->first + j].norm();
               const Vec3f r = out[j] - s.blend[j];
               const float d_anim = r.norm();
               if (d_anim > d_rest) {
@@ -738,7 +754,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
             }
           }
           for (int j = 1; !stats_in_chain && j < n; ++j) {
-            const float l = binding.arc_lengths(lane_curve[lane])[j] - binding.arc_lengths(lane_curve[lane])[j - 1];
+            const float l = lane_arc[lane][j] - lane_arc[lane][j - 1];
             if (l > 0.0f) {
               max_segment_error = std::max(max_segment_error, std::abs((out[j] - out[j - 1]).norm() - l) / l);
             }

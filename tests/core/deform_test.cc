@@ -51,26 +51,37 @@ TEST(Binding, VisitOrderIsAPermutationAlongTheScalp) {
   const Rig rig = patch_rig(Params{});
   const Binding& b = rig.binding;
   const int curves = rig.groom.curves_num();
-  ASSERT_EQ(static_cast<int>(b.order.size()), curves);
-  // Every curve once, its points a block of the per point arrays, the blocks in visit order.
+  ASSERT_EQ(static_cast<int>(b.visits.size()), curves);
+  // Every curve once, its points a block of the per point arrays, the blocks in visit order,
+  // its guides and weights the capture's.
   std::vector<int> seen(curves, 0);
   int next = 0;
-  for (const int c : b.order) {
+  for (const Binding::Visit& v : b.visits) {
+    const int c = v.curve;
     ASSERT_GE(c, 0);
     ASSERT_LT(c, curves);
     ++seen[c];
     EXPECT_EQ(b.first[c], next) << "curve " << c;
-    next += rig.groom.points(c).size;
+    EXPECT_EQ(v.first, next) << "curve " << c;
+    EXPECT_EQ(v.points_start, rig.groom.points(c).start) << "curve " << c;
+    EXPECT_EQ(v.points, rig.groom.points(c).size) << "curve " << c;
+    const auto ids = rig.capture.guides_of(c);
+    const auto weights = rig.capture.weights_of(c);
+    ASSERT_EQ(v.guides, static_cast<int>(ids.size())) << "curve " << c;
+    for (int i = 0; i < v.guides; ++i) {
+      EXPECT_EQ(b.guide_ids[v.guides_first + i], ids[i]) << "curve " << c;
+      EXPECT_EQ(b.guide_weights[v.guides_first + i], weights[i]) << "curve " << c;
+    }
+    next += v.points;
   }
   EXPECT_EQ(next, rig.groom.points_num());
   for (int c = 0; c < curves; ++c) EXPECT_EQ(seen[c], 1) << "curve " << c;
-  EXPECT_EQ(b.arc_lengths(b.order[0]), b.arc_length.data());
   // The patch groom's curves are in random root order; consecutive visits are much closer.
   const auto root = [&](int c) { return rig.groom.positions()[rig.groom.points(c).start]; };
   double groom_step = 0.0, visit_step = 0.0;
   for (int i = 1; i < curves; ++i) {
     groom_step += (root(i) - root(i - 1)).norm();
-    visit_step += (root(b.order[i]) - root(b.order[i - 1])).norm();
+    visit_step += (root(b.visits[i].curve) - root(b.visits[i - 1].curve)).norm();
   }
   EXPECT_LT(visit_step, 0.25 * groom_step);
   // The arc lengths are the curve's own, wherever they are stored.

@@ -23,8 +23,26 @@ namespace hair {
 /// side by side on the scalp and read the same guides while they are still in cache. Curve c's
 /// points are [first[c], first[c] + n) of them; use arc_lengths(c) and offsets(c).
 struct Binding {
-  /// Curves in visit order (a permutation of the groom's curves).
-  std::vector<int> order;
+  /// One curve as deform_groom visits it, with what it reads from the groom and the capture,
+  /// so that the per-frame loop reads these records in sequence instead of three arrays at
+  /// random.
+  struct Visit {
+    int curve = 0;
+    /// Its points in the groom: [points_start, points_start + points).
+    int points_start = 0;
+    int points = 0;
+    /// Index of its first point in arc_length and offset.
+    int first = 0;
+    /// Its guides and weights: [guides_first, guides_first + guides) of guide_ids and
+    /// guide_weights, in the capture's order (0 guides: uncaptured).
+    int guides_first = 0;
+    int guides = 0;
+  };
+  /// Every curve once, in visit order.
+  std::vector<Visit> visits;
+  /// The capture's guide ids and weights, curve by curve in visit order.
+  std::vector<int> guide_ids;
+  std::vector<float> guide_weights;
   /// Per curve: index of its first point in arc_length and offset.
   std::vector<int> first;
   /// Per point (visit order): rest arc length from the root.
