@@ -57,25 +57,35 @@ struct Curve {
   float* out = nullptr;
   /// The blended guide position per point, or null when not wanted.
   float* blend = nullptr;
-  /// The blended motion per point (with motion only).
-  float* velocity = nullptr;
-  float* acceleration = nullptr;
-  float* angular_velocity = nullptr;
-  float* angular_acceleration = nullptr;
 };
 
 /// Floats of workspace a curve of n points needs (kernel sums, structure of arrays).
 constexpr int workspace_floats(int n) { return 24 * ((n + 7) / 8 * 8); }
 
-using Kernel = void (*)(const Guides&, const Curve&, float* work, bool rotation, bool motion);
+/// Blends curve c's guides at its points and writes its displaced points to c.out; the sums
+/// (blended position, rotation and, with motion, the blended guide motion) stay in `work`.
+using BlendFn = void (*)(const Guides&, const Curve&, float* work, bool rotation, bool motion);
+/// The motion of a curve's n points (SPEC §6) from the sums a blend with motion left in `work`
+/// and the final positions `out`: in the swing modes v = v_B + w x r and
+/// a = a_B + alpha x r + w x (w x r) with r = out - blend, else v_B and a_B. `acceleration`
+/// may be null.
+using TransportFn = void (*)(const float* work, int n, const float* out, bool swing, float* velocity,
+                             float* acceleration);
+
+/// One compiled copy of the kernel.
+struct Kernel {
+  BlendFn blend = nullptr;
+  TransportFn transport = nullptr;
+  const char* name = "";
+};
 
 /// One float per lane: runs on any CPU.
-void blend_displace_generic(const Guides& g, const Curve& c, float* work, bool rotation, bool motion);
+const Kernel& generic_kernel();
 /// Eight floats per lane, or null when not compiled in (non-x86 builds).
-Kernel avx2_kernel();
+const Kernel* avx2_kernel();
 /// The kernel deform_groom uses: AVX2 when the CPU has it (HAIR_SIMD=generic in the
 /// environment forces the generic one). Both give bit-identical results.
-Kernel kernel();
+const Kernel& kernel();
 /// "avx2" or "generic".
 const char* kernel_name();
 /// Makes kernel() return the named one ("generic", "avx2", "auto"); false when it cannot run here.

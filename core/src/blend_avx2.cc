@@ -9,17 +9,16 @@ namespace hair::blend {
 namespace {
 #include "blend_kernel.h"
 
-void blend_displace_avx2(const Guides& g, const Curve& c, float* work, bool rotation, bool motion) {
-  blend_displace_variant<F8>(g, c, work, rotation, motion);
-}
-
 }  // namespace
 
-Kernel avx2_kernel() { return &blend_displace_avx2; }
+const Kernel* avx2_kernel() {
+  static const Kernel k{&blend_displace_variant<F8>, &transport_variant<F8>, "avx2"};
+  return &k;
+}
 
 }  // namespace hair::blend
 #else
 namespace hair::blend {
-Kernel avx2_kernel() { return nullptr; }
+const Kernel* avx2_kernel() { return nullptr; }
 }  // namespace hair::blend
 #endif

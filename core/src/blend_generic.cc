@@ -11,13 +11,14 @@ namespace {
 #include "blend_kernel.h"
 }  // namespace
 
-void blend_displace_generic(const Guides& g, const Curve& c, float* work, bool rotation, bool motion) {
-  blend_displace_variant<F1>(g, c, work, rotation, motion);
+const Kernel& generic_kernel() {
+  static const Kernel k{&blend_displace_variant<F1>, &transport_variant<F1>, "generic"};
+  return k;
 }
 
 namespace {
 
-Kernel choose_kernel() {
+const Kernel* choose_kernel() {
   const char* forced = std::getenv("HAIR_SIMD");
   const bool generic = forced != nullptr && std::strcmp(forced, "generic") == 0;
 #if defined(__x86_64__) || defined(__i386__)
@@ -25,23 +26,23 @@ Kernel choose_kernel() {
 #else
   (void)generic;
 #endif
-  return &blend_displace_generic;
+  return &generic_kernel();
 }
 
-std::atomic<Kernel>& chosen() {
-  static std::atomic<Kernel> kernel{choose_kernel()};
+std::atomic<const Kernel*>& chosen() {
+  static std::atomic<const Kernel*> kernel{choose_kernel()};
   return kernel;
 }
 
 }  // namespace
 
-Kernel kernel() { return chosen().load(std::memory_order_relaxed); }
+const Kernel& kernel() { return *chosen().load(std::memory_order_relaxed); }
 
-const char* kernel_name() { return kernel() == &blend_displace_generic ? "generic" : "avx2"; }
+const char* kernel_name() { return kernel().name; }
 
 bool use_kernel(std::string_view name) {
   if (name == "generic") {
-    chosen().store(&blend_displace_generic);
+    chosen().store(&generic_kernel());
     return true;
   }
   if (name == "avx2") {

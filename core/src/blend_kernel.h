@@ -385,16 +385,76 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
       }
     }
   }
-  if constexpr (kMotion) {
-    // Unpacked: (v, a.x), (a.yz, w.xy), (w.z, alpha).
-    for (int j = 0; j < n; ++j) {
-      for (int k = 0; k < 3; ++k) {
-        c.velocity[3 * j + k] = sums[kMotion0 + k][j];
-        c.acceleration[3 * j + k] = sums[kMotion0 + 3 + k][j];
-        c.angular_velocity[3 * j + k] = sums[kMotion0 + 6 + k][j];
-        c.angular_acceleration[3 * j + k] = sums[kMotion0 + 9 + k][j];
-      }
+}
+
+/// Writes x, y, z lanes to consecutive 3-float elements from `first` (count of them).
+template <typename F>
+void store_xyz(float* p, int first, int count, F x, F y, F z) {
+  constexpr int L = lanes_of<F>;
+  alignas(32) float xs[L], ys[L], zs[L];
+  store(xs, x);
+  store(ys, y);
+  store(zs, z);
+  for (int l = 0; l < count; ++l) {
+    p[3 * (first + l)] = xs[l];
+    p[3 * (first + l) + 1] = ys[l];
+    p[3 * (first + l) + 2] = zs[l];
+  }
+}
+
+/// a x b, component by component as Eigen's cross product computes it.
+template <typename F>
+void cross_lanes(F ax, F ay, F az, F bx, F by, F bz, F& rx, F& ry, F& rz) {
+  rx = ay * bz - az * by;
+  ry = az * bx - ax * bz;
+  rz = ax * by - ay * bx;
+}
+
+/// The motion of the points from the sums blend_displace_lanes<F, *, true> left in `work`
+/// (the packed motion: v, a, w, alpha, 3 floats each) and the final positions.
+template <typename F, bool kSwing, bool kAccel>
+void transport_lanes(const float* work, int n, const float* out, float* velocity, float* acceleration) {
+  constexpr int L = lanes_of<F>;
+  const int stride = (n + L - 1) / L * L;
+  const auto sum = [&](int k, int j) { return load(work + k * stride + j, F{}); };
+  for (int j = 0; j < stride; j += L) {
+    const int count = n - j < L ? n - j : L;
+    const F vx = sum(kMotion0, j), vy = sum(kMotion0 + 1, j), vz = sum(kMotion0 + 2, j);
+    const F ax = sum(kMotion0 + 3, j), ay = sum(kMotion0 + 4, j), az = sum(kMotion0 + 5, j);
+    if constexpr (!kSwing) {
+      store_xyz(velocity, j, count, vx, vy, vz);
+      if constexpr (kAccel) store_xyz(acceleration, j, count, ax, ay, az);
+      continue;
     }
+    // r = out - blend
+    F px, py, pz;
+    load_xyz(out, j, count, px, py, pz);
+    const F rx = px - sum(kSumX, j), ry = py - sum(kSumY, j), rz = pz - sum(kSumZ, j);
+    const F wx = sum(kMotion0 + 6, j), wy = sum(kMotion0 + 7, j), wz = sum(kMotion0 + 8, j);
+    F cx, cy, cz;
+    cross_lanes(wx, wy, wz, rx, ry, rz, cx, cy, cz);
+    store_xyz(velocity, j, count, vx + cx, vy + cy, vz + cz);
+    if constexpr (kAccel) {
+      F ex, ey, ez, fx, fy, fz;
+      cross_lanes(sum(kMotion0 + 9, j), sum(kMotion0 + 10, j), sum(kMotion0 + 11, j), rx, ry, rz, ex, ey, ez);
+      cross_lanes(wx, wy, wz, cx, cy, cz, fx, fy, fz);
+      store_xyz(acceleration, j, count, (ax + ex) + fx, (ay + ey) + fy, (az + ez) + fz);
+    }
+  }
+}
+
+template <typename F>
+void transport_variant(const float* work, int n, const float* out, bool swing, float* velocity, float* acceleration) {
+  if (swing) {
+    if (acceleration != nullptr) {
+      transport_lanes<F, true, true>(work, n, out, velocity, acceleration);
+    } else {
+      transport_lanes<F, true, false>(work, n, out, velocity, nullptr);
+    }
+  } else if (acceleration != nullptr) {
+    transport_lanes<F, false, true>(work, n, out, velocity, acceleration);
+  } else {
+    transport_lanes<F, false, false>(work, n, out, velocity, nullptr);
   }
 }
 

@@ -486,7 +486,7 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
       // The rest blend by the same kernel as every frame's, so that rest guides give back the
       // rest groom to the bit (out, not used here, gets positions + blend).
       const blend::Curve k = kernel_curve(b, v, rest, s.before.data(), s.blend.data());
-      blend::kernel()(kernel_rest, k, s.work.data(), false, false);
+      blend::kernel().blend(kernel_rest, k, s.work.data(), false, false);
       for (int j = 0; j < v.points; ++j) offset_out[j] = rest[j] - s.blend[j];
     }
   });
@@ -520,9 +520,10 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
   thread_local std::vector<blend::Extension> extensions_buffer;
   std::vector<blend::Extension>& extensions = extensions_buffer;
   const blend::Guides kernel_anim = packed_path ? kernel_guides(guides, anim, motion, extensions) : blend::Guides{};
-  const blend::Kernel run_kernel = blend::kernel();
-  // The blended guide itself is read after the displacement by tightening and velocity.
-  const bool blend_wanted = tighten || motion != nullptr;
+  const blend::Kernel& run_kernel = blend::kernel();
+  // The blended guide itself is read after the displacement by tightening (and by the twisted
+  // path's velocity; the kernel's transport reads its own sums).
+  const bool blend_wanted = tighten || (motion != nullptr && !packed_path);
 
   // Per chunk maxima, reduced in chunk order afterwards (max is order-independent anyway).
   constexpr int kGrain = 128;
@@ -596,13 +597,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
             }
             blend::Curve k = kernel_curve(binding, v, binding.offset.data() + v.first, out,
                                           blend_wanted ? s.blend.data() : nullptr);
-            if (motion != nullptr) {
-              k.velocity = s.velocity.data()->data();
-              k.acceleration = s.acceleration.data()->data();
-              k.angular_velocity = s.angular_velocity.data()->data();
-              k.angular_acceleration = s.angular_acceleration.data()->data();
-            }
-            run_kernel(kernel_anim, k, s.work.data(), swing, motion != nullptr);
+            run_kernel.blend(kernel_anim, k, s.work.data(), swing, motion != nullptr);
           } else {
             // Twist: the general reading (tangents, twist values), then the displacement.
             blend_curve(capture, binding, guides, anim, params, c, pts, s, swing || motion != nullptr, motion);
@@ -763,17 +758,23 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
             // Rigid transport about the blended guide (SPEC §6); translate moves with v_B only.
             Vec3f* v_out = r_velocity.data() + pts.start;
             Vec3f* a_out = want_accel ? r_acceleration.data() + pts.start : nullptr;
-            for (int j = 0; j < n; ++j) {
-              if (!swing) {
-                v_out[j] = s.velocity[j];
-                if (a_out != nullptr) a_out[j] = s.acceleration[j];
-                continue;
-              }
-              const Vec3f r = out[j] - s.blend[j];
-              const Vec3f& w = s.angular_velocity[j];
-              v_out[j] = s.velocity[j] + w.cross(r);
-              if (a_out != nullptr) {
-                a_out[j] = s.acceleration[j] + s.angular_acceleration[j].cross(r) + w.cross(w.cross(r));
+            if (packed_path) {
+              // In lanes, from the sums the kernel left in the workspace.
+              run_kernel.transport(s.work.data(), n, out->data(), swing, v_out->data(),
+                                   a_out != nullptr ? a_out->data() : nullptr);
+            } else {
+              for (int j = 0; j < n; ++j) {
+                if (!swing) {
+                  v_out[j] = s.velocity[j];
+                  if (a_out != nullptr) a_out[j] = s.acceleration[j];
+                  continue;
+                }
+                const Vec3f r = out[j] - s.blend[j];
+                const Vec3f& w = s.angular_velocity[j];
+                v_out[j] = s.velocity[j] + w.cross(r);
+                if (a_out != nullptr) {
+                  a_out[j] = s.acceleration[j] + s.angular_acceleration[j].cross(r) + w.cross(w.cross(r));
+                }
               }
             }
           }
