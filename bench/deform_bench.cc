@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cstring>
 #include <memory>
 
@@ -24,6 +25,9 @@ struct Fixture {
   GuideRest rest;
   Binding binding;
   std::vector<Vec3f> out;
+  /// v and accel of BM_Velocity (written alone by BM_MotionWrites).
+  std::vector<Vec3f> velocity;
+  std::vector<Vec3f> acceleration;
   GuideState state;
 };
 
@@ -42,6 +46,8 @@ Fixture& fixture() {
     fx->rest = prepare_guides_rest(fx->scene.guides_rest, fx->capture, fx->params);
     fx->binding = bind_groom(fx->scene.groom, fx->capture, fx->rest, fx->params);
     fx->out.resize(fx->scene.groom.points_num());
+    fx->velocity.resize(fx->out.size());
+    fx->acceleration.resize(fx->out.size());
     return fx;
   }();
   return *f;
@@ -98,12 +104,12 @@ void BM_Velocity(benchmark::State& state) {
   const CurveSet& anim = f.scene.guides_anim[1];
   static MotionWorkspace ws;
   static GuideMotion motion;
-  static std::vector<Vec3f> v(f.out.size()), a(f.out.size());
   for (auto _ : state) {
     prepare_guides_anim(f.rest, anim, p, f.state);
     compute_guide_motion(f.rest, anim, f.state, p, ws, motion);
-    deform_groom(f.scene.groom, f.capture, f.binding, f.rest, f.state, p, {}, f.out, nullptr, &motion, v, a);
-    benchmark::DoNotOptimize(v.data());
+    deform_groom(f.scene.groom, f.capture, f.binding, f.rest, f.state, p, {}, f.out, nullptr, &motion,
+                 f.velocity, f.acceleration);
+    benchmark::DoNotOptimize(f.velocity.data());
     benchmark::ClobberMemory();
   }
   set_counters(state);
@@ -121,6 +127,21 @@ void BM_StreamCopy(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
   state.counters["bytes"] = double(bytes);
+}
+
+/// Writes v and accel for every point (24 bytes per point) and nothing else: the memory traffic
+/// the velocity pass adds to swing_slide at the least, for reading BM_Velocity against.
+void BM_MotionWrites(benchmark::State& state) {
+  Fixture& f = fixture();
+  float x = 0.0f;
+  for (auto _ : state) {
+    x += 1.0f;
+    std::fill(f.velocity.begin(), f.velocity.end(), Vec3f::Constant(x));
+    std::fill(f.acceleration.begin(), f.acceleration.end(), Vec3f::Constant(-x));
+    benchmark::DoNotOptimize(f.velocity.data());
+    benchmark::DoNotOptimize(f.acceleration.data());
+    benchmark::ClobberMemory();
+  }
 }
 
 void BM_PeakMemory(benchmark::State& state) {
@@ -142,6 +163,7 @@ BENCHMARK(BM_Deform)
 BENCHMARK(BM_PrepareGuides)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_Velocity)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_StreamCopy)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_MotionWrites)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_PeakMemory)->Iterations(1);
 
 }  // namespace

@@ -45,6 +45,7 @@ result = {
     "curves": int(cap["curves"]), "points": int(cap["points"]), "guides": int(cap["guides"]),
     "threads": threads, "capture_s": ms(find("BM_Capture")) / 1e3, "deform_ms": deform,
     "velocity_ms": velocity, "stream_ms": stream, "peak_rss_mb": peak,
+    "motion_writes_ms": ms(find("BM_MotionWrites")),
 }
 print(f"hairdeform benchmark: {result['curves']} curves, {result['points']} points, "
       f"{result['guides']} guides, K = 4, {threads} thread(s) on {cores} core(s); medians of 5")
@@ -54,6 +55,7 @@ for m, t in deform.items():
 print(f"  velocity (slide)   {velocity:9.1f} ms   {velocity/deform['swing_slide']-1:+6.0%} over swing_slide")
 print(f"  guide preparation  {ms(find('BM_PrepareGuides')):9.1f} ms   (per frame, included in every deform figure)")
 print(f"  stream copy        {stream:9.1f} ms   (memcpy of 16 bytes per point)")
+print(f"  v + accel writes   {ms(find('BM_MotionWrites')):9.1f} ms   (writing 24 bytes per point alone: the least velocity can add)")
 print(f"  peak RSS           {peak:9.0f} MB")
 if out:
     with open(out, "w") as f:

@@ -318,6 +318,14 @@ void prefetch_lines(const void* begin, const void* end) {
   if (e > begin) __builtin_prefetch(e - 1, 0, 3);
 }
 
+/// Asks for the cache lines of points [first, first + n) of `points`, to be written.
+void prefetch_for_write(std::span<Vec3f> points, int first, int n) {
+  const char* p = reinterpret_cast<const char*>(points.data() + first);
+  const char* end = reinterpret_cast<const char*>(points.data() + first + n);
+  for (; p < end; p += 64) __builtin_prefetch(p, 1, 3);
+  if (n > 0) __builtin_prefetch(end - 1, 1, 3);
+}
+
 /// Starts loading what the kernel will read of the visited curve's guides. Even in visit order
 /// the guides change from one curve to the next, and the guide state is larger than the first
 /// level cache; without this the kernel waits on one cache miss after another.
@@ -590,10 +598,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               // anywhere in the output).
               const Binding::Visit& ahead = binding.visits[visit + kPrefetchAhead];
               prefetch_guides(binding, ahead, guides, kernel_anim, swing);
-              const char* o = reinterpret_cast<const char*>(r_positions.data() + ahead.points_start);
-              const char* o_end = reinterpret_cast<const char*>(r_positions.data() + ahead.points_start + ahead.points);
-              for (; o < o_end; o += 64) __builtin_prefetch(o, 1, 3);
-              __builtin_prefetch(o_end - 1, 1, 3);
+              prefetch_for_write(r_positions, ahead.points_start, ahead.points);
             }
             blend::Curve k = kernel_curve(binding, v, binding.offset.data() + v.first, out,
                                           blend_wanted ? s.blend.data() : nullptr);
