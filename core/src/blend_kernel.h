@@ -147,6 +147,21 @@ constexpr int kMotionFloats = 12;
 /// The structure-of-arrays sums of one curve in the workspace, `stride` floats apart.
 enum Sum { kSumX, kSumY, kSumZ, kRotX, kRotY, kRotZ, kRotW, kRefX, kRefY, kRefZ, kRefW, kArc, kMotion0, kSums = kMotion0 + 12 };
 
+/// Writes x, y, z lanes to consecutive 3-float elements from `first` (count of them).
+template <typename F>
+void store_xyz(float* p, int first, int count, F x, F y, F z) {
+  constexpr int L = lanes_of<F>;
+  alignas(32) float xs[L], ys[L], zs[L];
+  store(xs, x);
+  store(ys, y);
+  store(zs, z);
+  for (int l = 0; l < count; ++l) {
+    p[3 * (first + l)] = xs[l];
+    p[3 * (first + l) + 1] = ys[l];
+    p[3 * (first + l) + 2] = zs[l];
+  }
+}
+
 /// σ of an extension at arc lengths e >= 0 past the tip: hair::extension_sigma per lane.
 template <typename F>
 F extension_sigma(const hair::blend::Extension& ext, const float* table, F e) {
@@ -265,7 +280,9 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
           // x < 0.005), else the square root.
           const F x = f * (one - f) * (splat(2.0f, F{}) * (one - ends));
           const F series = one + x * (splat(0.5f, F{}) + splat(0.375f, F{}) * x);
-          qs = select(less(x, splat(0.005f, F{})), series, one / sqrt_lanes(one - x));
+          const M small = less(x, splat(0.005f, F{}));
+          // (Mostly every lane is small: the square root and division are then skipped.)
+          qs = lane_bits(!small) == 0 ? series : select(small, series, one / sqrt_lanes(one - x));
         }
         if constexpr (kMotion) {
           // Motion records are 12 floats: a * 12 = a * 4 * 3.
@@ -349,7 +366,6 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
 
   // The displacement: out = blend + offset (rotated by q / |q| in the swing modes:
   // o + (2 / |q|^2) (w (v x o) + v x (v x o)) with v the vector part).
-  alignas(32) float out_x[L], out_y[L], out_z[L];
   for (int j = 0; j < stride; j += L) {
     const int count = n - j < L ? n - j : L;
     F ox, oy, oz;
@@ -371,34 +387,8 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
       dy = (oy + w * ty) + (vz * tx - vx * tz);
       dz = (oz + w * tz) + (vx * ty - vy * tx);
     }
-    store(out_x, sx + dx);
-    store(out_y, sy + dy);
-    store(out_z, sz + dz);
-    for (int l = 0; l < count; ++l) {
-      c.out[3 * (j + l)] = out_x[l];
-      c.out[3 * (j + l) + 1] = out_y[l];
-      c.out[3 * (j + l) + 2] = out_z[l];
-      if (c.blend != nullptr) {
-        c.blend[3 * (j + l)] = sums[kSumX][j + l];
-        c.blend[3 * (j + l) + 1] = sums[kSumY][j + l];
-        c.blend[3 * (j + l) + 2] = sums[kSumZ][j + l];
-      }
-    }
-  }
-}
-
-/// Writes x, y, z lanes to consecutive 3-float elements from `first` (count of them).
-template <typename F>
-void store_xyz(float* p, int first, int count, F x, F y, F z) {
-  constexpr int L = lanes_of<F>;
-  alignas(32) float xs[L], ys[L], zs[L];
-  store(xs, x);
-  store(ys, y);
-  store(zs, z);
-  for (int l = 0; l < count; ++l) {
-    p[3 * (first + l)] = xs[l];
-    p[3 * (first + l) + 1] = ys[l];
-    p[3 * (first + l) + 2] = zs[l];
+    store_xyz(c.out, j, count, sx + dx, sy + dy, sz + dz);
+    if (c.blend != nullptr) store_xyz(c.blend, j, count, sx, sy, sz);
   }
 }
 
