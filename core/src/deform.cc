@@ -591,6 +591,9 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           lane_curve[lanes_used++] = c;
           longest = std::max(longest, n);
           s.reserve(n);
+          // With length preservation the displaced points are the chain's input, kept in the
+          // scratch; the chain writes the output.
+          Vec3f* displaced = preserve ? s.before.data() : out;
           if (packed_path) {
             s.has_tangent = false;
             if (visit + kPrefetchAhead < curves_num) {
@@ -599,20 +602,23 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               const Binding::Visit& ahead = binding.visits[visit + kPrefetchAhead];
               prefetch_guides(binding, ahead, guides, kernel_anim, swing);
               prefetch_for_write(r_positions, ahead.points_start, ahead.points);
+              prefetch_lines(binding.offset.data() + ahead.first, binding.offset.data() + ahead.first + ahead.points);
+              prefetch_lines(binding.arc_length.data() + ahead.first, binding.arc_length.data() + ahead.first + ahead.points);
             }
-            blend::Curve k = kernel_curve(binding, v, binding.offset.data() + v.first, out,
+            blend::Curve k = kernel_curve(binding, v, binding.offset.data() + v.first, displaced,
                                           blend_wanted ? s.blend.data() : nullptr);
             run_kernel.blend(kernel_anim, k, s.work.data(), swing, motion != nullptr);
           } else {
             // Twist: the general reading (tangents, twist values), then the displacement.
             blend_curve(capture, binding, guides, anim, params, c, pts, s, swing || motion != nullptr, motion);
-            displace_twisted(binding, params, swing, c, pts, s, out);
+            displace_twisted(binding, params, swing, c, pts, s, displaced);
           }
           if (!root_targets.empty()) {
-            const Vec3f shift = root_targets[c] - out[0];
-            for (int j = 0; j < n; ++j) out[j] += shift;
+            const Vec3f shift = root_targets[c] - displaced[0];
+            for (int j = 0; j < n; ++j) displaced[j] += shift;
           }
-          if (preserve) std::copy_n(out, n, s.before.data());
+          // The chain below starts at the root as displaced.
+          if (preserve) out[0] = displaced[0];
         }
         IndexRange lane_pts[kBatch];
         const float* lane_arc[kBatch];
@@ -634,7 +640,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           float worst[4] = {0.0f, 0.0f, 0.0f, 0.0f};
 #endif
           for (int lane = 0; lane < kBatch; ++lane) {
-            const Vec3f p0 = lane < lanes_used ? r_positions[lane_pts[lane].start] : Vec3f::Zero();
+            const Vec3f p0 = lane < lanes_used ? lanes[lane].before[0] : Vec3f::Zero();
             px[lane] = p0.x();
             py[lane] = p0.y();
             pz[lane] = p0.z();
