@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <numbers>
 
 #include "../src/parallel.h"
@@ -92,6 +93,48 @@ TEST(Binding, VisitOrderIsAPermutationAlongTheScalp) {
       arc += (rig.groom.positions()[pts.start + j] - rig.groom.positions()[pts.start + j - 1]).norm();
       ASSERT_NEAR(b.arc_lengths(c)[j], arc, 1e-4) << "curve " << c << " point " << j;
     }
+  }
+}
+
+/// The binding with its visits in reverse order and every array laid out again for it.
+Binding reversed_visits(const Binding& b) {
+  Binding r = b;
+  r.visits.assign(b.visits.rbegin(), b.visits.rend());
+  r.arc_length.clear();
+  r.offset.clear();
+  r.guide_ids.clear();
+  r.guide_weights.clear();
+  for (Binding::Visit& v : r.visits) {
+    const int first = static_cast<int>(r.arc_length.size());
+    const int guides_first = static_cast<int>(r.guide_ids.size());
+    r.arc_length.insert(r.arc_length.end(), b.arc_length.begin() + v.first, b.arc_length.begin() + v.first + v.points);
+    r.offset.insert(r.offset.end(), b.offset.begin() + v.first, b.offset.begin() + v.first + v.points);
+    r.guide_ids.insert(r.guide_ids.end(), b.guide_ids.begin() + v.guides_first,
+                       b.guide_ids.begin() + v.guides_first + v.guides);
+    r.guide_weights.insert(r.guide_weights.end(), b.guide_weights.begin() + v.guides_first,
+                           b.guide_weights.begin() + v.guides_first + v.guides);
+    v.first = first;
+    v.guides_first = guides_first;
+    r.first[v.curve] = first;
+  }
+  return r;
+}
+
+TEST(Deform, ResultDoesNotDependOnTheVisitOrder) {
+  for (const DeformMode mode : kModes) {
+    Params p;
+    p.mode = mode;
+    p.tightening = mode == DeformMode::SwingPinned ? 0.5 : 0.0;
+    const Rig rig = patch_rig(p);
+    const Eigen::Matrix3f turn = Eigen::AngleAxisf(0.4f, Vec3f(0.3f, 1.0f, 0.2f).normalized()).toRotationMatrix();
+    const CurveSet anim = test::transformed(rig.guides, turn, Vec3f(0.5f, -1.0f, 2.0f));
+    GuideState state;
+    prepare_guides_anim(rig.rest, anim, rig.params, state);
+    const Binding reversed = reversed_visits(rig.binding);
+    std::vector<Vec3f> a(rig.groom.points_num()), b(rig.groom.points_num());
+    deform_groom(rig.groom, rig.capture, rig.binding, rig.rest, state, rig.params, {}, a);
+    deform_groom(rig.groom, rig.capture, reversed, rig.rest, state, rig.params, {}, b);
+    ASSERT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3f))) << "mode " << int(mode);
   }
 }
 
