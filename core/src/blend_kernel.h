@@ -209,9 +209,13 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
       for (int j = 0; j < stride; ++j) sums[k][j] = 0.0f;
     }
   };
-  clear(kSumX, 3);
-  if (kRotation) clear(kRotX, 4);
-  if (kMotion) clear(kMotion0, kMotionFloats);
+  // The first guide's terms are added to zero in registers (the same operations as adding
+  // them to cleared sums, without reading them); a curve without guides has zero sums.
+  if (c.k == 0) {
+    clear(kSumX, 3);
+    if (kRotation) clear(kRotX, 4);
+    if (kMotion) clear(kMotion0, kMotionFloats);
+  }
   for (int j = 0; j < stride; ++j) sums[kArc][j] = c.arc[j < n ? j : n - 1];
 
   alignas(32) int index[L];
@@ -335,9 +339,13 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
           }
         }
       }
-      store(sums[kSumX] + j, load(sums[kSumX] + j, F{}) + weight * px);
-      store(sums[kSumY] + j, load(sums[kSumY] + j, F{}) + weight * py);
-      store(sums[kSumZ] + j, load(sums[kSumZ] + j, F{}) + weight * pz);
+      const bool first = i == 0;
+      const auto accumulate = [&](int k, F term) {
+        store(sums[k] + j, (first ? zero : load(sums[k] + j, F{})) + term);
+      };
+      accumulate(kSumX, weight * px);
+      accumulate(kSumY, weight * py);
+      accumulate(kSumZ, weight * pz);
       if constexpr (kRotation) {
         // Sign-aligned with the first (highest-weight) guide's rotation.
         F wq = weight * qs;
@@ -351,14 +359,14 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
                          qz * load(sums[kRefZ] + j, F{})) + qw * load(sums[kRefW] + j, F{});
           wq = select(less(dot, zero), negate(wq), wq);
         }
-        store(sums[kRotX] + j, load(sums[kRotX] + j, F{}) + wq * qx);
-        store(sums[kRotY] + j, load(sums[kRotY] + j, F{}) + wq * qy);
-        store(sums[kRotZ] + j, load(sums[kRotZ] + j, F{}) + wq * qz);
-        store(sums[kRotW] + j, load(sums[kRotW] + j, F{}) + wq * qw);
+        accumulate(kRotX, wq * qx);
+        accumulate(kRotY, wq * qy);
+        accumulate(kRotZ, wq * qz);
+        accumulate(kRotW, wq * qw);
       }
       if constexpr (kMotion) {
         for (int v = 0; v < kMotionFloats; ++v) {
-          store(sums[kMotion0 + v] + j, load(sums[kMotion0 + v] + j, F{}) + weight * m[v]);
+          accumulate(kMotion0 + v, weight * m[v]);
         }
       }
     }
