@@ -310,20 +310,13 @@ blend::Curve kernel_curve(const Binding& binding, const Binding::Visit& v, const
   return k;
 }
 
-/// Asks for the cache lines of [begin, end) ahead of their use.
+/// Asks for the cache lines of [begin, end) ahead of their use (kWrite: to be written).
+template <int kWrite = 0>
 void prefetch_lines(const void* begin, const void* end) {
   const char* p = static_cast<const char*>(begin);
   const char* e = static_cast<const char*>(end);
-  for (; p < e; p += 64) __builtin_prefetch(p, 0, 3);
-  if (e > begin) __builtin_prefetch(e - 1, 0, 3);
-}
-
-/// Asks for the cache lines of points [first, first + n) of `points`, to be written.
-void prefetch_for_write(std::span<Vec3f> points, int first, int n) {
-  const char* p = reinterpret_cast<const char*>(points.data() + first);
-  const char* end = reinterpret_cast<const char*>(points.data() + first + n);
-  for (; p < end; p += 64) __builtin_prefetch(p, 1, 3);
-  if (n > 0) __builtin_prefetch(end - 1, 1, 3);
+  for (; p < e; p += 64) __builtin_prefetch(p, kWrite, 3);
+  if (e > begin) __builtin_prefetch(e - 1, kWrite, 3);
 }
 
 /// Starts loading what the kernel will read of the visited curve's guides. Even in visit order
@@ -601,7 +594,8 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               // anywhere in the output).
               const Binding::Visit& ahead = binding.visits[visit + kPrefetchAhead];
               prefetch_guides(binding, ahead, guides, kernel_anim, swing);
-              prefetch_for_write(r_positions, ahead.points_start, ahead.points);
+              Vec3f* ahead_out = r_positions.data() + ahead.points_start;
+              prefetch_lines<1>(ahead_out, ahead_out + ahead.points);
               prefetch_lines(binding.offset.data() + ahead.first, binding.offset.data() + ahead.first + ahead.points);
               prefetch_lines(binding.arc_length.data() + ahead.first, binding.arc_length.data() + ahead.first + ahead.points);
             }
@@ -618,7 +612,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
             for (int j = 0; j < n; ++j) displaced[j] += shift;
           }
           // The chain below starts at the root as displaced.
-          if (preserve) out[0] = displaced[0];
+          if (preserve && n > 0) out[0] = displaced[0];
         }
         IndexRange lane_pts[kBatch];
         const float* lane_arc[kBatch];
