@@ -18,7 +18,7 @@ namespace hair {
 
 /// Per groom point and curve rest quantities, computed once.
 ///
-/// The per point arrays are stored in the order deform_groom visits the curves (`order`), not in
+/// The per point arrays are stored in the order deform_groom visits the curves (`visits`), not in
 /// the groom's: along a Morton curve of the roots, so that curves deformed one after another lie
 /// side by side on the scalp and read the same guides while they are still in cache. Curve c's
 /// points are [first[c], first[c] + n) of them; use arc_lengths(c) and offsets(c).
