@@ -96,6 +96,23 @@ void BM_PrepareGuides(benchmark::State& state) {
   set_counters(state);
 }
 
+/// The per-frame guide motion alone (neighbouring states, angular velocity and acceleration;
+/// part of the BM_Velocity figure).
+void BM_GuideMotion(benchmark::State& state) {
+  Fixture& f = fixture();
+  Params p = f.params;
+  p.mode = DeformMode::SwingSlide;
+  const CurveSet& anim = f.scene.guides_anim[1];
+  MotionWorkspace ws;
+  GuideMotion motion;
+  prepare_guides_anim(f.rest, anim, p, f.state);
+  for (auto _ : state) {
+    compute_guide_motion(f.rest, anim, f.state, p, ws, motion);
+    benchmark::DoNotOptimize(motion.packed.data());
+  }
+  set_counters(state);
+}
+
 /// swing_slide with v and accel transferred (the guides carry both).
 void BM_Velocity(benchmark::State& state) {
   Fixture& f = fixture();
@@ -161,6 +178,7 @@ BENCHMARK(BM_Deform)
     ->UseRealTime()
     ->MinTime(2.0);
 BENCHMARK(BM_PrepareGuides)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_GuideMotion)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_Velocity)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_StreamCopy)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_MotionWrites)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
