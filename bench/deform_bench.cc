@@ -29,6 +29,9 @@ struct Fixture {
   std::vector<Vec3f> velocity;
   std::vector<Vec3f> acceleration;
   GuideState state;
+  /// The guides' motion per frame and its workspace (BM_GuideMotion, BM_Velocity).
+  MotionWorkspace motion_workspace;
+  GuideMotion motion;
 };
 
 Fixture& fixture() {
@@ -51,6 +54,13 @@ Fixture& fixture() {
     return fx;
   }();
   return *f;
+}
+
+/// The fixture's parameters in swing_slide (the mode of the velocity figures).
+Params slide_params(const Fixture& f) {
+  Params p = f.params;
+  p.mode = DeformMode::SwingSlide;
+  return p;
 }
 
 void set_counters(benchmark::State& state) {
@@ -100,15 +110,12 @@ void BM_PrepareGuides(benchmark::State& state) {
 /// part of the BM_Velocity figure).
 void BM_GuideMotion(benchmark::State& state) {
   Fixture& f = fixture();
-  Params p = f.params;
-  p.mode = DeformMode::SwingSlide;
+  const Params p = slide_params(f);
   const CurveSet& anim = f.scene.guides_anim[1];
-  MotionWorkspace ws;
-  GuideMotion motion;
   prepare_guides_anim(f.rest, anim, p, f.state);
   for (auto _ : state) {
-    compute_guide_motion(f.rest, anim, f.state, p, ws, motion);
-    benchmark::DoNotOptimize(motion.packed.data());
+    compute_guide_motion(f.rest, anim, f.state, p, f.motion_workspace, f.motion);
+    benchmark::DoNotOptimize(f.motion.packed.data());
   }
   set_counters(state);
 }
@@ -116,15 +123,12 @@ void BM_GuideMotion(benchmark::State& state) {
 /// swing_slide with v and accel transferred (the guides carry both).
 void BM_Velocity(benchmark::State& state) {
   Fixture& f = fixture();
-  Params p = f.params;
-  p.mode = DeformMode::SwingSlide;
+  const Params p = slide_params(f);
   const CurveSet& anim = f.scene.guides_anim[1];
-  static MotionWorkspace ws;
-  static GuideMotion motion;
   for (auto _ : state) {
     prepare_guides_anim(f.rest, anim, p, f.state);
-    compute_guide_motion(f.rest, anim, f.state, p, ws, motion);
-    deform_groom(f.scene.groom, f.capture, f.binding, f.rest, f.state, p, {}, f.out, nullptr, &motion,
+    compute_guide_motion(f.rest, anim, f.state, p, f.motion_workspace, f.motion);
+    deform_groom(f.scene.groom, f.capture, f.binding, f.rest, f.state, p, {}, f.out, nullptr, &f.motion,
                  f.velocity, f.acceleration);
     benchmark::DoNotOptimize(f.velocity.data());
     benchmark::ClobberMemory();
