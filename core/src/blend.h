@@ -57,10 +57,44 @@ struct Curve {
   float* out = nullptr;
   /// The blended guide position per point, or null when not wanted.
   float* blend = nullptr;
+  /// When not null, the displaced points go here instead of `out`, as a follow-the-leader
+  /// stage (the x, y, z and arc length rows of chain_stage_floats(n)) for ChainFn.
+  float* stage = nullptr;
 };
 
+/// Points per row of a curve's workspace and stage: n rounded up to 8.
+constexpr int padded_points(int n) { return (n + 7) / 8 * 8; }
 /// Floats of workspace a curve of n points needs (kernel sums, structure of arrays).
-constexpr int workspace_floats(int n) { return 24 * ((n + 7) / 8 * 8); }
+constexpr int workspace_floats(int n) { return 24 * padded_points(n); }
+/// Floats of a follow-the-leader stage for a curve of n points: rows x, y, z and rest arc
+/// length, padded_points(n) floats each. Row entries past n are read but never used.
+constexpr int chain_stage_floats(int n) { return 4 * padded_points(n); }
+
+/// Curves a ChainFn runs side by side.
+constexpr int kChainLanes = 8;
+
+/// One curve of a follow-the-leader batch.
+struct ChainLane {
+  /// The displaced points and arc lengths (chain_stage_floats layout).
+  const float* stage = nullptr;
+  int n = 0;
+  /// x, y, z interleaved, n points: the preserved points.
+  float* out = nullptr;
+};
+
+/// Places point j of lane `lane` when its direction has zero length: `point` holds the previous
+/// preserved point on entry and receives the new one.
+using ChainFallback = void (*)(void* context, int lane, int j, float* point);
+
+/// Up to kChainLanes curves whose lengths are preserved together (SPEC §5, step 2).
+struct ChainBatch {
+  ChainLane lanes[kChainLanes];
+  int count = 0;
+  ChainFallback fallback = nullptr;
+  void* context = nullptr;
+  /// Whether to measure the worst relative segment length error of the placed points.
+  bool stats = false;
+};
 
 /// Blends curve c's guides at its points and writes its displaced points to c.out; the sums
 /// (blended position, rotation and, with motion, the blended guide motion) stay in `work`.
@@ -72,10 +106,16 @@ using BlendFn = void (*)(const Guides&, const Curve&, float* work, bool rotation
 using TransportFn = void (*)(const float* work, int n, const float* out, bool swing, float* velocity,
                              float* acceleration);
 
+/// Follow-the-leader from each lane's root: p_j = p_{j-1} + l_j (x_j - p_{j-1}) / |x_j - p_{j-1}|,
+/// x the staged points, l the rest segment lengths; writes every lane's points (the root as
+/// staged) and returns the worst |segment| / l - 1 over segments with l > 0 (0 without stats).
+using ChainFn = float (*)(const ChainBatch& batch);
+
 /// One compiled copy of the kernel.
 struct Kernel {
   BlendFn blend = nullptr;
   TransportFn transport = nullptr;
+  ChainFn chain = nullptr;
   const char* name = "";
 };
 

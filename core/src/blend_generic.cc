@@ -12,7 +12,7 @@ namespace {
 }  // namespace
 
 const Kernel& generic_kernel() {
-  static const Kernel k{&blend_displace_variant<F1>, &transport_variant<F1>, "generic"};
+  static const Kernel k{&blend_displace_variant<F1>, &transport_variant<F1>, &chain_variant<F1>, "generic"};
   return k;
 }
 

@@ -134,6 +134,58 @@ inline void load_xyz(const float* p, int first, int count, F8& x, F8& y, F8& z) 
   y = {_mm256_i32gather_ps(p + 1, index, 4)};
   z = {_mm256_i32gather_ps(p + 2, index, 4)};
 }
+/// Transposes eight rows of eight floats in place.
+inline void transpose8(__m256* r) {
+  const __m256 a0 = _mm256_unpacklo_ps(r[0], r[1]), a1 = _mm256_unpackhi_ps(r[0], r[1]);
+  const __m256 a2 = _mm256_unpacklo_ps(r[2], r[3]), a3 = _mm256_unpackhi_ps(r[2], r[3]);
+  const __m256 a4 = _mm256_unpacklo_ps(r[4], r[5]), a5 = _mm256_unpackhi_ps(r[4], r[5]);
+  const __m256 a6 = _mm256_unpacklo_ps(r[6], r[7]), a7 = _mm256_unpackhi_ps(r[6], r[7]);
+  const __m256 b0 = _mm256_shuffle_ps(a0, a2, _MM_SHUFFLE(1, 0, 1, 0));
+  const __m256 b1 = _mm256_shuffle_ps(a0, a2, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m256 b2 = _mm256_shuffle_ps(a1, a3, _MM_SHUFFLE(1, 0, 1, 0));
+  const __m256 b3 = _mm256_shuffle_ps(a1, a3, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m256 b4 = _mm256_shuffle_ps(a4, a6, _MM_SHUFFLE(1, 0, 1, 0));
+  const __m256 b5 = _mm256_shuffle_ps(a4, a6, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m256 b6 = _mm256_shuffle_ps(a5, a7, _MM_SHUFFLE(1, 0, 1, 0));
+  const __m256 b7 = _mm256_shuffle_ps(a5, a7, _MM_SHUFFLE(3, 2, 3, 2));
+  r[0] = _mm256_permute2f128_ps(b0, b4, 0x20);
+  r[1] = _mm256_permute2f128_ps(b1, b5, 0x20);
+  r[2] = _mm256_permute2f128_ps(b2, b6, 0x20);
+  r[3] = _mm256_permute2f128_ps(b3, b7, 0x20);
+  r[4] = _mm256_permute2f128_ps(b0, b4, 0x31);
+  r[5] = _mm256_permute2f128_ps(b1, b5, 0x31);
+  r[6] = _mm256_permute2f128_ps(b2, b6, 0x31);
+  r[7] = _mm256_permute2f128_ps(b3, b7, 0x31);
+}
+/// Writes eight points' x, y, z lanes as 24 interleaved floats.
+inline void store_xyz8(float* p, __m256 x, __m256 y, __m256 z) {
+  // Per 128-bit half (points 0-3 and 4-7): x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3.
+  const __m256 xy = _mm256_unpacklo_ps(x, y), xy_hi = _mm256_unpackhi_ps(x, y);
+  const __m256 yz = _mm256_unpacklo_ps(y, z), yz_hi = _mm256_unpackhi_ps(y, z);
+  const __m256 zx = _mm256_unpacklo_ps(z, x), zx_hi = _mm256_unpackhi_ps(z, x);
+  const __m256 r0 = _mm256_shuffle_ps(xy, zx, _MM_SHUFFLE(3, 0, 1, 0));
+  const __m256 r1 = _mm256_shuffle_ps(yz, xy_hi, _MM_SHUFFLE(1, 0, 3, 2));
+  const __m256 r2 = _mm256_shuffle_ps(zx_hi, yz_hi, _MM_SHUFFLE(3, 2, 3, 0));
+  _mm256_storeu_ps(p, _mm256_permute2f128_ps(r0, r1, 0x20));
+  _mm256_storeu_ps(p + 8, _mm256_permute2f128_ps(r2, r0, 0x30));
+  _mm256_storeu_ps(p + 16, _mm256_permute2f128_ps(r1, r2, 0x31));
+}
+/// Writes x, y, z lanes to consecutive 3-float elements from `first` (count of them).
+inline void store_xyz(float* p, int first, int count, F8 x, F8 y, F8 z) {
+  if (count == 8) {
+    store_xyz8(p + 3 * first, x.v, y.v, z.v);
+    return;
+  }
+  alignas(32) float xs[8], ys[8], zs[8];
+  _mm256_store_ps(xs, x.v);
+  _mm256_store_ps(ys, y.v);
+  _mm256_store_ps(zs, z.v);
+  for (int l = 0; l < count; ++l) {
+    p[3 * (first + l)] = xs[l];
+    p[3 * (first + l) + 1] = ys[l];
+    p[3 * (first + l) + 2] = zs[l];
+  }
+}
 #endif
 
 template <typename F>
@@ -147,19 +199,11 @@ constexpr int kMotionFloats = 12;
 /// The structure-of-arrays sums of one curve in the workspace, `stride` floats apart.
 enum Sum { kSumX, kSumY, kSumZ, kRotX, kRotY, kRotZ, kRotW, kRefX, kRefY, kRefZ, kRefW, kArc, kMotion0, kSums = kMotion0 + 12 };
 
-/// Writes x, y, z lanes to consecutive 3-float elements from `first` (count of them).
-template <typename F>
-void store_xyz(float* p, int first, int count, F x, F y, F z) {
-  constexpr int L = lanes_of<F>;
-  alignas(32) float xs[L], ys[L], zs[L];
-  store(xs, x);
-  store(ys, y);
-  store(zs, z);
-  for (int l = 0; l < count; ++l) {
-    p[3 * (first + l)] = xs[l];
-    p[3 * (first + l) + 1] = ys[l];
-    p[3 * (first + l) + 2] = zs[l];
-  }
+inline void store_xyz(float* p, int first, int count, F1 x, F1 y, F1 z) {
+  if (count == 0) return;
+  p[3 * first] = x.v;
+  p[3 * first + 1] = y.v;
+  p[3 * first + 2] = z.v;
 }
 
 /// σ of an extension at arc lengths e >= 0 past the tip: hair::extension_sigma per lane.
@@ -216,7 +260,10 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
     if (kRotation) clear(kRotX, 4);
     if (kMotion) clear(kMotion0, kMotionFloats);
   }
-  for (int j = 0; j < stride; ++j) sums[kArc][j] = c.arc[j < n ? j : n - 1];
+  // The arc lengths: a row of the sums, or of the stage when the chain reads them next.
+  const int stage_stride = hair::blend::padded_points(n);
+  float* const arc_row = c.stage != nullptr ? c.stage + 3 * stage_stride : sums[kArc];
+  for (int j = 0; j < stride; ++j) arc_row[j] = c.arc[j < n ? j : n - 1];
 
   alignas(32) int index[L];
   for (int i = 0; i < c.k; ++i) {
@@ -239,7 +286,7 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
     const I last_index = splat_int(last, F{});
     const I one_index = splat_int(1, F{});
     for (int j = 0; j < stride; j += L) {
-      const F u = load(sums[kArc] + j, F{}) * inv_length;
+      const F u = load(arc_row + j, F{}) * inv_length;
       F px = zero, py = zero, pz = zero, qx = zero, qy = zero, qz = zero, qw = zero, qs = one;
       F m[kMotionFloats];
       for (F& v : m) v = zero;
@@ -395,7 +442,13 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
       dy = (oy + w * ty) + (vz * tx - vx * tz);
       dz = (oz + w * tz) + (vx * ty - vy * tx);
     }
-    store_xyz(c.out, j, count, sx + dx, sy + dy, sz + dz);
+    if (c.stage != nullptr) {
+      store(c.stage + j, sx + dx);
+      store(c.stage + stage_stride + j, sy + dy);
+      store(c.stage + 2 * stage_stride + j, sz + dz);
+    } else {
+      store_xyz(c.out, j, count, sx + dx, sy + dy, sz + dz);
+    }
     if (c.blend != nullptr) store_xyz(c.blend, j, count, sx, sy, sz);
   }
 }
@@ -439,6 +492,178 @@ void transport_lanes(const float* work, int n, const float* out, float* velocity
       store_xyz(acceleration, j, count, (ax + ex) + fx, (ay + ey) + fy, (az + ez) + fz);
     }
   }
+}
+
+/// max as maxps computes it (the second operand when unordered), for the chain's statistics.
+inline float max_of(float a, float b) { return a > b ? a : b; }
+
+/// Follow-the-leader (ChainFn) with one float per lane: the curves one after another, each
+/// point with the same operations as the eight-lane version below.
+inline float chain_curves(const hair::blend::ChainBatch& b, F1) {
+  float worst = 0.0f;
+  for (int lane = 0; lane < b.count; ++lane) {
+    const hair::blend::ChainLane& c = b.lanes[lane];
+    const int n = c.n;
+    if (n == 0) continue;
+    const int stride = hair::blend::padded_points(n);
+    const float* x = c.stage;
+    const float* y = x + stride;
+    const float* z = y + stride;
+    const float* arc = z + stride;
+    float px = x[0], py = y[0], pz = z[0];
+    c.out[0] = px;
+    c.out[1] = py;
+    c.out[2] = pz;
+    for (int j = 1; j < n; ++j) {
+      const float dx = x[j] - px, dy = y[j] - py, dz = z[j] - pz;
+      const float len = __builtin_sqrtf((dx * dx + dy * dy) + dz * dz);
+      const float l = arc[j] - arc[j - 1];
+      const float scale = l / len;
+      const float ox = px, oy = py, oz = pz;
+      px = px + dx * scale;
+      py = py + dy * scale;
+      pz = pz + dz * scale;
+      if (!(len > 0.0f)) {
+        float point[3] = {ox, oy, oz};
+        b.fallback(b.context, lane, j, point);
+        px = point[0];
+        py = point[1];
+        pz = point[2];
+      }
+      c.out[3 * j] = px;
+      c.out[3 * j + 1] = py;
+      c.out[3 * j + 2] = pz;
+      if (b.stats) {
+        const float sx = px - ox, sy = py - oy, sz = pz - oz;
+        const float diff = __builtin_sqrtf((sx * sx + sy * sy) + sz * sz) - l;
+        const float magnitude = max_of(diff, 0.0f - diff);
+        worst = max_of(worst, l > 0.0f ? magnitude / l : 0.0f);
+      }
+    }
+  }
+  return worst;
+}
+
+#if defined(__AVX2__)
+/// Follow-the-leader with the eight curves in the lanes: per block of eight points the staged
+/// rows are transposed so that a step reads one register per coordinate, and the placed points
+/// are transposed back and written eight at a time.
+inline float chain_curves(const hair::blend::ChainBatch& b, F8) {
+  alignas(32) int ns[8];
+  int longest = 0;
+  for (int lane = 0; lane < 8; ++lane) {
+    ns[lane] = lane < b.count ? b.lanes[lane].n : 0;
+    longest = ns[lane] > longest ? ns[lane] : longest;
+  }
+  const __m256i n_lanes = _mm256_load_si256(reinterpret_cast<const __m256i*>(ns));
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256 one = _mm256_set1_ps(1.0f);
+  __m256 px = zero, py = zero, pz = zero, previous_arc = zero, worst = zero;
+  for (int jb = 0; jb < longest; jb += 8) {
+    __m256 xs[8], ys[8], zs[8], arcs[8];
+    for (int lane = 0; lane < 8; ++lane) {
+      if (ns[lane] > jb) {
+        const int stride = hair::blend::padded_points(ns[lane]);
+        const float* row = b.lanes[lane].stage + jb;
+        xs[lane] = _mm256_loadu_ps(row);
+        ys[lane] = _mm256_loadu_ps(row + stride);
+        zs[lane] = _mm256_loadu_ps(row + 2 * stride);
+        arcs[lane] = _mm256_loadu_ps(row + 3 * stride);
+      } else {
+        xs[lane] = ys[lane] = zs[lane] = arcs[lane] = zero;
+      }
+    }
+    transpose8(xs);
+    transpose8(ys);
+    transpose8(zs);
+    transpose8(arcs);
+    __m256 rx[8], ry[8], rz[8];
+    const int steps = longest - jb < 8 ? longest - jb : 8;
+    for (int s = 0; s < 8; ++s) {
+      if (s >= steps) {
+        rx[s] = ry[s] = rz[s] = zero;
+        continue;
+      }
+      const int j = jb + s;
+      const __m256 active = _mm256_castsi256_ps(_mm256_cmpgt_epi32(n_lanes, _mm256_set1_epi32(j)));
+      if (j == 0) {
+        px = _mm256_and_ps(active, xs[0]);
+        py = _mm256_and_ps(active, ys[0]);
+        pz = _mm256_and_ps(active, zs[0]);
+        previous_arc = arcs[0];
+      } else {
+        // A finished lane takes a harmless unit step of length 0.
+        const __m256 bx = _mm256_blendv_ps(_mm256_add_ps(px, one), xs[s], active);
+        const __m256 by = _mm256_blendv_ps(py, ys[s], active);
+        const __m256 bz = _mm256_blendv_ps(pz, zs[s], active);
+        const __m256 l = _mm256_and_ps(active, _mm256_sub_ps(arcs[s], previous_arc));
+        previous_arc = arcs[s];
+        const __m256 dx = _mm256_sub_ps(bx, px), dy = _mm256_sub_ps(by, py), dz = _mm256_sub_ps(bz, pz);
+        const __m256 len = _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz)));
+        const __m256 scale = _mm256_div_ps(l, len);
+        const __m256 ox = px, oy = py, oz = pz;
+        px = _mm256_add_ps(px, _mm256_mul_ps(dx, scale));
+        py = _mm256_add_ps(py, _mm256_mul_ps(dy, scale));
+        pz = _mm256_add_ps(pz, _mm256_mul_ps(dz, scale));
+        const int degenerate = _mm256_movemask_ps(_mm256_andnot_ps(_mm256_cmp_ps(len, zero, _CMP_GT_OQ), active));
+        if (degenerate != 0) {
+          alignas(32) float qx[8], qy[8], qz[8], old_x[8], old_y[8], old_z[8];
+          _mm256_store_ps(qx, px);
+          _mm256_store_ps(qy, py);
+          _mm256_store_ps(qz, pz);
+          _mm256_store_ps(old_x, ox);
+          _mm256_store_ps(old_y, oy);
+          _mm256_store_ps(old_z, oz);
+          for (int lane = 0; lane < 8; ++lane) {
+            if ((degenerate >> lane & 1) == 0) continue;
+            float point[3] = {old_x[lane], old_y[lane], old_z[lane]};
+            b.fallback(b.context, lane, j, point);
+            qx[lane] = point[0];
+            qy[lane] = point[1];
+            qz[lane] = point[2];
+          }
+          px = _mm256_load_ps(qx);
+          py = _mm256_load_ps(qy);
+          pz = _mm256_load_ps(qz);
+        }
+        if (b.stats) {
+          const __m256 sx = _mm256_sub_ps(px, ox), sy = _mm256_sub_ps(py, oy), sz = _mm256_sub_ps(pz, oz);
+          const __m256 placed = _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(sx, sx), _mm256_mul_ps(sy, sy)), _mm256_mul_ps(sz, sz)));
+          const __m256 diff = _mm256_sub_ps(placed, l);
+          const __m256 magnitude = _mm256_max_ps(diff, _mm256_sub_ps(zero, diff));
+          const __m256 error = _mm256_and_ps(_mm256_cmp_ps(l, zero, _CMP_GT_OQ), _mm256_div_ps(magnitude, l));
+          worst = _mm256_max_ps(worst, error);
+        }
+      }
+      rx[s] = px;
+      ry[s] = py;
+      rz[s] = pz;
+    }
+    transpose8(rx);
+    transpose8(ry);
+    transpose8(rz);
+    for (int lane = 0; lane < b.count; ++lane) {
+      const int count = ns[lane] - jb < 8 ? ns[lane] - jb : 8;
+      if (count <= 0) continue;
+      float* out = b.lanes[lane].out + 3 * jb;
+      if (count == 8) {
+        store_xyz8(out, rx[lane], ry[lane], rz[lane]);
+      } else {
+        store_xyz(out, 0, count, F8{rx[lane]}, F8{ry[lane]}, F8{rz[lane]});
+      }
+    }
+  }
+  alignas(32) float w[8];
+  _mm256_store_ps(w, worst);
+  float r = 0.0f;
+  for (const float e : w) r = max_of(r, e);
+  return r;
+}
+#endif
+
+template <typename F>
+float chain_variant(const hair::blend::ChainBatch& b) {
+  return chain_curves(b, F{});
 }
 
 template <typename F>

@@ -10,9 +10,6 @@
 #include <Eigen/Geometry>
 
 #include <tbb/task_arena.h>
-#if defined(__SSE2__)
-#include <xmmintrin.h>
-#endif
 
 #include "blend.h"
 #include "parallel.h"
@@ -129,10 +126,13 @@ struct Scratch {
   std::vector<Vec3f> angular_acceleration;
   /// The blend kernel's sums (blend::workspace_floats).
   std::vector<float> work;
+  /// The displaced points as the follow-the-leader chain reads them (blend::chain_stage_floats).
+  std::vector<float> stage;
 
   void reserve(int n) {
     if (static_cast<int>(blend.size()) >= n) return;
     work.resize(blend::workspace_floats(n));
+    stage.resize(blend::chain_stage_floats(n));
     velocity.resize(n);
     acceleration.resize(n);
     angular_velocity.resize(n);
@@ -152,7 +152,7 @@ Scratch& thread_scratch() {
 }
 
 /// Curves deformed together (see the batch loop in deform_groom).
-constexpr int kBatch = 8;
+constexpr int kBatch = blend::kChainLanes;
 /// How many curves ahead the guides a curve reads are prefetched.
 constexpr int kPrefetchAhead = 8;
 using Lanes = std::array<Scratch, kBatch>;
@@ -389,6 +389,42 @@ void displace_twisted(const Binding& binding, const Params& params, bool swing, 
   }
 }
 
+/// What the chain's fallback (a point whose direction has zero length) reads.
+struct ChainContext {
+  const blend::ChainBatch* batch;
+  const Lanes* lanes;
+  const int* lane_curve;
+  const Capture* capture;
+  const Binding* binding;
+  const GuideRest* guides;
+  const GuideState* anim;
+};
+
+/// blend::ChainFallback: the segment before preservation, then T_B (SPEC §5, step 2).
+void chain_fallback(void* context, int lane, int j, float* point) {
+  const ChainContext& x = *static_cast<const ChainContext*>(context);
+  const blend::ChainLane& chain = x.batch->lanes[lane];
+  const int stride = blend::padded_points(chain.n);
+  const auto staged = [&](int k) {
+    return Vec3f(chain.stage[k], chain.stage[stride + k], chain.stage[2 * stride + k]);
+  };
+  const int c = x.lane_curve[lane];
+  const float* arc = x.binding->arc_lengths(c);
+  const float l = arc[j] - arc[j - 1];
+  Vec3f d = staged(j) - staged(j - 1);
+  float len = d.norm();
+  if (!(len > 0.0f)) {
+    const Scratch& sc = (*x.lanes)[lane];
+    d = sc.has_tangent ? sc.tangent[j] : blended_tangent(*x.capture, *x.binding, *x.guides, *x.anim, c, j);
+    len = d.norm();
+  }
+  const Vec3f previous(point[0], point[1], point[2]);
+  const Vec3f p = len > 0.0f ? Vec3f(previous + d * (l / len)) : previous;
+  point[0] = p.x();
+  point[1] = p.y();
+  point[2] = p.z();
+}
+
 /// Spreads the low 21 bits of x to every third bit (for a 63-bit Morton code).
 std::uint64_t spread_bits(std::uint64_t x) {
   x &= 0x1fffff;
@@ -566,7 +602,6 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
         int lane_curve[kBatch];
         const Binding::Visit* lane_visit[kBatch];
         int lanes_used = 0;
-        int longest = 0;
         for (int visit = batch; visit < batch_end; ++visit) {
           const Binding::Visit& v = binding.visits[visit];
           const int c = v.curve;
@@ -582,10 +617,11 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           Scratch& s = lanes[lanes_used];
           lane_visit[lanes_used] = &v;
           lane_curve[lanes_used++] = c;
-          longest = std::max(longest, n);
           s.reserve(n);
-          // With length preservation the displaced points are the chain's input, kept in the
-          // scratch; the chain writes the output.
+          // With length preservation the displaced points are the chain's input, staged in the
+          // scratch (structure of arrays); the chain writes the output.
+          const int stride = blend::padded_points(n);
+          float* stage = s.stage.data();
           Vec3f* displaced = preserve ? s.before.data() : out;
           if (packed_path) {
             s.has_tangent = false;
@@ -599,20 +635,37 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               prefetch_lines(binding.offset.data() + ahead.first, binding.offset.data() + ahead.first + ahead.points);
               prefetch_lines(binding.arc_length.data() + ahead.first, binding.arc_length.data() + ahead.first + ahead.points);
             }
-            blend::Curve k = kernel_curve(binding, v, binding.offset.data() + v.first, displaced,
+            blend::Curve k = kernel_curve(binding, v, binding.offset.data() + v.first, out,
                                           blend_wanted ? s.blend.data() : nullptr);
+            if (preserve) k.stage = stage;
             run_kernel.blend(kernel_anim, k, s.work.data(), swing, motion != nullptr);
           } else {
             // Twist: the general reading (tangents, twist values), then the displacement.
             blend_curve(capture, binding, guides, anim, params, c, pts, s, swing || motion != nullptr, motion);
             displace_twisted(binding, params, swing, c, pts, s, displaced);
+            if (preserve) {
+              const float* arc = binding.arc_lengths(c);
+              for (int j = 0; j < n; ++j) {
+                stage[j] = displaced[j].x();
+                stage[stride + j] = displaced[j].y();
+                stage[2 * stride + j] = displaced[j].z();
+                stage[3 * stride + j] = arc[j];
+              }
+            }
           }
-          if (!root_targets.empty()) {
-            const Vec3f shift = root_targets[c] - displaced[0];
-            for (int j = 0; j < n; ++j) displaced[j] += shift;
+          if (!root_targets.empty() && n > 0) {
+            if (preserve) {
+              const Vec3f shift = root_targets[c] - Vec3f(stage[0], stage[stride], stage[2 * stride]);
+              for (int j = 0; j < n; ++j) {
+                stage[j] += shift.x();
+                stage[stride + j] += shift.y();
+                stage[2 * stride + j] += shift.z();
+              }
+            } else {
+              const Vec3f shift = root_targets[c] - displaced[0];
+              for (int j = 0; j < n; ++j) displaced[j] += shift;
+            }
           }
-          // The chain below starts at the root as displaced.
-          if (preserve && n > 0) out[0] = displaced[0];
         }
         IndexRange lane_pts[kBatch];
         const float* lane_arc[kBatch];
@@ -622,118 +675,19 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           lane_arc[lane] = lane < lanes_used ? binding.arc_length.data() + lane_visit[lane]->first : nullptr;
         }
         if (preserve) {
-          // Follow-the-leader from the root, all lanes in lock step: the previous points stay
-          // in registers, four lanes per SSE operation (a dependent square root and division
-          // per point and lane).
-          alignas(16) float px[kBatch], py[kBatch], pz[kBatch];
-          alignas(16) float bx[kBatch], by[kBatch], bz[kBatch], rest_l[kBatch], length[kBatch];
-          alignas(16) float ox[kBatch], oy[kBatch], oz[kBatch];
-#if defined(__SSE2__)
-          __m128 worst = _mm_setzero_ps();
-#else
-          float worst[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-#endif
-          for (int lane = 0; lane < kBatch; ++lane) {
-            const Vec3f p0 = lane < lanes_used ? lanes[lane].before[0] : Vec3f::Zero();
-            px[lane] = p0.x();
-            py[lane] = p0.y();
-            pz[lane] = p0.z();
+          // Follow-the-leader from the root, the batch's curves side by side in the kernel's
+          // lanes (a dependent square root and division per point and lane).
+          blend::ChainBatch chain;
+          chain.count = lanes_used;
+          for (int lane = 0; lane < lanes_used; ++lane) {
+            chain.lanes[lane] = {lanes[lane].stage.data(), lane_pts[lane].size,
+                                 (r_positions.data() + lane_pts[lane].start)->data()};
           }
-          for (int j = 1; j < longest; ++j) {
-            for (int lane = 0; lane < kBatch; ++lane) {
-              const IndexRange& pts = lane_pts[lane];
-              if (j < pts.size) {
-                const Vec3f& b = lanes[lane].before[j];
-                bx[lane] = b.x();
-                by[lane] = b.y();
-                bz[lane] = b.z();
-                rest_l[lane] = lane_arc[lane][j] - lane_arc[lane][j - 1];
-              } else {  // a finished or unused lane: computes a harmless unit step
-                bx[lane] = px[lane] + 1.0f;
-                by[lane] = py[lane];
-                bz[lane] = pz[lane];
-                rest_l[lane] = 0.0f;
-              }
-            }
-            std::copy_n(px, kBatch, ox);
-            std::copy_n(py, kBatch, oy);
-            std::copy_n(pz, kBatch, oz);
-#if defined(__SSE2__)
-            for (int g = 0; g < kBatch; g += 4) {
-              const __m128 dx = _mm_sub_ps(_mm_load_ps(bx + g), _mm_load_ps(px + g));
-              const __m128 dy = _mm_sub_ps(_mm_load_ps(by + g), _mm_load_ps(py + g));
-              const __m128 dz = _mm_sub_ps(_mm_load_ps(bz + g), _mm_load_ps(pz + g));
-              const __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz)));
-              const __m128 scale = _mm_div_ps(_mm_load_ps(rest_l + g), len);
-              _mm_store_ps(length + g, len);
-              _mm_store_ps(px + g, _mm_add_ps(_mm_load_ps(px + g), _mm_mul_ps(dx, scale)));
-              _mm_store_ps(py + g, _mm_add_ps(_mm_load_ps(py + g), _mm_mul_ps(dy, scale)));
-              _mm_store_ps(pz + g, _mm_add_ps(_mm_load_ps(pz + g), _mm_mul_ps(dz, scale)));
-            }
-#else
-            for (int lane = 0; lane < kBatch; ++lane) {
-              const float dx = bx[lane] - px[lane], dy = by[lane] - py[lane], dz = bz[lane] - pz[lane];
-              const float len = std::sqrt((dx * dx + dy * dy) + dz * dz);
-              const float scale = rest_l[lane] / len;
-              length[lane] = len;
-              px[lane] += dx * scale;
-              py[lane] += dy * scale;
-              pz[lane] += dz * scale;
-            }
-#endif
-            for (int lane = 0; lane < lanes_used; ++lane) {
-              const IndexRange& pts = lane_pts[lane];
-              if (j >= pts.size) continue;
-              Vec3f* out = r_positions.data() + pts.start;
-              if (!(length[lane] > 0.0f)) {
-                // Fall back to the segment before preservation, then to T_B.
-                const Scratch& sc = lanes[lane];
-                const float l = rest_l[lane];
-                Vec3f d = sc.before[j] - sc.before[j - 1];
-                float len = d.norm();
-                if (!(len > 0.0f)) {
-                  d = sc.has_tangent ? sc.tangent[j] : blended_tangent(capture, binding, guides, anim, lane_curve[lane], j);
-                  len = d.norm();
-                }
-                const Vec3f p = len > 0.0f ? Vec3f(out[j - 1] + d * (l / len)) : out[j - 1];
-                px[lane] = p.x();
-                py[lane] = p.y();
-                pz[lane] = p.z();
-              }
-              out[j] = Vec3f(px[lane], py[lane], pz[lane]);
-            }
-            if (stats_in_chain) {
-              // |segment| / rest length - 1 of what was just placed (lanes with l = 0 masked).
-#if defined(__SSE2__)
-              for (int g = 0; g < kBatch; g += 4) {
-                const __m128 sx = _mm_sub_ps(_mm_load_ps(px + g), _mm_load_ps(ox + g));
-                const __m128 sy = _mm_sub_ps(_mm_load_ps(py + g), _mm_load_ps(oy + g));
-                const __m128 sz = _mm_sub_ps(_mm_load_ps(pz + g), _mm_load_ps(oz + g));
-                const __m128 l = _mm_load_ps(rest_l + g);
-                const __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(sx, sx), _mm_mul_ps(sy, sy)), _mm_mul_ps(sz, sz)));
-                const __m128 diff = _mm_sub_ps(len, l);
-                const __m128 magnitude = _mm_max_ps(diff, _mm_sub_ps(_mm_setzero_ps(), diff));
-                const __m128 error = _mm_and_ps(_mm_cmpgt_ps(l, _mm_setzero_ps()), _mm_div_ps(magnitude, l));
-                worst = _mm_max_ps(worst, error);
-              }
-#else
-              for (int lane = 0; lane < kBatch; ++lane) {
-                const float sx = px[lane] - ox[lane], sy = py[lane] - oy[lane], sz = pz[lane] - oz[lane];
-                const float l = rest_l[lane];
-                if (l > 0.0f) worst[lane % 4] = std::max(worst[lane % 4], std::abs(std::sqrt((sx * sx + sy * sy) + sz * sz) - l) / l);
-              }
-#endif
-            }
-          }
-          if (stats_in_chain) {
-            alignas(16) float w4[4];
-#if defined(__SSE2__)
-            _mm_store_ps(w4, worst);
-#else
-            std::copy_n(worst, 4, w4);
-#endif
-            for (const float e : w4) max_segment_error = std::max(max_segment_error, e);
-          }
+          const ChainContext context{&chain, &lanes, lane_curve, &capture, &binding, &guides, &anim};
+          chain.fallback = &chain_fallback;
+          chain.context = const_cast<ChainContext*>(&context);
+          chain.stats = stats_in_chain;
+          max_segment_error = std::max(max_segment_error, run_kernel.chain(chain));
         }
         for (int lane = 0; lane < lanes_used; ++lane) {
           const IndexRange pts = lane_pts[lane];

@@ -218,6 +218,55 @@ TEST(Deform, SlideAndTranslateHoldEveryRestSegmentLength) {
   }
 }
 
+// A root repeated at rest is a first segment of length 0 whose direction is zero after the
+// deform too: the chain falls back (to the segment before preservation, then T_B) instead of
+// dividing 0 by 0, in both compiled kernels and to the same bits.
+TEST(Deform, ARepeatedRootStaysARepeatedRootUnderLengthPreservation) {
+  CurveSet groom = test::patch_groom(6, 400, 24, 4.0f, 103);
+  int repeated = 0;
+  for (int c = 0; c < groom.curves_num(); c += 7) {
+    const int j = groom.points(c).start + 1;
+    groom.positions_for_write()[j] = groom.positions()[j - 1];
+    ++repeated;
+  }
+  for (const DeformMode mode : {DeformMode::Translate, DeformMode::SwingSlide}) {
+    Params p;
+    p.mode = mode;
+    const Rig rig(test::patch_guides(6, 16, 4.0f, 3), groom, p);
+    const CurveSet anim = bent(rig.guides, 0.8f);
+    std::vector<std::vector<Vec3f>> runs;
+    for (const char* kernel : {"generic", "avx2"}) {
+      if (!use_blend_kernel(kernel)) continue;
+      DeformStats stats;
+      runs.push_back(rig.deform(anim, &stats));
+      EXPECT_LT(stats.max_segment_error, 1e-4) << kernel;
+    }
+    use_blend_kernel("auto");
+    ASSERT_FALSE(runs.empty());
+    const auto& out = runs.front();
+    const auto rest = groom.positions();
+    int checked = 0;
+    for (int c = 0; c < groom.curves_num(); ++c) {
+      const IndexRange pts = groom.points(c);
+      for (int j = pts.start; j < pts.one_after_last(); ++j) {
+        ASSERT_TRUE(out[j].allFinite()) << int(mode) << " curve " << c << " point " << j - pts.start;
+        if (j == pts.start) continue;
+        const float l = (rest[j] - rest[j - 1]).norm();
+        if (l == 0.0f) {
+          EXPECT_EQ(out[j], out[j - 1]) << int(mode) << " curve " << c;
+          ++checked;
+        } else {
+          EXPECT_NEAR((out[j] - out[j - 1]).norm(), l, 1e-4 * l) << int(mode) << " curve " << c;
+        }
+      }
+    }
+    EXPECT_EQ(checked, repeated);
+    for (const auto& other : runs) {
+      EXPECT_EQ(std::memcmp(other.data(), out.data(), out.size() * sizeof(Vec3f)), 0) << int(mode);
+    }
+  }
+}
+
 TEST(Deform, ACurveThatIsAGuideFollowsItExactly) {
   Params p;
   p.mode = DeformMode::SwingPinned;
