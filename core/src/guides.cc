@@ -392,10 +392,12 @@ void check_guides_anim(const CurveSet& guides_rest, const CurveSet& guides_anim)
   }
 }
 
-void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> positions,
-                          std::span<const Quatf> orient, std::span<const float> twist,
-                          const Params& params, GuideState& r_state,
-                          std::vector<std::string>* r_warnings) {
+namespace {
+
+/// prepare_guides_state, or without what only positions past the tips need (frames_only).
+void prepare_state(const GuideRest& rest, std::span<const Vec3d> positions, std::span<const Quatf> orient,
+                   std::span<const float> twist, const Params& params, bool frames_only, GuideState& r_state,
+                   std::vector<std::string>* r_warnings) {
   const int guides_num = rest.guides_num();
   const std::size_t points_num = rest.u.size();
   HAIR_CHECK_EQ(positions.size(), points_num);
@@ -511,11 +513,13 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> position
         }
       }
       for (int j = 0; j < pts.size; ++j) r_state.tangents[pts.start + j] = t[j].cast<float>();
+      if (frames_only) continue;
       tables[g].clear();
       fit_extension(p, arc, length, rest.max_u[g], params.extrapolation, r_state.extensions[g],
                     tables[g]);
     }
   });
+  if (frames_only) return;
   fill_rotation_dots(rest, r_state);
   pack_guide_state(rest.u, r_state);
   r_state.sigma_table.clear();
@@ -535,6 +539,21 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> position
                             "roots) use the identity root rotation: " + id_list(flat));
     }
   }
+}
+
+}  // namespace
+
+void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> positions,
+                          std::span<const Quatf> orient, std::span<const float> twist,
+                          const Params& params, GuideState& r_state,
+                          std::vector<std::string>* r_warnings) {
+  prepare_state(rest, positions, orient, twist, params, false, r_state, r_warnings);
+}
+
+void prepare_guide_frames(const GuideRest& rest, std::span<const Vec3d> positions,
+                          std::span<const Quatf> orient, std::span<const float> twist,
+                          const Params& params, GuideState& r_state) {
+  prepare_state(rest, positions, orient, twist, params, true, r_state, nullptr);
 }
 
 void prepare_guides_anim(const GuideRest& rest, const CurveSet& guides_anim, const Params& params,

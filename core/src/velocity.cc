@@ -56,7 +56,8 @@ void compute_guide_motion(const GuideRest& rest, const CurveSet& guides_anim,
   const double h = 1.0 / params.fps;
   const auto p = guides_anim.positions();
 
-  // Neighbouring states by the same frame code as the positions (orient and twist as now).
+  // Neighbouring frames by the same code as the positions (orient and twist as now); only
+  // their rotations are read.
   std::vector<Quatf>& orient = ws.orient;
   orient.clear();
   if (!rest.orient.empty()) {
@@ -70,13 +71,13 @@ void compute_guide_motion(const GuideRest& rest, const CurveSet& guides_anim,
     ws.positions[i] = p[i].cast<double>() - h * m.velocity[i].cast<double>();
     if (centred) ws.positions[i] += 0.5 * h * h * m.acceleration[i].cast<double>();
   }
-  prepare_guides_state(rest, ws.positions, orient, anim.twist, params, ws.minus);
+  prepare_guide_frames(rest, ws.positions, orient, anim.twist, params, ws.minus);
   if (centred) {
     for (int i = 0; i < points; ++i) {
       ws.positions[i] = p[i].cast<double>() + h * m.velocity[i].cast<double>() +
                         0.5 * h * h * m.acceleration[i].cast<double>();
     }
-    prepare_guides_state(rest, ws.positions, orient, anim.twist, params, ws.plus);
+    prepare_guide_frames(rest, ws.positions, orient, anim.twist, params, ws.plus);
   }
 
   std::vector<float>& twist_rate = ws.twist_rate;

@@ -126,6 +126,13 @@ void prepare_guides_state(const GuideRest& rest, std::span<const Vec3d> position
                           const Params& params, GuideState& r_state,
                           std::vector<std::string>* r_warnings = nullptr);
 
+/// The frames part of prepare_guides_state alone: positions, tangents and rotations; the
+/// extensions past the tips, their tables and the kernel's packed points are left as they
+/// were. For the velocity pass, which reads only the rotations of its neighbouring states.
+void prepare_guide_frames(const GuideRest& rest, std::span<const Vec3d> positions,
+                          std::span<const Quatf> orient, std::span<const float> twist,
+                          const Params& params, GuideState& r_state);
+
 /// Fills GuideState::points4 from the positions and the rest parameters `u` (GuideRest's).
 void pack_guide_state(std::span<const float> u, GuideState& state);
 
