@@ -196,8 +196,59 @@ using MaskOf = decltype(less(F{}, F{}));
 /// Floats per point of GuideMotion::packed (three 4-wide vectors).
 constexpr int kMotionFloats = 12;
 
-/// The structure-of-arrays sums of one curve in the workspace, `stride` floats apart.
+/// The structure-of-arrays sums of one curve in the workspace, `stride` floats apart. From
+/// kMotion0 on, the blended motion is held point by point instead: 12 floats per point, in
+/// the order of GuideMotion::packed (v, a, w, alpha).
 enum Sum { kSumX, kSumY, kSumZ, kRotX, kRotY, kRotZ, kRotW, kRefX, kRefY, kRefZ, kRefW, kArc, kMotion0, kSums = kMotion0 + 12 };
+
+// The motion of one point and guide, 12 floats at a time (a point's record is too wide for the
+// lanes to gather it cheaply; read whole, it needs no shuffles). acc = (first ? 0 : acc) + w m
+// with m = a + f (b - a) between the segment's two records, or m = t0 + dx t1 + dy t2 + dz t3
+// carried from the tip: per float the same operations in every lane type.
+
+inline void motion_lerp(float* acc, const float* a, float f, float w, bool first, F1) {
+  for (int v = 0; v < kMotionFloats; ++v) {
+    const float m = a[v] + f * (a[kMotionFloats + v] - a[v]);
+    acc[v] = (first ? 0.0f : acc[v]) + w * m;
+  }
+}
+
+inline void motion_carry(float* acc, const float* t, float dx, float dy, float dz, float w, bool first, F1) {
+  for (int v = 0; v < kMotionFloats; ++v) {
+    const float m = ((t[v] + dx * t[12 + v]) + dy * t[24 + v]) + dz * t[36 + v];
+    acc[v] = (first ? 0.0f : acc[v]) + w * m;
+  }
+}
+
+#if defined(__AVX2__)
+inline void motion_lerp(float* acc, const float* a, float f, float w, bool first, F8) {
+  const __m256 f8 = _mm256_set1_ps(f), w8 = _mm256_set1_ps(w);
+  const __m128 f4 = _mm_set1_ps(f), w4 = _mm_set1_ps(w);
+  const __m256 a0 = _mm256_loadu_ps(a), b0 = _mm256_loadu_ps(a + kMotionFloats);
+  const __m128 a1 = _mm_loadu_ps(a + 8), b1 = _mm_loadu_ps(a + kMotionFloats + 8);
+  const __m256 m0 = _mm256_add_ps(a0, _mm256_mul_ps(f8, _mm256_sub_ps(b0, a0)));
+  const __m128 m1 = _mm_add_ps(a1, _mm_mul_ps(f4, _mm_sub_ps(b1, a1)));
+  const __m256 s0 = first ? _mm256_setzero_ps() : _mm256_loadu_ps(acc);
+  const __m128 s1 = first ? _mm_setzero_ps() : _mm_loadu_ps(acc + 8);
+  _mm256_storeu_ps(acc, _mm256_add_ps(s0, _mm256_mul_ps(w8, m0)));
+  _mm_storeu_ps(acc + 8, _mm_add_ps(s1, _mm_mul_ps(w4, m1)));
+}
+
+inline void motion_carry(float* acc, const float* t, float dx, float dy, float dz, float w, bool first, F8) {
+  const __m256 x8 = _mm256_set1_ps(dx), y8 = _mm256_set1_ps(dy), z8 = _mm256_set1_ps(dz), w8 = _mm256_set1_ps(w);
+  const __m128 x4 = _mm_set1_ps(dx), y4 = _mm_set1_ps(dy), z4 = _mm_set1_ps(dz), w4 = _mm_set1_ps(w);
+  const __m256 m0 = _mm256_add_ps(
+      _mm256_add_ps(_mm256_add_ps(_mm256_loadu_ps(t), _mm256_mul_ps(x8, _mm256_loadu_ps(t + 12))), _mm256_mul_ps(y8, _mm256_loadu_ps(t + 24))),
+      _mm256_mul_ps(z8, _mm256_loadu_ps(t + 36)));
+  const __m128 m1 = _mm_add_ps(
+      _mm_add_ps(_mm_add_ps(_mm_loadu_ps(t + 8), _mm_mul_ps(x4, _mm_loadu_ps(t + 20))), _mm_mul_ps(y4, _mm_loadu_ps(t + 32))),
+      _mm_mul_ps(z4, _mm_loadu_ps(t + 44)));
+  const __m256 s0 = first ? _mm256_setzero_ps() : _mm256_loadu_ps(acc);
+  const __m128 s1 = first ? _mm_setzero_ps() : _mm_loadu_ps(acc + 8);
+  _mm256_storeu_ps(acc, _mm256_add_ps(s0, _mm256_mul_ps(w8, m0)));
+  _mm_storeu_ps(acc + 8, _mm_add_ps(s1, _mm_mul_ps(w4, m1)));
+}
+#endif
 
 inline void store_xyz(float* p, int first, int count, F1 x, F1 y, F1 z) {
   if (count == 0) return;
@@ -248,6 +299,7 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
   const int stride = (n + L - 1) / L * L;
   float* sums[kSums];
   for (int k = 0; k < kSums; ++k) sums[k] = work + k * stride;
+  float* const motion_sums = work + kMotion0 * stride;
   const auto clear = [&](int first, int count) {
     for (int k = first; k < first + count; ++k) {
       for (int j = 0; j < stride; ++j) sums[k][j] = 0.0f;
@@ -288,8 +340,8 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
     for (int j = 0; j < stride; j += L) {
       const F u = load(arc_row + j, F{}) * inv_length;
       F px = zero, py = zero, pz = zero, qx = zero, qy = zero, qz = zero, qw = zero, qs = one;
-      F m[kMotionFloats];
-      for (F& v : m) v = zero;
+      // Per lane for the motion: the fraction along the segment, the offset from the tip.
+      alignas(32) float lane_f[L], lane_dx[L], lane_dy[L], lane_dz[L];
       int tip_lanes = (1 << L) - 1;
       if (last > 0) {
         // The segment: from the table, one step at most; a guide flagged to walk goes forward
@@ -338,15 +390,7 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         if constexpr (kMotion) {
           // Motion records are 12 floats: a * 12 = a * 4 * 3.
           store_int(index, (a4 + a4) + a4);
-          for (int v = 0; v < 3; ++v) {
-            F b0, b1, b2, b3;
-            load4(motion + 4 * v, index, m[4 * v], m[4 * v + 1], m[4 * v + 2], m[4 * v + 3]);
-            load4(motion + kMotionFloats + 4 * v, index, b0, b1, b2, b3);
-            m[4 * v] = m[4 * v] + f * (b0 - m[4 * v]);
-            m[4 * v + 1] = m[4 * v + 1] + f * (b1 - m[4 * v + 1]);
-            m[4 * v + 2] = m[4 * v + 2] + f * (b2 - m[4 * v + 2]);
-            m[4 * v + 3] = m[4 * v + 3] + f * (b3 - m[4 * v + 3]);
-          }
+          store(lane_f, f);
         }
       }
       if (tip_lanes != 0) {
@@ -377,13 +421,9 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         qw = select(tip, splat(tq[3], F{}), qw);
         qs = select(tip, one, qs);
         if constexpr (kMotion) {
-          const float* tl = g.tip_linear + 48 * gid;
-          const F dx = px - tx, dy = py - ty, dz = pz - tz;
-          for (int v = 0; v < kMotionFloats; ++v) {
-            const F carried = ((splat(tl[v], F{}) + dx * splat(tl[12 + v], F{})) + dy * splat(tl[24 + v], F{})) +
-                              dz * splat(tl[36 + v], F{});
-            m[v] = select(tip, carried, m[v]);
-          }
+          store(lane_dx, px - tx);
+          store(lane_dy, py - ty);
+          store(lane_dz, pz - tz);
         }
       }
       const bool first = i == 0;
@@ -412,8 +452,14 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         accumulate(kRotW, wq * qw);
       }
       if constexpr (kMotion) {
-        for (int v = 0; v < kMotionFloats; ++v) {
-          accumulate(kMotion0 + v, weight * m[v]);
+        const float* tl = g.tip_linear + 48 * gid;
+        for (int l = 0; l < L; ++l) {
+          float* acc = motion_sums + kMotionFloats * (j + l);
+          if ((tip_lanes >> l & 1) != 0) {
+            motion_carry(acc, tl, lane_dx[l], lane_dy[l], lane_dz[l], c.weights[i], first, F{});
+          } else {
+            motion_lerp(acc, motion + index[l], lane_f[l], c.weights[i], first, F{});
+          }
         }
       }
     }
@@ -468,10 +514,16 @@ void transport_lanes(const float* work, int n, const float* out, float* velocity
   constexpr int L = lanes_of<F>;
   const int stride = (n + L - 1) / L * L;
   const auto sum = [&](int k, int j) { return load(work + k * stride + j, F{}); };
+  const float* motion_sums = work + kMotion0 * stride;
+  alignas(32) int index[L];
   for (int j = 0; j < stride; j += L) {
     const int count = n - j < L ? n - j : L;
-    const F vx = sum(kMotion0, j), vy = sum(kMotion0 + 1, j), vz = sum(kMotion0 + 2, j);
-    const F ax = sum(kMotion0 + 3, j), ay = sum(kMotion0 + 4, j), az = sum(kMotion0 + 5, j);
+    // The points' motion records into lanes.
+    for (int l = 0; l < L; ++l) index[l] = kMotionFloats * (j + l);
+    F vx, vy, vz, ax, ay, az, wx, wy, wz, alpha_x, alpha_y, alpha_z;
+    load4(motion_sums, index, vx, vy, vz, ax);
+    load4(motion_sums + 4, index, ay, az, wx, wy);
+    load4(motion_sums + 8, index, wz, alpha_x, alpha_y, alpha_z);
     if constexpr (!kSwing) {
       store_xyz(velocity, j, count, vx, vy, vz);
       if constexpr (kAccel) store_xyz(acceleration, j, count, ax, ay, az);
@@ -481,13 +533,12 @@ void transport_lanes(const float* work, int n, const float* out, float* velocity
     F px, py, pz;
     load_xyz(out, j, count, px, py, pz);
     const F rx = px - sum(kSumX, j), ry = py - sum(kSumY, j), rz = pz - sum(kSumZ, j);
-    const F wx = sum(kMotion0 + 6, j), wy = sum(kMotion0 + 7, j), wz = sum(kMotion0 + 8, j);
     F cx, cy, cz;
     cross_lanes(wx, wy, wz, rx, ry, rz, cx, cy, cz);
     store_xyz(velocity, j, count, vx + cx, vy + cy, vz + cz);
     if constexpr (kAccel) {
       F ex, ey, ez, fx, fy, fz;
-      cross_lanes(sum(kMotion0 + 9, j), sum(kMotion0 + 10, j), sum(kMotion0 + 11, j), rx, ry, rz, ex, ey, ez);
+      cross_lanes(alpha_x, alpha_y, alpha_z, rx, ry, rz, ex, ey, ez);
       cross_lanes(wx, wy, wz, cx, cy, cz, fx, fy, fz);
       store_xyz(acceleration, j, count, (ax + ex) + fx, (ay + ey) + fy, (az + ez) + fz);
     }
