@@ -102,7 +102,8 @@ using BlendFn = void (*)(const Guides&, const Curve&, float* work, bool rotation
 /// The motion of a curve's n points (SPEC §6) from the sums a blend with motion left in `work`
 /// and the final positions `out`: in the swing modes v = v_B + w x r and
 /// a = a_B + alpha x r + w x (w x r) with r = out - blend, else v_B and a_B. `acceleration`
-/// may be null.
+/// may be null. The writes may bypass the caches (they are not read back): call
+/// fence_streamed() before the results are read on another thread.
 using TransportFn = void (*)(const float* work, int n, const float* out, bool swing, float* velocity,
                              float* acceleration);
 
@@ -118,6 +119,9 @@ struct Kernel {
   ChainFn chain = nullptr;
   const char* name = "";
 };
+
+/// Orders the calling thread's cache-bypassing stores before its later stores (an sfence).
+void fence_streamed();
 
 /// One float per lane: runs on any CPU.
 const Kernel& generic_kernel();

@@ -5,6 +5,8 @@
 #if defined(__AVX2__)
 #include <immintrin.h>
 
+#include <cstdint>
+
 namespace hair::blend {
 namespace {
 #include "blend_kernel.h"

@@ -5,11 +5,20 @@
 #include <cstdlib>
 #include <cstring>
 #include <string_view>
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
 
 namespace hair::blend {
 namespace {
 #include "blend_kernel.h"
 }  // namespace
+
+void fence_streamed() {
+#if defined(__SSE__)
+  _mm_sfence();
+#endif
+}
 
 const Kernel& generic_kernel() {
   static const Kernel k{&blend_displace_variant<F1>, &transport_variant<F1>, &chain_variant<F1>, "generic"};

@@ -170,6 +170,26 @@ inline void store_xyz8(float* p, __m256 x, __m256 y, __m256 z) {
   _mm256_storeu_ps(p + 8, _mm256_permute2f128_ps(r2, r0, 0x30));
   _mm256_storeu_ps(p + 16, _mm256_permute2f128_ps(r1, r2, 0x31));
 }
+/// store_xyz8 past the caches (the lines are not read back) where p is 16-byte aligned; the
+/// caller fences (hair::blend::TransportFn's contract).
+inline void stream_xyz8(float* p, __m256 x, __m256 y, __m256 z) {
+  if ((reinterpret_cast<std::uintptr_t>(p) & 15) != 0) {
+    store_xyz8(p, x, y, z);
+    return;
+  }
+  const __m256 xy = _mm256_unpacklo_ps(x, y), xy_hi = _mm256_unpackhi_ps(x, y);
+  const __m256 yz = _mm256_unpacklo_ps(y, z), yz_hi = _mm256_unpackhi_ps(y, z);
+  const __m256 zx = _mm256_unpacklo_ps(z, x), zx_hi = _mm256_unpackhi_ps(z, x);
+  const __m256 r0 = _mm256_shuffle_ps(xy, zx, _MM_SHUFFLE(3, 0, 1, 0));
+  const __m256 r1 = _mm256_shuffle_ps(yz, xy_hi, _MM_SHUFFLE(1, 0, 3, 2));
+  const __m256 r2 = _mm256_shuffle_ps(zx_hi, yz_hi, _MM_SHUFFLE(3, 2, 3, 0));
+  _mm_stream_ps(p, _mm256_castps256_ps128(r0));
+  _mm_stream_ps(p + 4, _mm256_castps256_ps128(r1));
+  _mm_stream_ps(p + 8, _mm256_castps256_ps128(r2));
+  _mm_stream_ps(p + 12, _mm256_extractf128_ps(r0, 1));
+  _mm_stream_ps(p + 16, _mm256_extractf128_ps(r1, 1));
+  _mm_stream_ps(p + 20, _mm256_extractf128_ps(r2, 1));
+}
 /// Writes x, y, z lanes to consecutive 3-float elements from `first` (count of them).
 inline void store_xyz(float* p, int first, int count, F8 x, F8 y, F8 z) {
   if (count == 8) {
@@ -184,6 +204,13 @@ inline void store_xyz(float* p, int first, int count, F8 x, F8 y, F8 z) {
     p[3 * (first + l)] = xs[l];
     p[3 * (first + l) + 1] = ys[l];
     p[3 * (first + l) + 2] = zs[l];
+  }
+}
+inline void stream_xyz(float* p, int first, int count, F8 x, F8 y, F8 z) {
+  if (count == 8) {
+    stream_xyz8(p + 3 * first, x.v, y.v, z.v);
+  } else {
+    store_xyz(p, first, count, x, y, z);
   }
 }
 #endif
@@ -256,6 +283,8 @@ inline void store_xyz(float* p, int first, int count, F1 x, F1 y, F1 z) {
   p[3 * first + 1] = y.v;
   p[3 * first + 2] = z.v;
 }
+/// store_xyz for output that is not read back (non-temporal stores where the lane type has them).
+inline void stream_xyz(float* p, int first, int count, F1 x, F1 y, F1 z) { store_xyz(p, first, count, x, y, z); }
 
 /// σ of an extension at arc lengths e >= 0 past the tip: hair::extension_sigma per lane.
 template <typename F>
@@ -525,8 +554,8 @@ void transport_lanes(const float* work, int n, const float* out, float* velocity
     load4(motion_sums + 4, index, ay, az, wx, wy);
     load4(motion_sums + 8, index, wz, alpha_x, alpha_y, alpha_z);
     if constexpr (!kSwing) {
-      store_xyz(velocity, j, count, vx, vy, vz);
-      if constexpr (kAccel) store_xyz(acceleration, j, count, ax, ay, az);
+      stream_xyz(velocity, j, count, vx, vy, vz);
+      if constexpr (kAccel) stream_xyz(acceleration, j, count, ax, ay, az);
       continue;
     }
     // r = out - blend
@@ -535,12 +564,12 @@ void transport_lanes(const float* work, int n, const float* out, float* velocity
     const F rx = px - sum(kSumX, j), ry = py - sum(kSumY, j), rz = pz - sum(kSumZ, j);
     F cx, cy, cz;
     cross_lanes(wx, wy, wz, rx, ry, rz, cx, cy, cz);
-    store_xyz(velocity, j, count, vx + cx, vy + cy, vz + cz);
+    stream_xyz(velocity, j, count, vx + cx, vy + cy, vz + cz);
     if constexpr (kAccel) {
       F ex, ey, ez, fx, fy, fz;
       cross_lanes(alpha_x, alpha_y, alpha_z, rx, ry, rz, ex, ey, ez);
       cross_lanes(wx, wy, wz, cx, cy, cz, fx, fy, fz);
-      store_xyz(acceleration, j, count, (ax + ex) + fx, (ay + ey) + fy, (az + ez) + fz);
+      stream_xyz(acceleration, j, count, (ax + ex) + fx, (ay + ey) + fy, (az + ez) + fz);
     }
   }
 }

@@ -742,6 +742,8 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
       chunk_segment_error[chunk] = max_segment_error;
       chunk_tightening[chunk] = max_move;
     }
+    // The transport's v and accel bypass the caches.
+    if (motion != nullptr) blend::fence_streamed();
   });
   if (r_stats != nullptr) {
     r_stats->max_segment_error = *std::max_element(chunk_segment_error.begin(), chunk_segment_error.end());
