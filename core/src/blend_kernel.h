@@ -361,7 +361,8 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
     const bool walk = g.walk[gid] != 0;
     const float bins = static_cast<float>(g.lut_offsets[gid + 1] - g.lut_offsets[gid]);
     const F inv_length = splat(1.0f / g.length[gid], F{});
-    const F weight = splat(c.weights[i], F{});
+    const float w = c.weights[i];
+    const F weight = splat(w, F{});
     const F top_bin = splat(bins - 1.0f, F{});
     const F scaled_bins = splat(bins, F{});
     const I last_index = splat_int(last, F{});
@@ -481,13 +482,17 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         accumulate(kRotW, wq * qw);
       }
       if constexpr (kMotion) {
-        const float* tl = g.tip_linear + 48 * gid;
-        for (int l = 0; l < L; ++l) {
-          float* acc = motion_sums + kMotionFloats * (j + l);
-          if ((tip_lanes >> l & 1) != 0) {
-            motion_carry(acc, tl, lane_dx[l], lane_dy[l], lane_dz[l], c.weights[i], first, F{});
-          } else {
-            motion_lerp(acc, motion + index[l], lane_f[l], c.weights[i], first, F{});
+        float* acc = motion_sums + kMotionFloats * j;
+        if (tip_lanes == 0) {
+          for (int l = 0; l < L; ++l) motion_lerp(acc + kMotionFloats * l, motion + index[l], lane_f[l], w, first, F{});
+        } else {
+          const float* tl = g.tip_linear + 48 * gid;
+          for (int l = 0; l < L; ++l) {
+            if ((tip_lanes >> l & 1) != 0) {
+              motion_carry(acc + kMotionFloats * l, tl, lane_dx[l], lane_dy[l], lane_dz[l], w, first, F{});
+            } else {
+              motion_lerp(acc + kMotionFloats * l, motion + index[l], lane_f[l], w, first, F{});
+            }
           }
         }
       }
