@@ -6,6 +6,7 @@ Usage: cli_test.py HAIRDEFORM SHARED_DIR
 """
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -251,6 +252,8 @@ class RealScenes(unittest.TestCase):
         if not os.path.isdir(os.path.join(data, "tressfx_" + name)):
             raise AssertionError(f"SHARED TEST DATA MISSING: {data}/tressfx_{name}")
         work = tempfile.mkdtemp(prefix="scene_")
+        # A real scene's output is most of a gigabyte: removed when the test ends, pass or fail.
+        self.addCleanup(shutil.rmtree, work, ignore_errors=True)
         out = os.path.join(work, name)
         r = subprocess.run([HAIRDEFORM, "demo", "--scene", name, "--data", data, "--out", out, *extra],
                            capture_output=True, text=True, timeout=600)
