@@ -157,15 +157,20 @@ inline void transpose8(__m256* r) {
   r[6] = _mm256_permute2f128_ps(b2, b6, 0x31);
   r[7] = _mm256_permute2f128_ps(b3, b7, 0x31);
 }
-/// Writes eight points' x, y, z lanes as 24 interleaved floats.
-inline void store_xyz8(float* p, __m256 x, __m256 y, __m256 z) {
-  // Per 128-bit half (points 0-3 and 4-7): x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3.
+/// Eight points' x, y, z lanes interleaved: per 128-bit half (points 0-3 in the low halves,
+/// 4-7 in the high ones) r0 = x0 y0 z0 x1, r1 = y1 z1 x2 y2, r2 = z2 x3 y3 z3.
+inline void interleave_xyz8(__m256 x, __m256 y, __m256 z, __m256& r0, __m256& r1, __m256& r2) {
   const __m256 xy = _mm256_unpacklo_ps(x, y), xy_hi = _mm256_unpackhi_ps(x, y);
   const __m256 yz = _mm256_unpacklo_ps(y, z), yz_hi = _mm256_unpackhi_ps(y, z);
   const __m256 zx = _mm256_unpacklo_ps(z, x), zx_hi = _mm256_unpackhi_ps(z, x);
-  const __m256 r0 = _mm256_shuffle_ps(xy, zx, _MM_SHUFFLE(3, 0, 1, 0));
-  const __m256 r1 = _mm256_shuffle_ps(yz, xy_hi, _MM_SHUFFLE(1, 0, 3, 2));
-  const __m256 r2 = _mm256_shuffle_ps(zx_hi, yz_hi, _MM_SHUFFLE(3, 2, 3, 0));
+  r0 = _mm256_shuffle_ps(xy, zx, _MM_SHUFFLE(3, 0, 1, 0));
+  r1 = _mm256_shuffle_ps(yz, xy_hi, _MM_SHUFFLE(1, 0, 3, 2));
+  r2 = _mm256_shuffle_ps(zx_hi, yz_hi, _MM_SHUFFLE(3, 2, 3, 0));
+}
+/// Writes eight points' x, y, z lanes as 24 interleaved floats.
+inline void store_xyz8(float* p, __m256 x, __m256 y, __m256 z) {
+  __m256 r0, r1, r2;
+  interleave_xyz8(x, y, z, r0, r1, r2);
   _mm256_storeu_ps(p, _mm256_permute2f128_ps(r0, r1, 0x20));
   _mm256_storeu_ps(p + 8, _mm256_permute2f128_ps(r2, r0, 0x30));
   _mm256_storeu_ps(p + 16, _mm256_permute2f128_ps(r1, r2, 0x31));
@@ -177,12 +182,8 @@ inline void stream_xyz8(float* p, __m256 x, __m256 y, __m256 z) {
     store_xyz8(p, x, y, z);
     return;
   }
-  const __m256 xy = _mm256_unpacklo_ps(x, y), xy_hi = _mm256_unpackhi_ps(x, y);
-  const __m256 yz = _mm256_unpacklo_ps(y, z), yz_hi = _mm256_unpackhi_ps(y, z);
-  const __m256 zx = _mm256_unpacklo_ps(z, x), zx_hi = _mm256_unpackhi_ps(z, x);
-  const __m256 r0 = _mm256_shuffle_ps(xy, zx, _MM_SHUFFLE(3, 0, 1, 0));
-  const __m256 r1 = _mm256_shuffle_ps(yz, xy_hi, _MM_SHUFFLE(1, 0, 3, 2));
-  const __m256 r2 = _mm256_shuffle_ps(zx_hi, yz_hi, _MM_SHUFFLE(3, 2, 3, 0));
+  __m256 r0, r1, r2;
+  interleave_xyz8(x, y, z, r0, r1, r2);
   _mm_stream_ps(p, _mm256_castps256_ps128(r0));
   _mm_stream_ps(p + 4, _mm256_castps256_ps128(r1));
   _mm_stream_ps(p + 8, _mm256_castps256_ps128(r2));

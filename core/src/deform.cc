@@ -683,9 +683,9 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
             chain.lanes[lane] = {lanes[lane].stage.data(), lane_pts[lane].size,
                                  (r_positions.data() + lane_pts[lane].start)->data()};
           }
-          const ChainContext context{&chain, &lanes, lane_curve, &capture, &binding, &guides, &anim};
+          ChainContext context{&chain, &lanes, lane_curve, &capture, &binding, &guides, &anim};
           chain.fallback = &chain_fallback;
-          chain.context = const_cast<ChainContext*>(&context);
+          chain.context = &context;
           chain.stats = stats_in_chain;
           max_segment_error = std::max(max_segment_error, run_kernel.chain(chain));
         }
