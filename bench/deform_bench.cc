@@ -4,8 +4,13 @@
 // Run through scripts/bench.sh, which prints the figures and can write them as JSON.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
+#include <tbb/parallel_for.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <memory>
 
@@ -150,15 +155,33 @@ void BM_StreamCopy(benchmark::State& state) {
   state.counters["bytes"] = double(bytes);
 }
 
-/// Writes v and accel for every point (24 bytes per point) and nothing else: the memory traffic
-/// the velocity pass adds to swing_slide at the least, for reading BM_Velocity against.
+/// Sets every coordinate of `points` to x, in parallel, with non-temporal stores where the
+/// address allows (as the velocity transport writes).
+void stream_fill(std::vector<Vec3f>& points, float x) {
+  float* const data = points.data()->data();
+  const std::size_t floats = points.size() * 3;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, floats, 1 << 16), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::size_t i = r.begin();
+#if defined(__SSE2__)
+    for (; i < r.end() && (reinterpret_cast<std::uintptr_t>(data + i) & 15) != 0; ++i) data[i] = x;
+    const __m128 v = _mm_set1_ps(x);
+    for (; i + 4 <= r.end(); i += 4) _mm_stream_ps(data + i, v);
+    _mm_sfence();
+#endif
+    for (; i < r.end(); ++i) data[i] = x;
+  });
+}
+
+/// Writes v and accel for every point (24 bytes per point) and nothing else, on every thread and
+/// past the caches as the transport writes them: the memory traffic the velocity pass adds to
+/// swing_slide at the least, for reading BM_Velocity against.
 void BM_MotionWrites(benchmark::State& state) {
   Fixture& f = fixture();
   float x = 0.0f;
   for (auto _ : state) {
     x += 1.0f;
-    std::fill(f.velocity.begin(), f.velocity.end(), Vec3f::Constant(x));
-    std::fill(f.acceleration.begin(), f.acceleration.end(), Vec3f::Constant(-x));
+    stream_fill(f.velocity, x);
+    stream_fill(f.acceleration, -x);
     benchmark::DoNotOptimize(f.velocity.data());
     benchmark::DoNotOptimize(f.acceleration.data());
     benchmark::ClobberMemory();

@@ -55,8 +55,8 @@ for m, t in deform.items():
 print(f"  velocity (slide)   {velocity:9.1f} ms   {velocity/deform['swing_slide']-1:+6.0%} over swing_slide")
 print(f"  guide preparation  {ms(find('BM_PrepareGuides')):9.1f} ms   (per frame, included in every deform figure)")
 print(f"  guide motion       {ms(find('BM_GuideMotion')):9.1f} ms   (per frame, v / accel neighbours and angular rates, included in velocity)")
-print(f"  stream copy        {stream:9.1f} ms   (memcpy of 16 bytes per point)")
-print(f"  v + accel writes   {ms(find('BM_MotionWrites')):9.1f} ms   (writing 24 bytes per point alone: the least velocity can add)")
+print(f"  stream copy        {stream:9.1f} ms   (memcpy of 16 bytes per point, one thread)")
+print(f"  v + accel writes   {ms(find('BM_MotionWrites')):9.1f} ms   (24 bytes per point written alone, every thread, past the caches: the least velocity can add)")
 print(f"  peak RSS           {peak:9.0f} MB")
 if out:
     with open(out, "w") as f:
