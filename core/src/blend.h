@@ -1,6 +1,6 @@
 /// \file
 /// The untwisted per-curve blend and displacement (see blend_kernel.h), behind plain structs
-/// so that its two compiled copies — any CPU and AVX2 — need nothing but these declarations.
+/// so that its compiled copies — any CPU, AVX2 and AVX-512 — need nothing but these declarations.
 #pragma once
 
 #include <string_view>
@@ -17,6 +17,12 @@ struct Extension {
   int table_offset;
   int table_size;
 };
+
+/// The columns of Guides::columns: position, rest u, 1 / du of the segment that starts at
+/// the point, rotation.
+enum Column { kColumnX, kColumnY, kColumnZ, kColumnU, kColumnInvDu, kColumnQx, kColumnQy, kColumnQz, kColumnQw, kColumns };
+/// Floats read past a guide's last point in a column window (Guides::columns).
+constexpr int kColumnPadding = 32;
 
 /// The guides of one frame as the kernel reads them.
 struct Guides {
@@ -39,6 +45,11 @@ struct Guides {
   const float* lut_next = nullptr;
   const int* lut_offsets = nullptr;
   const unsigned char* walk = nullptr;
+  /// When not null, the guide points once more as columns for kernels that read windows of
+  /// them (Kernel::reads_columns): column k (a Column) of point i at columns[k * column_stride
+  /// + i], i indexed as u, with at least kColumnPadding floats after the last point.
+  const float* columns = nullptr;
+  int column_stride = 0;
   /// Rest length per guide.
   const float* length = nullptr;
   /// Per guide its extension; the extension tables (σ, dσ/de pairs) as floats.
@@ -62,8 +73,8 @@ struct Curve {
   float* stage = nullptr;
 };
 
-/// Points per row of a curve's workspace and stage: n rounded up to 8.
-constexpr int padded_points(int n) { return (n + 7) / 8 * 8; }
+/// Points per row of a curve's workspace and stage: n rounded up to 16, the widest lanes.
+constexpr int padded_points(int n) { return (n + 15) / 16 * 16; }
 /// Floats of workspace a curve of n points needs (kernel sums, structure of arrays).
 constexpr int workspace_floats(int n) { return 24 * padded_points(n); }
 /// Floats of a follow-the-leader stage for a curve of n points: rows x, y, z and rest arc
@@ -118,6 +129,8 @@ struct Kernel {
   TransportFn transport = nullptr;
   ChainFn chain = nullptr;
   const char* name = "";
+  /// Whether the blend reads Guides::columns when they are given (it works without them).
+  bool reads_columns = false;
 };
 
 /// Orders the calling thread's cache-bypassing stores before its later stores (an sfence).
@@ -127,12 +140,15 @@ void fence_streamed();
 const Kernel& generic_kernel();
 /// Eight floats per lane, or null when not compiled in (non-x86 builds).
 const Kernel* avx2_kernel();
-/// The kernel deform_groom uses: AVX2 when the CPU has it (HAIR_SIMD=generic in the
-/// environment forces the generic one). Both give bit-identical results.
+/// Sixteen floats per lane (AVX-512F), or null when not compiled in.
+const Kernel* avx512_kernel();
+/// The kernel deform_groom uses: the widest the CPU runs, AVX-512, AVX2 or generic
+/// (HAIR_SIMD=generic, avx2 or avx512 in the environment picks one). All give bit-identical results.
 const Kernel& kernel();
-/// "avx2" or "generic".
+/// "avx512", "avx2" or "generic".
 const char* kernel_name();
-/// Makes kernel() return the named one ("generic", "avx2", "auto"); false when it cannot run here.
+/// Makes kernel() return the named one ("generic", "avx2", "avx512", "auto"); false when it
+/// cannot run here.
 bool use_kernel(std::string_view name);
 
 }  // namespace hair::blend

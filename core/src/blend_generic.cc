@@ -27,14 +27,26 @@ const Kernel& generic_kernel() {
 
 namespace {
 
+/// The named compiled copy when this CPU (and its operating system) can run it, else null.
+const Kernel* runnable(std::string_view name) {
+  if (name == "generic") return &generic_kernel();
+#if defined(__x86_64__) || defined(__i386__)
+  if (name == "avx2" && avx2_kernel() != nullptr && __builtin_cpu_supports("avx2")) return avx2_kernel();
+  if (name == "avx512" && avx512_kernel() != nullptr && __builtin_cpu_supports("avx512f")) return avx512_kernel();
+#endif
+  return nullptr;
+}
+
+/// HAIR_SIMD's choice when set and runnable (an unknown or unrunnable name falls back to the
+/// widest copy), else the widest copy the CPU runs.
 const Kernel* choose_kernel() {
   const char* forced = std::getenv("HAIR_SIMD");
-  const bool generic = forced != nullptr && std::strcmp(forced, "generic") == 0;
-#if defined(__x86_64__) || defined(__i386__)
-  if (!generic && avx2_kernel() != nullptr && __builtin_cpu_supports("avx2")) return avx2_kernel();
-#else
-  (void)generic;
-#endif
+  if (forced != nullptr) {
+    if (const Kernel* k = runnable(forced)) return k;
+  }
+  for (const char* name : {"avx512", "avx2"}) {
+    if (const Kernel* k = runnable(name)) return k;
+  }
   return &generic_kernel();
 }
 
@@ -50,24 +62,10 @@ const Kernel& kernel() { return *chosen().load(std::memory_order_relaxed); }
 const char* kernel_name() { return kernel().name; }
 
 bool use_kernel(std::string_view name) {
-  if (name == "generic") {
-    chosen().store(&generic_kernel());
-    return true;
-  }
-  if (name == "avx2") {
-#if defined(__x86_64__) || defined(__i386__)
-    if (avx2_kernel() != nullptr && __builtin_cpu_supports("avx2")) {
-      chosen().store(avx2_kernel());
-      return true;
-    }
-#endif
-    return false;
-  }
-  if (name == "auto") {
-    chosen().store(choose_kernel());
-    return true;
-  }
-  return false;
+  const Kernel* k = name == "auto" ? choose_kernel() : runnable(name);
+  if (k == nullptr) return false;
+  chosen().store(k);
+  return true;
 }
 
 }  // namespace hair::blend

@@ -216,6 +216,150 @@ inline void stream_xyz(float* p, int first, int count, F8 x, F8 y, F8 z) {
 }
 #endif
 
+#if defined(__AVX512F__)
+struct F16 {
+  __m512 v;
+};
+struct I16 {
+  __m512i v;
+};
+struct M16 {
+  __mmask16 v;
+};
+template <>
+constexpr int lanes_of<F16> = 16;
+
+inline F16 splat(float x, F16) { return {_mm512_set1_ps(x)}; }
+inline F16 load(const float* p, F16) { return {_mm512_loadu_ps(p)}; }
+inline void store(float* p, F16 x) { _mm512_storeu_ps(p, x.v); }
+inline F16 operator+(F16 a, F16 b) { return {_mm512_add_ps(a.v, b.v)}; }
+inline F16 operator-(F16 a, F16 b) { return {_mm512_sub_ps(a.v, b.v)}; }
+inline F16 operator*(F16 a, F16 b) { return {_mm512_mul_ps(a.v, b.v)}; }
+inline F16 operator/(F16 a, F16 b) { return {_mm512_div_ps(a.v, b.v)}; }
+inline F16 sqrt_lanes(F16 a) { return {_mm512_sqrt_ps(a.v)}; }
+inline F16 min_lanes(F16 a, F16 b) { return {_mm512_min_ps(a.v, b.v)}; }
+inline F16 max_lanes(F16 a, F16 b) { return {_mm512_max_ps(a.v, b.v)}; }
+inline F16 negate(F16 a) {
+  return {_mm512_castsi512_ps(_mm512_xor_epi32(_mm512_castps_si512(a.v), _mm512_set1_epi32(INT32_MIN)))};
+}
+inline M16 less(F16 a, F16 b) { return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_LT_OQ)}; }
+inline M16 greater_equal(F16 a, F16 b) { return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_GE_OQ)}; }
+inline M16 operator&(M16 a, M16 b) { return {static_cast<__mmask16>(a.v & b.v)}; }
+inline M16 operator|(M16 a, M16 b) { return {static_cast<__mmask16>(a.v | b.v)}; }
+inline M16 operator!(M16 a) { return {static_cast<__mmask16>(~a.v)}; }
+inline F16 select(M16 m, F16 a, F16 b) { return {_mm512_mask_blend_ps(m.v, b.v, a.v)}; }
+inline int lane_bits(M16 m) { return m.v; }
+inline I16 splat_int(int x, F16) { return {_mm512_set1_epi32(x)}; }
+inline I16 operator+(I16 a, I16 b) { return {_mm512_add_epi32(a.v, b.v)}; }
+inline I16 step_where(I16 a, M16 m) { return {_mm512_mask_add_epi32(a.v, m.v, a.v, _mm512_set1_epi32(1))}; }
+inline M16 less_int(I16 a, I16 b) { return {_mm512_cmplt_epi32_mask(a.v, b.v)}; }
+inline I16 truncate(F16 a) { return {_mm512_cvttps_epi32(a.v)}; }
+inline F16 to_float(I16 a) { return {_mm512_cvtepi32_ps(a.v)}; }
+inline F16 gather(const float* base, I16 i) { return {_mm512_i32gather_ps(i.v, base, 4)}; }
+inline I16 gather_int(const int* base, I16 i) { return {_mm512_i32gather_epi32(i.v, base, 4)}; }
+inline void store_int(int* p, I16 i) { _mm512_storeu_si512(p, i.v); }
+inline void load4(const float* base, const int* index, F16& r0, F16& r1, F16& r2, F16& r3) {
+  // Lanes l, l + 4, l + 8 and l + 12 share a register, then a 4 x 4 transpose per 128 bits.
+  __m512 t[4];
+  for (int l = 0; l < 4; ++l) {
+    __m512 r = _mm512_castps128_ps512(_mm_loadu_ps(base + index[l]));
+    r = _mm512_insertf32x4(r, _mm_loadu_ps(base + index[l + 4]), 1);
+    r = _mm512_insertf32x4(r, _mm_loadu_ps(base + index[l + 8]), 2);
+    t[l] = _mm512_insertf32x4(r, _mm_loadu_ps(base + index[l + 12]), 3);
+  }
+  const __m512 lo01 = _mm512_unpacklo_ps(t[0], t[1]);
+  const __m512 hi01 = _mm512_unpackhi_ps(t[0], t[1]);
+  const __m512 lo23 = _mm512_unpacklo_ps(t[2], t[3]);
+  const __m512 hi23 = _mm512_unpackhi_ps(t[2], t[3]);
+  r0 = {_mm512_shuffle_ps(lo01, lo23, _MM_SHUFFLE(1, 0, 1, 0))};
+  r1 = {_mm512_shuffle_ps(lo01, lo23, _MM_SHUFFLE(3, 2, 3, 2))};
+  r2 = {_mm512_shuffle_ps(hi01, hi23, _MM_SHUFFLE(1, 0, 1, 0))};
+  r3 = {_mm512_shuffle_ps(hi01, hi23, _MM_SHUFFLE(3, 2, 3, 2))};
+}
+/// The first `floats` bits set (at most 16).
+inline __mmask16 first_lanes(int floats) {
+  return floats >= 16 ? __mmask16(0xFFFF) : floats <= 0 ? __mmask16(0) : static_cast<__mmask16>((1u << floats) - 1u);
+}
+// Sixteen interleaved points are 48 floats, three registers; the permutations between them.
+// Coordinate k of lane l is float 3 l + k: it comes from registers 0 and 1 where that is below
+// 32 (kXyzPickLow), then from register 2 into the other lanes (kXyzPickHigh).
+alignas(64) constexpr int kXyzPickLow[3][16] = {
+    {0, 3, 6, 9, 12, 15, 18, 21, 24, 27, 30, 0, 0, 0, 0, 0},
+    {1, 4, 7, 10, 13, 16, 19, 22, 25, 28, 31, 0, 0, 0, 0, 0},
+    {2, 5, 8, 11, 14, 17, 20, 23, 26, 29, 0, 0, 0, 0, 0, 0}};
+alignas(64) constexpr int kXyzPickHigh[3][16] = {
+    {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 17, 20, 23, 26, 29},
+    {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 18, 21, 24, 27, 30},
+    {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 16, 19, 22, 25, 28, 31}};
+/// Lanes past `count` read zeros (their results are not stored).
+inline void load_xyz(const float* p, int first, int count, F16& x, F16& y, F16& z) {
+  const float* q = p + 3 * first;
+  const int floats = 3 * count;
+  const __m512 r0 = _mm512_maskz_loadu_ps(first_lanes(floats), q);
+  const __m512 r1 = _mm512_maskz_loadu_ps(first_lanes(floats - 16), q + 16);
+  const __m512 r2 = _mm512_maskz_loadu_ps(first_lanes(floats - 32), q + 32);
+  F16* out[3] = {&x, &y, &z};
+  for (int k = 0; k < 3; ++k) {
+    const __m512i pick_low = _mm512_load_si512(kXyzPickLow[k]);
+    const __m512i pick_high = _mm512_load_si512(kXyzPickHigh[k]);
+    out[k]->v = _mm512_permutex2var_ps(_mm512_permutex2var_ps(r0, pick_low, r1), pick_high, r2);
+  }
+}
+// The inverse: float e of register r is coordinate (16 r + e) % 3 of lane (16 r + e) / 3; x
+// and y come from one permutation of those two (kXyzPlaceXy), z is put into its floats
+// (kXyzZFloats) by a second (kXyzPlaceZ).
+alignas(64) constexpr int kXyzPlaceXy[3][16] = {
+    {0, 16, 0, 1, 17, 1, 2, 18, 2, 3, 19, 3, 4, 20, 4, 5},
+    {21, 5, 6, 22, 6, 7, 23, 7, 8, 24, 8, 9, 25, 9, 10, 26},
+    {10, 11, 27, 11, 12, 28, 12, 13, 29, 13, 14, 30, 14, 15, 31, 15}};
+alignas(64) constexpr int kXyzPlaceZ[3][16] = {
+    {0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5},
+    {5, 5, 6, 6, 6, 7, 7, 7, 8, 8, 8, 9, 9, 9, 10, 10},
+    {10, 11, 11, 11, 12, 12, 12, 13, 13, 13, 14, 14, 14, 15, 15, 15}};
+constexpr __mmask16 kXyzZFloats[3] = {0x4924, 0x2492, 0x9249};
+inline void interleave_xyz16(__m512 x, __m512 y, __m512 z, __m512* r) {
+  for (int k = 0; k < 3; ++k) {
+    const __m512 xy = _mm512_permutex2var_ps(x, _mm512_load_si512(kXyzPlaceXy[k]), y);
+    r[k] = _mm512_mask_permutexvar_ps(xy, kXyzZFloats[k], _mm512_load_si512(kXyzPlaceZ[k]), z);
+  }
+}
+inline void store_xyz(float* p, int first, int count, F16 x, F16 y, F16 z) {
+  __m512 r[3];
+  interleave_xyz16(x.v, y.v, z.v, r);
+  float* q = p + 3 * first;
+  if (count == 16) {
+    _mm512_storeu_ps(q, r[0]);
+    _mm512_storeu_ps(q + 16, r[1]);
+    _mm512_storeu_ps(q + 32, r[2]);
+    return;
+  }
+  const int floats = 3 * count;
+  _mm512_mask_storeu_ps(q, first_lanes(floats), r[0]);
+  _mm512_mask_storeu_ps(q + 16, first_lanes(floats - 16), r[1]);
+  _mm512_mask_storeu_ps(q + 32, first_lanes(floats - 32), r[2]);
+}
+/// store_xyz past the caches where 16 points fill whole 16-byte aligned vectors.
+inline void stream_xyz(float* p, int first, int count, F16 x, F16 y, F16 z) {
+  float* q = p + 3 * first;
+  if (count != 16 || (reinterpret_cast<std::uintptr_t>(q) & 15) != 0) {
+    store_xyz(p, first, count, x, y, z);
+    return;
+  }
+  __m512 r[3];
+  interleave_xyz16(x.v, y.v, z.v, r);
+  if ((reinterpret_cast<std::uintptr_t>(q) & 63) == 0) {
+    for (int k = 0; k < 3; ++k) _mm512_stream_ps(q + 16 * k, r[k]);
+    return;
+  }
+  for (int k = 0; k < 3; ++k) {
+    _mm_stream_ps(q + 16 * k, _mm512_castps512_ps128(r[k]));
+    _mm_stream_ps(q + 16 * k + 4, _mm512_extractf32x4_ps(r[k], 1));
+    _mm_stream_ps(q + 16 * k + 8, _mm512_extractf32x4_ps(r[k], 2));
+    _mm_stream_ps(q + 16 * k + 12, _mm512_extractf32x4_ps(r[k], 3));
+  }
+}
+#endif
+
 template <typename F>
 using IntOf = decltype(splat_int(0, F{}));
 template <typename F>
@@ -278,6 +422,17 @@ inline void motion_carry(float* acc, const float* t, float dx, float dy, float d
 }
 #endif
 
+#if defined(__AVX512F__)
+// With sixteen lanes as with eight: a masked store of the sums followed by a masked load of
+// them for the next guide stalls (the load cannot be forwarded from the store).
+inline void motion_lerp(float* acc, const float* a, float f, float w, bool first, F16) {
+  motion_lerp(acc, a, f, w, first, F8{});
+}
+inline void motion_carry(float* acc, const float* t, float dx, float dy, float dz, float w, bool first, F16) {
+  motion_carry(acc, t, dx, dy, dz, w, first, F8{});
+}
+#endif
+
 inline void store_xyz(float* p, int first, int count, F1 x, F1 y, F1 z) {
   if (count == 0) return;
   p[3 * first] = x.v;
@@ -315,6 +470,66 @@ F extension_sigma(const hair::blend::Extension& ext, const float* table, F e) {
   return select(inside, hermite, beyond);
 }
 
+/// The two ends of each lane's guide segment [a, a + 1]: position and rest u (a, b), rotation
+/// (qa, qb, when read) and the segment's 1 / du.
+template <typename F>
+struct SegmentEnds {
+  F a[4], b[4], qa[4], qb[4], inv_du;
+};
+
+/// SegmentEnds of the guide whose points start at `start`, lanes of a 16-byte record each.
+template <bool kRotation, typename F>
+void gather_segment_ends(const hair::blend::Guides& g, int start, IntOf<F> a, SegmentEnds<F>& e) {
+  alignas(64) int index[lanes_of<F>];
+  store_int(index, (a + a) + (a + a));
+  const float* points = g.points + 4 * start;
+  load4(points, index, e.a[0], e.a[1], e.a[2], e.a[3]);
+  load4(points + 4, index, e.b[0], e.b[1], e.b[2], e.b[3]);
+  e.inv_du = gather(g.inv_du + start, a);
+  if constexpr (kRotation) {
+    const float* rotations = g.rotations + 4 * start;
+    load4(rotations, index, e.qa[0], e.qa[1], e.qa[2], e.qa[3]);
+    load4(rotations + 4, index, e.qb[0], e.qb[1], e.qb[2], e.qb[3]);
+  }
+}
+
+template <bool kRotation, typename F>
+void read_segment_ends(const hair::blend::Guides& g, int start, int /*last*/, IntOf<F> a, SegmentEnds<F>& e, F) {
+  gather_segment_ends<kRotation>(g, start, a, e);
+}
+
+#if defined(__AVX512F__)
+/// With sixteen lanes the segments of a block mostly lie within 32 points of the guide: the
+/// ends are then picked from a window of the guide's columns (Guides::columns) by two-register
+/// permutations, two loads and two permutations per value instead of a lane's record each.
+template <bool kRotation>
+void read_segment_ends(const hair::blend::Guides& g, int start, int last, I16 a, SegmentEnds<F16>& e, F16) {
+  if (g.columns != nullptr) {
+    // The window starts at lane 0's segment, or 32 points before the guide's end.
+    const int first = _mm_cvtsi128_si32(_mm512_castsi512_si128(a.v));
+    const int window = first < last + 1 - 32 ? first : (last + 1 - 32 > 0 ? last + 1 - 32 : 0);
+    const __m512i at = _mm512_sub_epi32(a.v, _mm512_set1_epi32(window));
+    if (_mm512_cmplt_epu32_mask(at, _mm512_set1_epi32(31)) == 0xFFFF) {
+      const __m512i next = _mm512_add_epi32(at, _mm512_set1_epi32(1));
+      const float* column = g.columns + start + window;
+      const auto pick = [&](int k, F16& at_a, F16* at_b) {
+        const __m512 low = _mm512_loadu_ps(column + k * g.column_stride);
+        const __m512 high = _mm512_loadu_ps(column + k * g.column_stride + 16);
+        at_a = {_mm512_permutex2var_ps(low, at, high)};
+        if (at_b != nullptr) *at_b = {_mm512_permutex2var_ps(low, next, high)};
+      };
+      for (int k = 0; k < 4; ++k) pick(hair::blend::kColumnX + k, e.a[k], &e.b[k]);
+      pick(hair::blend::kColumnInvDu, e.inv_du, nullptr);
+      if constexpr (kRotation) {
+        for (int k = 0; k < 4; ++k) pick(hair::blend::kColumnQx + k, e.qa[k], &e.qb[k]);
+      }
+      return;
+    }
+  }
+  gather_segment_ends<kRotation>(g, start, a, e);
+}
+#endif
+
 /// Blends the curve's guides at its points and moves the points: out = blend + offset, the
 /// offset rotated by the normalised blended rotation when kRotation. With kMotion also the
 /// blended packed motion (velocity, acceleration, angular velocity and acceleration).
@@ -326,7 +541,10 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
   const F zero = splat(0.0f, F{});
   const F one = splat(1.0f, F{});
   const int n = c.n;
-  const int stride = (n + L - 1) / L * L;
+  // Rows of the sums are padded_points(n) apart whatever the lane count (the transport of
+  // another lane width reads them); the blocks cover the first `end` of them.
+  const int stride = hair::blend::padded_points(n);
+  const int end = (n + L - 1) / L * L;
   float* sums[kSums];
   for (int k = 0; k < kSums; ++k) sums[k] = work + k * stride;
   float* const motion_sums = work + kMotion0 * stride;
@@ -343,18 +561,17 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
     if (kMotion) clear(kMotion0, kMotionFloats);
   }
   // The arc lengths: a row of the sums, or of the stage when the chain reads them next.
-  const int stage_stride = hair::blend::padded_points(n);
+  const int stage_stride = stride;
   float* const arc_row = c.stage != nullptr ? c.stage + 3 * stage_stride : sums[kArc];
-  for (int j = 0; j < stride; ++j) arc_row[j] = c.arc[j < n ? j : n - 1];
+  for (int j = 0; j < end; ++j) arc_row[j] = c.arc[j < n ? j : n - 1];
 
-  alignas(32) int index[L];
+  alignas(64) int index[L];
   for (int i = 0; i < c.k; ++i) {
     const int gid = c.ids[i];
     const int start = g.offsets[gid];
     const int last = g.offsets[gid + 1] - start - 1;
     const float* points = g.points + 4 * start;
     const float* rotations = g.rotations + 4 * start;
-    const float* inv_dus = g.inv_du + start;
     const float* motion = kMotion ? g.motion + kMotionFloats * start : nullptr;
     const float* guide_u = g.u + start;
     const int* lut = g.lut + g.lut_offsets[gid];
@@ -368,11 +585,11 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
     const F scaled_bins = splat(bins, F{});
     const I last_index = splat_int(last, F{});
     const I one_index = splat_int(1, F{});
-    for (int j = 0; j < stride; j += L) {
+    for (int j = 0; j < end; j += L) {
       const F u = load(arc_row + j, F{}) * inv_length;
       F px = zero, py = zero, pz = zero, qx = zero, qy = zero, qz = zero, qw = zero, qs = one;
       // Per lane for the motion: the fraction along the segment, the offset from the tip.
-      alignas(32) float lane_f[L], lane_dx[L], lane_dy[L], lane_dz[L];
+      alignas(64) float lane_f[L], lane_dx[L], lane_dy[L], lane_dz[L];
       int tip_lanes = (1 << L) - 1;
       if (last > 0) {
         // The segment: from the table, one step at most; a guide flagged to walk goes forward
@@ -391,19 +608,21 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
           }
         }
         tip_lanes = lane_bits(!less(u, one));
-        const I a4 = (a + a) + (a + a);
-        store_int(index, a4);
-        F pau, pbu, pbx, pby, pbz;
-        load4(points, index, px, py, pz, pau);
-        load4(points + 4, index, pbx, pby, pbz, pbu);
-        const F f = min_lanes(max_lanes((u - pau) * gather(inv_dus, a), zero), one);
-        px = px + f * (pbx - px);
-        py = py + f * (pby - py);
-        pz = pz + f * (pbz - pz);
+        SegmentEnds<F> e;
+        read_segment_ends<kRotation>(g, start, last, a, e, F{});
+        px = e.a[0];
+        py = e.a[1];
+        pz = e.a[2];
+        const F f = min_lanes(max_lanes((u - e.a[3]) * e.inv_du, zero), one);
+        px = px + f * (e.b[0] - px);
+        py = py + f * (e.b[1] - py);
+        pz = pz + f * (e.b[2] - pz);
         if constexpr (kRotation) {
-          F bx, by, bz, bw;
-          load4(rotations, index, qx, qy, qz, qw);
-          load4(rotations + 4, index, bx, by, bz, bw);
+          qx = e.qa[0];
+          qy = e.qa[1];
+          qz = e.qa[2];
+          qw = e.qa[3];
+          const F bx = e.qb[0], by = e.qb[1], bz = e.qb[2], bw = e.qb[3];
           // An interpolated rotation of unit ends has |q|^2 = 1 - x, x = 2 f (1 - f) (1 - qa.qb).
           const F ends = ((qx * bx + qy * by) + qz * bz) + qw * bw;
           qx = qx + f * (bx - qx);
@@ -420,6 +639,7 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         }
         if constexpr (kMotion) {
           // Motion records are 12 floats: a * 12 = a * 4 * 3.
+          const I a4 = (a + a) + (a + a);
           store_int(index, (a4 + a4) + a4);
           store(lane_f, f);
         }
@@ -502,7 +722,7 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
 
   // The displacement: out = blend + offset (rotated by q / |q| in the swing modes:
   // o + (2 / |q|^2) (w (v x o) + v x (v x o)) with v the vector part).
-  for (int j = 0; j < stride; j += L) {
+  for (int j = 0; j < end; j += L) {
     const int count = n - j < L ? n - j : L;
     F ox, oy, oz;
     load_xyz(c.offset, j, count, ox, oy, oz);
@@ -547,11 +767,12 @@ void cross_lanes(F ax, F ay, F az, F bx, F by, F bz, F& rx, F& ry, F& rz) {
 template <typename F, bool kSwing, bool kAccel>
 void transport_lanes(const float* work, int n, const float* out, float* velocity, float* acceleration) {
   constexpr int L = lanes_of<F>;
-  const int stride = (n + L - 1) / L * L;
+  const int stride = hair::blend::padded_points(n);
+  const int end = (n + L - 1) / L * L;
   const auto sum = [&](int k, int j) { return load(work + k * stride + j, F{}); };
   const float* motion_sums = work + kMotion0 * stride;
-  alignas(32) int index[L];
-  for (int j = 0; j < stride; j += L) {
+  alignas(64) int index[L];
+  for (int j = 0; j < end; j += L) {
     const int count = n - j < L ? n - j : L;
     // The points' motion records into lanes.
     for (int l = 0; l < L; ++l) index[l] = kMotionFloats * (j + l);

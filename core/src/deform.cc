@@ -250,8 +250,40 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
 }
 
 /// The blend kernel's view of the guides in `state` (and their motion).
+/// The buffers a blend::Guides view points into besides the guide state itself.
+struct KernelGuideBuffers {
+  std::vector<blend::Extension> extensions;
+  /// blend::Guides::columns, filled only for a kernel that reads them.
+  std::vector<float> columns;
+};
+
+/// The guide points as blend::Guides::columns: one column per blend::Column, padded.
+void fill_guide_columns(const GuideRest& guides, const GuideState& state, std::vector<float>& r_columns,
+                        int& r_stride) {
+  const int points_num = static_cast<int>(guides.u.size());
+  r_stride = points_num + blend::kColumnPadding;
+  // (resize keeps the capacity: no allocation after the first frame.)
+  r_columns.resize(std::size_t(blend::kColumns) * r_stride);
+  float* columns = r_columns.data();
+  parallel_for(points_num, 4096, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      const Eigen::Vector4f& p = state.points4[i];
+      const Eigen::Vector4f& q = state.rotations[i].coeffs();
+      for (int k = 0; k < 4; ++k) {
+        columns[(blend::kColumnX + k) * r_stride + i] = p[k];
+        columns[(blend::kColumnQx + k) * r_stride + i] = q[k];
+      }
+      columns[blend::kColumnInvDu * r_stride + i] = guides.inv_du[i];
+    }
+  });
+  for (int k = 0; k < blend::kColumns; ++k) {
+    std::fill_n(columns + k * r_stride + points_num, blend::kColumnPadding, 0.0f);
+  }
+}
+
 blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, const GuideMotion* motion,
-                            std::vector<blend::Extension>& r_extensions) {
+                            KernelGuideBuffers& r_buffers) {
+  std::vector<blend::Extension>& r_extensions = r_buffers.extensions;
   HAIR_CHECK_EQ(state.points4.size(), guides.u.size());
   HAIR_CHECK_EQ(state.rotations.size(), guides.u.size());
   HAIR_CHECK_EQ(static_cast<int>(guides.segment_table_offsets.size()), guides.guides_num() + 1);
@@ -291,6 +323,10 @@ blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, co
   g.extensions = r_extensions.data();
   static_assert(sizeof(Eigen::Vector2f) == 2 * sizeof(float));
   g.sigma_table = reinterpret_cast<const float*>(state.sigma_table.data());
+  if (blend::kernel().reads_columns) {
+    fill_guide_columns(guides, state, r_buffers.columns, g.column_stride);
+    g.columns = r_buffers.columns.data();
+  }
   return g;
 }
 
@@ -494,8 +530,8 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
   b.curve_length.assign(curves_num, 0.0f);
   b.blended_length.assign(curves_num, 0.0f);
   const auto positions = groom_rest.positions();
-  std::vector<blend::Extension> rest_extensions;
-  const blend::Guides kernel_rest = kernel_guides(guides, guides.state, nullptr, rest_extensions);
+  KernelGuideBuffers rest_buffers;
+  const blend::Guides kernel_rest = kernel_guides(guides, guides.state, nullptr, rest_buffers);
   parallel_for(curves_num, 256, [&](int begin, int end) {
     Scratch& s = thread_scratch();
     for (int visit = begin; visit < end; ++visit) {
@@ -554,9 +590,8 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
   const auto rest_positions = groom_rest.positions();
   // Without any twist: the blend kernel.
   const bool packed_path = anim.twist.empty() && !(params.use_twist && params.twist != 0.0);
-  thread_local std::vector<blend::Extension> extensions_buffer;
-  std::vector<blend::Extension>& extensions = extensions_buffer;
-  const blend::Guides kernel_anim = packed_path ? kernel_guides(guides, anim, motion, extensions) : blend::Guides{};
+  thread_local KernelGuideBuffers guide_buffers;
+  const blend::Guides kernel_anim = packed_path ? kernel_guides(guides, anim, motion, guide_buffers) : blend::Guides{};
   const blend::Kernel& run_kernel = blend::kernel();
   // The blended guide itself is read after the displacement by tightening (and by the twisted
   // path's velocity; the kernel's transport reads its own sums).

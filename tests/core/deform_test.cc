@@ -235,7 +235,7 @@ TEST(Deform, ARepeatedRootStaysARepeatedRootUnderLengthPreservation) {
     const Rig rig(test::patch_guides(6, 16, 4.0f, 3), groom, p);
     const CurveSet anim = bent(rig.guides, 0.8f);
     std::vector<std::vector<Vec3f>> runs;
-    for (const char* kernel : {"generic", "avx2"}) {
+    for (const char* kernel : {"generic", "avx2", "avx512"}) {
       if (!use_blend_kernel(kernel)) continue;
       DeformStats stats;
       runs.push_back(rig.deform(anim, &stats));

@@ -208,45 +208,78 @@ TEST(Velocity, AgreesWithFiniteDifferencesOfTheDemoAnimation) {
   EXPECT_LT(default_max, 1.0);
 }
 
-// The blend runs with eight lanes (AVX2) where the CPU has them and one elsewhere; a run must
-// give the same bits either way, with and without motion, at and past guide tips, rest included.
-TEST(Deform, GenericAndAvx2BlendsAreBitIdentical) {
-  if (!use_blend_kernel("avx2")) GTEST_SKIP() << "this CPU has no AVX2: only the generic blend runs here";
+// The blend runs with sixteen lanes (AVX-512) or eight (AVX2) where the CPU has them and one
+// elsewhere; a run must give the same bits with each, with and without motion, at and past
+// guide tips, rest included.
+std::vector<const char*> wide_kernels() {
+  std::vector<const char*> kernels;
+  for (const char* k : {"avx2", "avx512"}) {
+    if (use_blend_kernel(k)) kernels.push_back(k);
+  }
   use_blend_kernel("auto");
-  scene::DemoSceneOptions o;
-  o.curves = 3000;
-  o.guides = 50;
-  o.frames = 4;
-  const scene::DemoScene s = scene::make_demo_scene(o);
+  return kernels;
+}
+
+/// Every mode and extrapolation, each wide kernel against the generic one.
+void expect_same_bits_in_every_kernel(const CurveSet& groom, const CurveSet& guides, const CurveSet& anim,
+                                      const std::vector<const char*>& kernels) {
   const auto same = [](std::span<const Vec3f> a, std::span<const Vec3f> b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3f)) == 0;
   };
-  int extended = 0;
   for (const DeformMode mode : {DeformMode::Translate, DeformMode::SwingPinned, DeformMode::SwingSlide}) {
     for (const Extrapolation ex : {Extrapolation::Linear, Extrapolation::Polynomial}) {
       Params p;
       p.mode = mode;
       p.extrapolation = ex;
       ASSERT_TRUE(use_blend_kernel("generic"));
-      const VelocityRun generic = run(s.groom, s.guides_rest, s.guides_anim[2], p);
-      ASSERT_TRUE(use_blend_kernel("avx2"));
-      const VelocityRun avx2 = run(s.groom, s.guides_rest, s.guides_anim[2], p);
-      use_blend_kernel("auto");
+      const VelocityRun generic = run(groom, guides, anim, p);
       ASSERT_EQ(generic.mode, VelocityMode::Centred);
-      EXPECT_TRUE(same(generic.positions, avx2.positions)) << int(mode) << " " << int(ex);
-      EXPECT_TRUE(same(generic.velocity, avx2.velocity)) << int(mode) << " " << int(ex);
-      EXPECT_TRUE(same(generic.acceleration, avx2.acceleration)) << int(mode) << " " << int(ex);
+      for (const char* kernel : kernels) {
+        ASSERT_TRUE(use_blend_kernel(kernel));
+        const VelocityRun wide = run(groom, guides, anim, p);
+        EXPECT_TRUE(same(generic.positions, wide.positions)) << kernel << " " << int(mode) << " " << int(ex);
+        EXPECT_TRUE(same(generic.velocity, wide.velocity)) << kernel << " " << int(mode) << " " << int(ex);
+        EXPECT_TRUE(same(generic.acceleration, wide.acceleration)) << kernel << " " << int(mode) << " " << int(ex);
+      }
+      use_blend_kernel("auto");
     }
   }
+}
+
+TEST(Deform, EveryBlendKernelGivesTheSameBits) {
+  const std::vector<const char*> kernels = wide_kernels();
+  if (kernels.empty()) GTEST_SKIP() << "this CPU has neither AVX2 nor AVX-512: only the generic blend runs here";
+  scene::DemoSceneOptions o;
+  o.curves = 3000;
+  o.guides = 50;
+  o.frames = 4;
+  const scene::DemoScene s = scene::make_demo_scene(o);
+  expect_same_bits_in_every_kernel(s.groom, s.guides_rest, s.guides_anim[2], kernels);
   // The scene reads guides past their tips (some guides are shorter than the curves they drive).
   const Capture capture = capture_guides(s.groom, s.guides_rest, Params());
   const GuideRest rest = prepare_guides_rest(s.guides_rest, capture, Params());
   const Binding binding = bind_groom(s.groom, capture, rest, Params());
+  int extended = 0;
   for (int c = 0; c < s.groom.curves_num(); ++c) {
     const auto ids = capture.guides_of(c);
     for (const int g : ids) extended += binding.curve_length[c] > rest.length[g] ? 1 : 0;
   }
   EXPECT_GT(extended, 100);
+}
+
+// The sixteen-lane blend picks a block's segment ends from a 32-point window of the guide when
+// they fit in one and reads them point by point when not: guides much denser than their curves
+// (120 points against 20) take the second way, guides of 4 points read a window that runs past
+// their last point. Both must give the generic kernel's bits.
+TEST(Deform, EveryBlendKernelGivesTheSameBitsForDenseAndSparseGuides) {
+  const std::vector<const char*> kernels = wide_kernels();
+  if (kernels.empty()) GTEST_SKIP() << "this CPU has neither AVX2 nor AVX-512: only the generic blend runs here";
+  for (const int guide_points : {120, 4}) {
+    SCOPED_TRACE("guides of " + std::to_string(guide_points) + " points");
+    const CurveSet guides = test::patch_guides(5, guide_points, 3.0f, 11);
+    const CurveSet groom = test::patch_groom(5, 300, 20, 3.5f, 12);
+    expect_same_bits_in_every_kernel(groom, guides, spun(guides, Vec3f(2, 2, 0), 1.5f, 0.3f, true), kernels);
+  }
 }
 
 }  // namespace

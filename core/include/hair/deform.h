@@ -83,11 +83,11 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
                   DeformStats* r_stats = nullptr, const GuideMotion* motion = nullptr,
                   std::span<Vec3f> r_velocity = {}, std::span<Vec3f> r_acceleration = {});
 
-/// The instruction set of the per-curve blend of the untwisted case: "avx2" when the CPU has it,
-/// else "generic" (HAIR_SIMD=generic in the environment forces it). Both give bit-identical
-/// results, so output does not depend on the machine.
+/// The instruction set of the per-curve blend of the untwisted case: "avx512" or "avx2" when the
+/// CPU has it, else "generic" (HAIR_SIMD=generic, avx2 or avx512 in the environment picks one).
+/// All give bit-identical results, so output does not depend on the machine.
 const char* blend_kernel_name();
-/// Selects the blend by name ("generic", "avx2", "auto"); false when it cannot run on this CPU.
+/// Selects the blend by name ("generic", "avx2", "avx512", "auto"); false when it cannot run on this CPU.
 /// For comparisons and tests; not thread-safe against a running deform_groom.
 bool use_blend_kernel(std::string_view name);
 

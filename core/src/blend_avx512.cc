@@ -1,0 +1,27 @@
+// The blend kernel with sixteen floats per lane (see blend_kernel.h). Compiled with -mavx512f
+// on x86-64 (and with contraction off, so no fused multiply-adds); elsewhere not compiled in.
+// Follow-the-leader runs eight curves side by side as in the AVX2 copy.
+#include "blend.h"
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+
+#include <cstdint>
+
+namespace hair::blend {
+namespace {
+#include "blend_kernel.h"
+
+}  // namespace
+
+const Kernel* avx512_kernel() {
+  static const Kernel k{&blend_displace_variant<F16>, &transport_variant<F8>, &chain_variant<F8>, "avx512", true};
+  return &k;
+}
+
+}  // namespace hair::blend
+#else
+namespace hair::blend {
+const Kernel* avx512_kernel() { return nullptr; }
+}  // namespace hair::blend
+#endif
