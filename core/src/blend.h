@@ -71,7 +71,18 @@ struct Curve {
   /// When not null, the displaced points go here instead of `out`, as a follow-the-leader
   /// stage (the x, y, z and arc length rows of chain_stage_floats(n)) for ChainFn.
   float* stage = nullptr;
+  /// When not null, the segment of each point on each guide (the start of the guide segment
+  /// its parameter falls in), as the lookup finds it: guide i's row of padded_points(n)
+  /// bytes at segments + i * padded_points(n), every entry a valid segment (rows are padded
+  /// with their last point's). The kernel reads them instead of looking the segments up.
+  const unsigned char* segments = nullptr;
+  /// When not null, the kernel writes the segments it looks up there (same layout, the first
+  /// n entries of each row at least; only for guides of at most kMaxTabledSegment + 2 points).
+  unsigned char* segments_out = nullptr;
 };
+
+/// Largest segment start a byte of Curve::segments holds.
+constexpr int kMaxTabledSegment = 255;
 
 /// Points per row of a curve's workspace and stage: n rounded up to 16, the widest lanes.
 constexpr int padded_points(int n) { return (n + 15) / 16 * 16; }

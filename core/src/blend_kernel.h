@@ -54,6 +54,7 @@ inline F1 to_float(I1 a) { return {static_cast<float>(a.v)}; }
 inline F1 gather(const float* base, I1 i) { return {base[i.v]}; }
 inline I1 gather_int(const int* base, I1 i) { return {base[i.v]}; }
 inline void store_int(int* p, I1 i) { *p = i.v; }
+inline I1 load_bytes(const unsigned char* p, F1) { return {*p}; }
 /// Reads four consecutive floats at base + index[lane] for every lane, one vector per float.
 inline void load4(const float* base, const int* index, F1& r0, F1& r1, F1& r2, F1& r3) {
   const float* p = base + index[0];
@@ -111,6 +112,7 @@ inline F8 to_float(I8 a) { return {_mm256_cvtepi32_ps(a.v)}; }
 inline F8 gather(const float* base, I8 i) { return {_mm256_i32gather_ps(base, i.v, 4)}; }
 inline I8 gather_int(const int* base, I8 i) { return {_mm256_i32gather_epi32(base, i.v, 4)}; }
 inline void store_int(int* p, I8 i) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), i.v); }
+inline I8 load_bytes(const unsigned char* p, F8) { return {_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)))}; }
 inline void load4(const float* base, const int* index, F8& r0, F8& r1, F8& r2, F8& r3) {
   // Lanes l and l + 4 share a register, then a 4 x 4 transpose within each half.
   const __m256 t0 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + index[0])), _mm_loadu_ps(base + index[4]), 1);
@@ -258,6 +260,7 @@ inline F16 to_float(I16 a) { return {_mm512_cvtepi32_ps(a.v)}; }
 inline F16 gather(const float* base, I16 i) { return {_mm512_i32gather_ps(i.v, base, 4)}; }
 inline I16 gather_int(const int* base, I16 i) { return {_mm512_i32gather_epi32(i.v, base, 4)}; }
 inline void store_int(int* p, I16 i) { _mm512_storeu_si512(p, i.v); }
+inline I16 load_bytes(const unsigned char* p, F16) { return {_mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)))}; }
 inline void load4(const float* base, const int* index, F16& r0, F16& r1, F16& r2, F16& r3) {
   // Lanes l, l + 4, l + 8 and l + 12 share a register, then a 4 x 4 transpose per 128 bits.
   __m512 t[4];
@@ -479,7 +482,7 @@ struct SegmentEnds {
 
 /// SegmentEnds of the guide whose points start at `start`, lanes of a 16-byte record each.
 template <bool kRotation, typename F>
-void gather_segment_ends(const hair::blend::Guides& g, int start, IntOf<F> a, SegmentEnds<F>& e) {
+[[gnu::always_inline]] inline void gather_segment_ends(const hair::blend::Guides& g, int start, IntOf<F> a, SegmentEnds<F>& e) {
   alignas(64) int index[lanes_of<F>];
   store_int(index, (a + a) + (a + a));
   const float* points = g.points + 4 * start;
@@ -494,7 +497,7 @@ void gather_segment_ends(const hair::blend::Guides& g, int start, IntOf<F> a, Se
 }
 
 template <bool kRotation, typename F>
-void read_segment_ends(const hair::blend::Guides& g, int start, int /*last*/, IntOf<F> a, SegmentEnds<F>& e, F) {
+[[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int start, int /*last*/, IntOf<F> a, SegmentEnds<F>& e, F) {
   gather_segment_ends<kRotation>(g, start, a, e);
 }
 
@@ -503,7 +506,7 @@ void read_segment_ends(const hair::blend::Guides& g, int start, int /*last*/, In
 /// ends are then picked from a window of the guide's columns (Guides::columns) by two-register
 /// permutations, two loads and two permutations per value instead of a lane's record each.
 template <bool kRotation>
-void read_segment_ends(const hair::blend::Guides& g, int start, int last, I16 a, SegmentEnds<F16>& e, F16) {
+[[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int start, int last, I16 a, SegmentEnds<F16>& e, F16) {
   if (g.columns != nullptr) {
     // The window starts at lane 0's segment, or 32 points before the guide's end.
     const int first = _mm_cvtsi128_si32(_mm512_castsi512_si128(a.v));
@@ -595,16 +598,26 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         // The segment: from the table, one step at most; a guide flagged to walk goes forward
         // while the next point's u is still <= u (never onto the tip, which the u >= 1 lanes
         // reach as tip lanes).
-        const I bin = truncate(min_lanes(u * scaled_bins, top_bin));
-        I a = gather_int(lut, bin);
-        if (!walk) {
-          a = step_where(a, greater_equal(u, gather(lut_next, bin)));
+        // (Curves bound with their segments read them: the lookup is the same every frame.)
+        I a;
+        if (c.segments != nullptr) {
+          a = load_bytes(c.segments + i * stride + j, F{});
         } else {
-          for (;;) {
-            const I next = a + one_index;
-            const auto step = greater_equal(u, gather(guide_u, next)) & less_int(next, last_index);
-            if (lane_bits(step) == 0) break;
-            a = step_where(a, step);
+          const I bin = truncate(min_lanes(u * scaled_bins, top_bin));
+          a = gather_int(lut, bin);
+          if (!walk) {
+            a = step_where(a, greater_equal(u, gather(lut_next, bin)));
+          } else {
+            for (;;) {
+              const I next = a + one_index;
+              const auto step = greater_equal(u, gather(guide_u, next)) & less_int(next, last_index);
+              if (lane_bits(step) == 0) break;
+              a = step_where(a, step);
+            }
+          }
+          if (c.segments_out != nullptr) {
+            store_int(index, a);
+            for (int l = 0; l < L; ++l) c.segments_out[i * stride + j + l] = static_cast<unsigned char>(index[l]);
           }
         }
         tip_lanes = lane_bits(!less(u, one));

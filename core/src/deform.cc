@@ -343,6 +343,7 @@ blend::Curve kernel_curve(const Binding& binding, const Binding::Visit& v, const
   k.k = v.guides;
   k.out = reinterpret_cast<float*>(out);
   k.blend = reinterpret_cast<float*>(blend);
+  if (!binding.segments.empty()) k.segments = binding.segments.data() + v.segments_first;
   return k;
 }
 
@@ -515,16 +516,23 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
   b.guide_ids.reserve(capture.guide_ids.size());
   b.guide_weights.reserve(capture.weights.size());
   int next = 0;
+  int segments_next = 0;
   for (const int c : morton_order(groom_rest)) {
     const IndexRange pts = groom_rest.points(c);
     const auto ids = capture.guides_of(c);
     const auto weights = capture.weights_of(c);
     b.first[c] = next;
-    b.visits.push_back({c, pts.start, pts.size, next, static_cast<int>(b.guide_ids.size()), static_cast<int>(ids.size())});
+    b.visits.push_back({c, pts.start, pts.size, next, static_cast<int>(b.guide_ids.size()), static_cast<int>(ids.size()),
+                        segments_next});
+    segments_next += static_cast<int>(ids.size()) * blend::padded_points(pts.size);
     b.guide_ids.insert(b.guide_ids.end(), ids.begin(), ids.end());
     b.guide_weights.insert(b.guide_weights.end(), weights.begin(), weights.end());
     next += pts.size;
   }
+  // Segments fit a byte when no guide has more than kMaxTabledSegment + 2 points.
+  bool tabled = true;
+  for (int g = 0; g < guides.guides_num(); ++g) tabled = tabled && guides.points(g).size <= blend::kMaxTabledSegment + 2;
+  b.segments.assign(tabled ? std::size_t(segments_next) : 0, 0);
   b.arc_length.assign(points_num, 0.0f);
   b.offset.assign(points_num, Vec3f::Zero());
   b.curve_length.assign(curves_num, 0.0f);
@@ -558,9 +566,20 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
       s.reserve(v.points);
       // The rest blend by the same kernel as every frame's, so that rest guides give back the
       // rest groom to the bit (out, not used here, gets positions + blend).
-      const blend::Curve k = kernel_curve(b, v, rest, s.before.data(), s.blend.data());
+      blend::Curve k = kernel_curve(b, v, rest, s.before.data(), s.blend.data());
+      k.segments = nullptr;
+      std::uint8_t* segments = tabled ? b.segments.data() + v.segments_first : nullptr;
+      k.segments_out = segments;
       blend::kernel().blend(kernel_rest, k, s.work.data(), false, false);
       for (int j = 0; j < v.points; ++j) offset_out[j] = rest[j] - s.blend[j];
+      if (segments != nullptr && v.points > 0) {
+        // Past the last point each row repeats its segment (the wider lanes read them).
+        const int row = blend::padded_points(v.points);
+        for (int i = 0; i < v.guides; ++i) {
+          std::uint8_t* r = segments + i * row;
+          std::fill(r + v.points, r + row, r[v.points - 1]);
+        }
+      }
     }
   });
   for (int c = 0; c < curves_num; ++c) b.longest_curve = std::max(b.longest_curve, groom_rest.points(c).size);

@@ -48,6 +48,62 @@ double max_error(std::span<const Vec3f> a, std::span<const Vec3f> b) {
 
 const DeformMode kModes[] = {DeformMode::Translate, DeformMode::SwingPinned, DeformMode::SwingSlide};
 
+CurveSet bent(const CurveSet& guides, float amount);
+
+// The binding keeps each point's guide segment (its rest parameter's, the same every frame)
+// when every guide has at most 257 points. Those must be the segments (u[a] <= u < u[a + 1],
+// the last segment for u past it) and give the bits of looking them up per frame, with every
+// kernel; guides of 300 points are looked up. A guide with a repeated point is one whose
+// lookup walks.
+TEST(Binding, BoundSegmentsAreTheSegmentsAndGiveTheBitsOfTheLookup) {
+  for (const int guide_points : {16, 120, 300}) {
+    SCOPED_TRACE("guides of " + std::to_string(guide_points) + " points");
+    CurveSet guides = test::patch_guides(6, guide_points, 4.0f, 7);
+    guides.positions_for_write()[5] = guides.positions()[4];
+    for (const DeformMode mode : kModes) {
+      Params p;
+      p.mode = mode;
+      const Rig rig(guides, test::patch_groom(6, 300, 24, 4.5f, 8), p);
+      const Binding& b = rig.binding;
+      ASSERT_EQ(b.segments.empty(), guide_points > 257);
+      int checked = 0;
+      for (const Binding::Visit& v : b.visits) {
+        if (b.segments.empty()) break;
+        const int row = (v.points + 15) / 16 * 16;
+        for (int i = 0; i < v.guides; ++i) {
+          const int g = b.guide_ids[v.guides_first + i];
+          const IndexRange gp = rig.rest.points(g);
+          const float* u = rig.rest.u.data() + gp.start;
+          const int last = gp.size - 1;
+          for (int j = 0; j < row; ++j) {
+            const int a = b.segments[v.segments_first + i * row + j];
+            ASSERT_LT(a, last) << "curve " << v.curve << " guide " << g << " point " << j;
+            if (j >= v.points) {
+              EXPECT_EQ(a, b.segments[v.segments_first + i * row + v.points - 1]);
+              continue;
+            }
+            const double t = double(b.arc_length[v.first + j]) / rig.rest.length[g];
+            EXPECT_LE(u[a], t + 1e-6) << "curve " << v.curve << " guide " << g << " point " << j;
+            if (a + 1 < last) EXPECT_GT(u[a + 1], t - 1e-6) << "curve " << v.curve << " guide " << g << " point " << j;
+            ++checked;
+          }
+        }
+      }
+      if (!b.segments.empty()) EXPECT_GT(checked, 1000);
+      const CurveSet anim = bent(rig.guides, 0.6f);
+      Rig looked_up = rig;
+      looked_up.binding.segments.clear();
+      for (const char* kernel : {"generic", "avx2", "avx512"}) {
+        if (!use_blend_kernel(kernel)) continue;
+        const std::vector<Vec3f> bound = rig.deform(anim);
+        const std::vector<Vec3f> per_frame = looked_up.deform(anim);
+        EXPECT_EQ(std::memcmp(bound.data(), per_frame.data(), bound.size() * sizeof(Vec3f)), 0) << kernel << " " << int(mode);
+      }
+      use_blend_kernel("auto");
+    }
+  }
+}
+
 TEST(Binding, VisitOrderIsAPermutationAlongTheScalp) {
   const Rig rig = patch_rig(Params{});
   const Binding& b = rig.binding;

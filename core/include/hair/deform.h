@@ -6,6 +6,8 @@
 /// allocation-free after the first frame and bit-identical for any thread count.
 #pragma once
 
+#include <cstdint>
+
 #include <span>
 #include <string_view>
 #include <vector>
@@ -37,6 +39,8 @@ struct Binding {
     /// guide_weights, in the capture's order (0 guides: uncaptured).
     int guides_first = 0;
     int guides = 0;
+    /// Index of its first entry in `segments` (guides rows of its points rounded up to 16).
+    int segments_first = 0;
   };
   /// Every curve once, in visit order.
   std::vector<Visit> visits;
@@ -50,6 +54,11 @@ struct Binding {
   /// Per point (visit order): rest position minus the blended rest guide at the same arc length
   /// (for an uncaptured curve, its rest position).
   std::vector<Vec3f> offset;
+  /// Per visited curve and guide, each point's guide segment (the start of the segment its rest
+  /// parameter falls in; the same every frame): one byte each, a row per guide of the curve's
+  /// point count rounded up to 16 (padded with the last point's). Empty when a guide has more
+  /// than 257 points; the segments are then looked up every frame.
+  std::vector<std::uint8_t> segments;
   /// Per curve: rest length L_c and blended guide length L_B = sum w_i L_i.
   std::vector<float> curve_length;
   std::vector<float> blended_length;
