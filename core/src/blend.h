@@ -50,6 +50,8 @@ struct Guides {
   /// + i], i indexed as u, with at least kColumnPadding floats after the last point.
   const float* columns = nullptr;
   int column_stride = 0;
+  /// With columns and motion: the motion records (GuideMotion::packed) as 12 columns the same way.
+  const float* motion_columns = nullptr;
   /// Rest length per guide.
   const float* length = nullptr;
   /// Per guide its extension; the extension tables (σ, dσ/de pairs) as floats.

@@ -1,6 +1,7 @@
 // The blend kernel with sixteen floats per lane (see blend_kernel.h). Compiled with -mavx512f
 // on x86-64 (and with contraction off, so no fused multiply-adds); elsewhere not compiled in.
-// Follow-the-leader runs eight curves side by side as in the AVX2 copy.
+// Follow-the-leader runs eight curves side by side as in the AVX2 copy. Its blend leaves the
+// motion sums as rows, and its transport reads them so (kMotionRows).
 #include "blend.h"
 
 #if defined(__AVX512F__)
@@ -15,7 +16,7 @@ namespace {
 }  // namespace
 
 const Kernel* avx512_kernel() {
-  static const Kernel k{&blend_displace_variant<F16>, &transport_variant<F8>, &chain_variant<F8>, "avx512", true};
+  static const Kernel k{&blend_displace_variant<F16>, &transport_variant<F16>, &chain_variant<F8>, "avx512", true};
   return &k;
 }
 

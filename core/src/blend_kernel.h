@@ -478,6 +478,10 @@ F extension_sigma(const hair::blend::Extension& ext, const float* table, F e) {
 template <typename F>
 struct SegmentEnds {
   F a[4], b[4], qa[4], qb[4], inv_du;
+  /// When the ends were picked from a window of the guide's columns: its first point (else
+  /// -1) and each lane's segment ends within it.
+  int window = -1;
+  IntOf<F> at, next;
 };
 
 /// SegmentEnds of the guide whose points start at `start`, lanes of a 16-byte record each.
@@ -523,6 +527,9 @@ template <bool kRotation>
       };
       for (int k = 0; k < 4; ++k) pick(hair::blend::kColumnX + k, e.a[k], &e.b[k]);
       pick(hair::blend::kColumnInvDu, e.inv_du, nullptr);
+      e.window = window;
+      e.at = {at};
+      e.next = {next};
       if constexpr (kRotation) {
         for (int k = 0; k < 4; ++k) pick(hair::blend::kColumnQx + k, e.qa[k], &e.qb[k]);
       }
@@ -530,6 +537,72 @@ template <bool kRotation>
     }
   }
   gather_segment_ends<kRotation>(g, start, a, e);
+}
+#endif
+
+/// Whether the blend leaves the motion sums as 12 rows (structure of arrays, kMotion0 on) instead
+/// of 12 floats per point; its kernel's transport reads them so.
+template <typename F>
+constexpr bool kMotionRows = lanes_of<F> == 16;
+
+template <typename F>
+void blend_motion_rows(const hair::blend::Guides&, int, int, int, const SegmentEnds<F>&, IntOf<F>, F, int, F, F, F,
+                       float, bool, float*, int, int) {
+  static_assert(!kMotionRows<F>, "a lane type with motion rows needs its own blend_motion_rows");
+}
+
+#if defined(__AVX512F__)
+/// The motion of one guide at a block of sixteen points, added to the rows: per lane the same
+/// operations as motion_lerp (between the segment's records) and motion_carry (at and past the
+/// tip), picked from the window of the guide's motion columns when the positions were.
+inline void blend_motion_rows(const hair::blend::Guides& g, int gid, int start, int last, const SegmentEnds<F16>& e,
+                              I16 a, F16 f, int tip_lanes, F16 dx, F16 dy, F16 dz, float w, bool first, float* rows,
+                              int stride, int j) {
+  const float* tl = g.tip_linear + 48 * gid;
+  const F16 weight = splat(w, F16{});
+  const M16 tip = {static_cast<__mmask16>(tip_lanes)};
+  const auto carried = [&](int k) {
+    return ((splat(tl[k], F16{}) + dx * splat(tl[12 + k], F16{})) + dy * splat(tl[24 + k], F16{})) + dz * splat(tl[36 + k], F16{});
+  };
+  const auto add = [&](int k, F16 m) {
+    float* row = rows + k * stride + j;
+    store(row, (first ? splat(0.0f, F16{}) : load(row, F16{})) + weight * m);
+  };
+  if (last == 0 || tip_lanes == 0xFFFF) {
+    for (int k = 0; k < kMotionFloats; ++k) add(k, carried(k));
+    return;
+  }
+  if (e.window >= 0 && g.motion_columns != nullptr) {
+    const float* column = g.motion_columns + start + e.window;
+    for (int k = 0; k < kMotionFloats; ++k) {
+      const __m512 low = _mm512_loadu_ps(column + k * g.column_stride);
+      const __m512 high = _mm512_loadu_ps(column + k * g.column_stride + 16);
+      const F16 ma = {_mm512_permutex2var_ps(low, e.at.v, high)};
+      const F16 mb = {_mm512_permutex2var_ps(low, e.next.v, high)};
+      const F16 m = ma + f * (mb - ma);
+      add(k, tip_lanes == 0 ? m : select(tip, carried(k), m));
+    }
+    return;
+  }
+  // The segments span more than a window: record by record, lane by lane.
+  alignas(64) int segment[16];
+  alignas(64) float lane_f[16], lane_dx[16], lane_dy[16], lane_dz[16];
+  store_int(segment, a);
+  store(lane_f, f);
+  store(lane_dx, dx);
+  store(lane_dy, dy);
+  store(lane_dz, dz);
+  const float* records = g.motion + kMotionFloats * start;
+  for (int l = 0; l < 16; ++l) {
+    float m[kMotionFloats];
+    const float* r = records + kMotionFloats * segment[l];
+    for (int k = 0; k < kMotionFloats; ++k) {
+      m[k] = (tip_lanes >> l & 1) != 0 ? ((tl[k] + lane_dx[l] * tl[12 + k]) + lane_dy[l] * tl[24 + k]) + lane_dz[l] * tl[36 + k]
+                                       : r[k] + lane_f[l] * (r[kMotionFloats + k] - r[k]);
+      float& s = rows[k * stride + j + l];
+      s = (first ? 0.0f : s) + w * m[k];
+    }
+  }
 }
 #endif
 
@@ -594,12 +667,14 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
       // Per lane for the motion: the fraction along the segment, the offset from the tip.
       alignas(64) float lane_f[L], lane_dx[L], lane_dy[L], lane_dz[L];
       int tip_lanes = (1 << L) - 1;
+      SegmentEnds<F> e;
+      I a = splat_int(0, F{});
+      F f = zero, tip_dx = zero, tip_dy = zero, tip_dz = zero;
       if (last > 0) {
         // The segment: from the table, one step at most; a guide flagged to walk goes forward
         // while the next point's u is still <= u (never onto the tip, which the u >= 1 lanes
         // reach as tip lanes).
         // (Curves bound with their segments read them: the lookup is the same every frame.)
-        I a;
         if (c.segments != nullptr) {
           a = load_bytes(c.segments + i * stride + j, F{});
         } else {
@@ -621,12 +696,11 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
           }
         }
         tip_lanes = lane_bits(!less(u, one));
-        SegmentEnds<F> e;
         read_segment_ends<kRotation>(g, start, last, a, e, F{});
         px = e.a[0];
         py = e.a[1];
         pz = e.a[2];
-        const F f = min_lanes(max_lanes((u - e.a[3]) * e.inv_du, zero), one);
+        f = min_lanes(max_lanes((u - e.a[3]) * e.inv_du, zero), one);
         px = px + f * (e.b[0] - px);
         py = py + f * (e.b[1] - py);
         pz = pz + f * (e.b[2] - pz);
@@ -650,7 +724,7 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
           // (Mostly every lane is small: the square root and division are then skipped.)
           qs = lane_bits(!small) == 0 ? series : select(small, series, one / sqrt_lanes(one - x));
         }
-        if constexpr (kMotion) {
+        if constexpr (kMotion && !kMotionRows<F>) {
           // Motion records are 12 floats: a * 12 = a * 4 * 3.
           const I a4 = (a + a) + (a + a);
           store_int(index, (a4 + a4) + a4);
@@ -685,9 +759,14 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         qw = select(tip, splat(tq[3], F{}), qw);
         qs = select(tip, one, qs);
         if constexpr (kMotion) {
-          store(lane_dx, px - tx);
-          store(lane_dy, py - ty);
-          store(lane_dz, pz - tz);
+          tip_dx = px - tx;
+          tip_dy = py - ty;
+          tip_dz = pz - tz;
+          if constexpr (!kMotionRows<F>) {
+            store(lane_dx, tip_dx);
+            store(lane_dy, tip_dy);
+            store(lane_dz, tip_dz);
+          }
         }
       }
       const bool first = i == 0;
@@ -715,7 +794,9 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         accumulate(kRotZ, wq * qz);
         accumulate(kRotW, wq * qw);
       }
-      if constexpr (kMotion) {
+      if constexpr (kMotion && kMotionRows<F>) {
+        blend_motion_rows(g, gid, start, last, e, a, f, tip_lanes, tip_dx, tip_dy, tip_dz, w, first, motion_sums, stride, j);
+      } else if constexpr (kMotion) {
         float* acc = motion_sums + kMotionFloats * j;
         if (tip_lanes == 0) {
           for (int l = 0; l < L; ++l) motion_lerp(acc + kMotionFloats * l, motion + index[l], lane_f[l], w, first, F{});
@@ -787,12 +868,17 @@ void transport_lanes(const float* work, int n, const float* out, float* velocity
   alignas(64) int index[L];
   for (int j = 0; j < end; j += L) {
     const int count = n - j < L ? n - j : L;
-    // The points' motion records into lanes.
-    for (int l = 0; l < L; ++l) index[l] = kMotionFloats * (j + l);
     F vx, vy, vz, ax, ay, az, wx, wy, wz, alpha_x, alpha_y, alpha_z;
-    load4(motion_sums, index, vx, vy, vz, ax);
-    load4(motion_sums + 4, index, ay, az, wx, wy);
-    load4(motion_sums + 8, index, wz, alpha_x, alpha_y, alpha_z);
+    if constexpr (kMotionRows<F>) {
+      F* motion[kMotionFloats] = {&vx, &vy, &vz, &ax, &ay, &az, &wx, &wy, &wz, &alpha_x, &alpha_y, &alpha_z};
+      for (int k = 0; k < kMotionFloats; ++k) *motion[k] = sum(kMotion0 + k, j);
+    } else {
+      // The points' motion records into lanes.
+      for (int l = 0; l < L; ++l) index[l] = kMotionFloats * (j + l);
+      load4(motion_sums, index, vx, vy, vz, ax);
+      load4(motion_sums + 4, index, ay, az, wx, wy);
+      load4(motion_sums + 8, index, wz, alpha_x, alpha_y, alpha_z);
+    }
     if constexpr (!kSwing) {
       stream_xyz(velocity, j, count, vx, vy, vz);
       if constexpr (kAccel) stream_xyz(acceleration, j, count, ax, ay, az);

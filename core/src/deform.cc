@@ -253,20 +253,34 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
 /// The buffers a blend::Guides view points into besides the guide state itself.
 struct KernelGuideBuffers {
   std::vector<blend::Extension> extensions;
-  /// blend::Guides::columns, filled only for a kernel that reads them.
+  /// blend::Guides::columns and motion_columns, filled only for a kernel that reads them.
   std::vector<float> columns;
+  std::vector<float> motion_columns;
 };
 
 /// The guide points as blend::Guides::columns: one column per blend::Column, padded.
-void fill_guide_columns(const GuideRest& guides, const GuideState& state, std::vector<float>& r_columns,
-                        int& r_stride) {
+void fill_guide_columns(const GuideRest& guides, const GuideState& state, const GuideMotion* motion,
+                        std::vector<float>& r_columns, std::vector<float>& r_motion_columns, int& r_stride) {
   const int points_num = static_cast<int>(guides.u.size());
   r_stride = points_num + blend::kColumnPadding;
   // (resize keeps the capacity: no allocation after the first frame.)
   r_columns.resize(std::size_t(blend::kColumns) * r_stride);
   float* columns = r_columns.data();
+  constexpr int kMotionFloats = 12;
+  float* motion_columns = nullptr;
+  if (motion != nullptr) {
+    r_motion_columns.resize(std::size_t(kMotionFloats) * r_stride);
+    motion_columns = r_motion_columns.data();
+    for (int k = 0; k < kMotionFloats; ++k) {
+      std::fill_n(motion_columns + k * r_stride + points_num, blend::kColumnPadding, 0.0f);
+    }
+  }
   parallel_for(points_num, 4096, [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {
+      if (motion_columns != nullptr) {
+        const float* record = reinterpret_cast<const float*>(&motion->packed[i]);
+        for (int k = 0; k < kMotionFloats; ++k) motion_columns[k * r_stride + i] = record[k];
+      }
       const Eigen::Vector4f& p = state.points4[i];
       const Eigen::Vector4f& q = state.rotations[i].coeffs();
       for (int k = 0; k < 4; ++k) {
@@ -324,8 +338,9 @@ blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, co
   static_assert(sizeof(Eigen::Vector2f) == 2 * sizeof(float));
   g.sigma_table = reinterpret_cast<const float*>(state.sigma_table.data());
   if (blend::kernel().reads_columns) {
-    fill_guide_columns(guides, state, r_buffers.columns, g.column_stride);
+    fill_guide_columns(guides, state, motion, r_buffers.columns, r_buffers.motion_columns, g.column_stride);
     g.columns = r_buffers.columns.data();
+    if (motion != nullptr) g.motion_columns = r_buffers.motion_columns.data();
   }
   return g;
 }
@@ -365,11 +380,35 @@ void prefetch_guides(const Binding& binding, const Binding::Visit& v, const Guid
     const int g = binding.guide_ids[v.guides_first + i];
     const int begin = guides.offsets[g];
     const int end = guides.offsets[g + 1];
-    prefetch_lines(k.points + 4 * begin, k.points + 4 * end);
-    if (rotation) prefetch_lines(k.rotations + 4 * begin, k.rotations + 4 * end);
-    if (k.motion != nullptr) prefetch_lines(k.motion + 12 * begin, k.motion + 12 * end);
-    prefetch_lines(k.lut + k.lut_offsets[g], k.lut + k.lut_offsets[g + 1]);
-    prefetch_lines(k.lut_next + k.lut_offsets[g], k.lut_next + k.lut_offsets[g + 1]);
+    if (k.columns != nullptr) {
+      // The columns it reads windows of, and the tip's record.
+      const int columns = rotation ? blend::kColumns : blend::kColumnQx;
+      for (int c = 0; c < columns; ++c) {
+        const float* column = k.columns + std::size_t(c) * k.column_stride;
+        prefetch_lines(column + begin, column + end);
+      }
+      prefetch_lines(k.points + 4 * (end - 1), k.points + 4 * end);
+      if (rotation) prefetch_lines(k.rotations + 4 * (end - 1), k.rotations + 4 * end);
+    } else {
+      prefetch_lines(k.points + 4 * begin, k.points + 4 * end);
+      if (rotation) prefetch_lines(k.rotations + 4 * begin, k.rotations + 4 * end);
+    }
+    if (k.motion_columns != nullptr) {
+      for (int c = 0; c < 12; ++c) {
+        const float* column = k.motion_columns + std::size_t(c) * k.column_stride;
+        prefetch_lines(column + begin, column + end);
+      }
+    } else if (k.motion != nullptr) {
+      prefetch_lines(k.motion + 12 * begin, k.motion + 12 * end);
+    }
+    if (binding.segments.empty()) {
+      prefetch_lines(k.lut + k.lut_offsets[g], k.lut + k.lut_offsets[g + 1]);
+      prefetch_lines(k.lut_next + k.lut_offsets[g], k.lut_next + k.lut_offsets[g + 1]);
+    }
+  }
+  if (!binding.segments.empty()) {
+    const std::uint8_t* segments = binding.segments.data() + v.segments_first;
+    prefetch_lines(segments, segments + std::size_t(v.guides) * blend::padded_points(v.points));
   }
 }
 
