@@ -21,6 +21,8 @@ struct Extension {
 /// The columns of Guides::columns: position, rest u, 1 / du of the segment that starts at
 /// the point, rotation.
 enum Column { kColumnX, kColumnY, kColumnZ, kColumnU, kColumnInvDu, kColumnQx, kColumnQy, kColumnQz, kColumnQw, kColumns };
+/// Rows of motion (GuideMotion::packed's 12 floats) after a guide's columns.
+constexpr int kMotionColumns = 12;
 /// Floats read past a guide's last point in a column window (Guides::columns).
 constexpr int kColumnPadding = 32;
 
@@ -45,13 +47,13 @@ struct Guides {
   const float* lut_next = nullptr;
   const int* lut_offsets = nullptr;
   const unsigned char* walk = nullptr;
-  /// When not null, the guide points once more as columns for kernels that read windows of
-  /// them (Kernel::reads_columns): column k (a Column) of point i at columns[k * column_stride
-  /// + i], i indexed as u, with at least kColumnPadding floats after the last point.
+  /// When not null, the guide points once more, guide by guide as rows, for kernels that read
+  /// windows of them (Kernel::reads_columns): guide g's rows start at columns + column_offsets[g],
+  /// row k (a Column; then, with motion_columns, the 12 floats of the motion records) n_g floats
+  /// long at + k * n_g for a guide of n_g points; kColumnPadding floats follow the last guide's.
   const float* columns = nullptr;
-  int column_stride = 0;
-  /// With columns and motion: the motion records (GuideMotion::packed) as 12 columns the same way.
-  const float* motion_columns = nullptr;
+  const int* column_offsets = nullptr;
+  bool motion_columns = false;
   /// Rest length per guide.
   const float* length = nullptr;
   /// Per guide its extension; the extension tables (σ, dσ/de pairs) as floats.

@@ -501,7 +501,7 @@ template <bool kRotation, typename F>
 }
 
 template <bool kRotation, typename F>
-[[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int start, int /*last*/, IntOf<F> a, SegmentEnds<F>& e, F) {
+[[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int /*gid*/, int start, int /*last*/, IntOf<F> a, SegmentEnds<F>& e, F) {
   gather_segment_ends<kRotation>(g, start, a, e);
 }
 
@@ -510,7 +510,7 @@ template <bool kRotation, typename F>
 /// ends are then picked from a window of the guide's columns (Guides::columns) by two-register
 /// permutations, two loads and two permutations per value instead of a lane's record each.
 template <bool kRotation>
-[[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int start, int last, I16 a, SegmentEnds<F16>& e, F16) {
+[[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int gid, int start, int last, I16 a, SegmentEnds<F16>& e, F16) {
   if (g.columns != nullptr) {
     // The window starts at lane 0's segment, or 32 points before the guide's end.
     const int first = _mm_cvtsi128_si32(_mm512_castsi512_si128(a.v));
@@ -518,10 +518,12 @@ template <bool kRotation>
     const __m512i at = _mm512_sub_epi32(a.v, _mm512_set1_epi32(window));
     if (_mm512_cmplt_epu32_mask(at, _mm512_set1_epi32(31)) == 0xFFFF) {
       const __m512i next = _mm512_add_epi32(at, _mm512_set1_epi32(1));
-      const float* column = g.columns + start + window;
+      // (Rows past the guide's last point hold the next guide's: never picked.)
+      const float* column = g.columns + g.column_offsets[gid] + window;
+      const int row = last + 1;
       const auto pick = [&](int k, F16& at_a, F16* at_b) {
-        const __m512 low = _mm512_loadu_ps(column + k * g.column_stride);
-        const __m512 high = _mm512_loadu_ps(column + k * g.column_stride + 16);
+        const __m512 low = _mm512_loadu_ps(column + k * row);
+        const __m512 high = _mm512_loadu_ps(column + k * row + 16);
         at_a = {_mm512_permutex2var_ps(low, at, high)};
         if (at_b != nullptr) *at_b = {_mm512_permutex2var_ps(low, next, high)};
       };
@@ -572,11 +574,12 @@ inline void blend_motion_rows(const hair::blend::Guides& g, int gid, int start, 
     for (int k = 0; k < kMotionFloats; ++k) add(k, carried(k));
     return;
   }
-  if (e.window >= 0 && g.motion_columns != nullptr) {
-    const float* column = g.motion_columns + start + e.window;
+  if (e.window >= 0 && g.motion_columns) {
+    const int row = last + 1;
+    const float* column = g.columns + g.column_offsets[gid] + hair::blend::kColumns * row + e.window;
     for (int k = 0; k < kMotionFloats; ++k) {
-      const __m512 low = _mm512_loadu_ps(column + k * g.column_stride);
-      const __m512 high = _mm512_loadu_ps(column + k * g.column_stride + 16);
+      const __m512 low = _mm512_loadu_ps(column + k * row);
+      const __m512 high = _mm512_loadu_ps(column + k * row + 16);
       const F16 ma = {_mm512_permutex2var_ps(low, e.at.v, high)};
       const F16 mb = {_mm512_permutex2var_ps(low, e.next.v, high)};
       const F16 m = ma + f * (mb - ma);
@@ -696,7 +699,7 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
           }
         }
         tip_lanes = lane_bits(!less(u, one));
-        read_segment_ends<kRotation>(g, start, last, a, e, F{});
+        read_segment_ends<kRotation>(g, gid, start, last, a, e, F{});
         px = e.a[0];
         py = e.a[1];
         pz = e.a[2];

@@ -253,46 +253,45 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
 /// The buffers a blend::Guides view points into besides the guide state itself.
 struct KernelGuideBuffers {
   std::vector<blend::Extension> extensions;
-  /// blend::Guides::columns and motion_columns, filled only for a kernel that reads them.
+  /// blend::Guides::columns and column_offsets, filled only for a kernel that reads them.
   std::vector<float> columns;
-  std::vector<float> motion_columns;
+  std::vector<int> column_offsets;
 };
 
-/// The guide points as blend::Guides::columns: one column per blend::Column, padded.
+/// The guide points as blend::Guides::columns: per guide its rows, one per blend::Column and,
+/// with motion, one per float of the motion records.
 void fill_guide_columns(const GuideRest& guides, const GuideState& state, const GuideMotion* motion,
-                        std::vector<float>& r_columns, std::vector<float>& r_motion_columns, int& r_stride) {
-  const int points_num = static_cast<int>(guides.u.size());
-  r_stride = points_num + blend::kColumnPadding;
+                        KernelGuideBuffers& r_buffers) {
+  const int guides_num = guides.guides_num();
+  const int rows = blend::kColumns + (motion != nullptr ? blend::kMotionColumns : 0);
   // (resize keeps the capacity: no allocation after the first frame.)
-  r_columns.resize(std::size_t(blend::kColumns) * r_stride);
-  float* columns = r_columns.data();
-  constexpr int kMotionFloats = 12;
-  float* motion_columns = nullptr;
-  if (motion != nullptr) {
-    r_motion_columns.resize(std::size_t(kMotionFloats) * r_stride);
-    motion_columns = r_motion_columns.data();
-    for (int k = 0; k < kMotionFloats; ++k) {
-      std::fill_n(motion_columns + k * r_stride + points_num, blend::kColumnPadding, 0.0f);
-    }
-  }
-  parallel_for(points_num, 4096, [&](int begin, int end) {
-    for (int i = begin; i < end; ++i) {
-      if (motion_columns != nullptr) {
-        const float* record = reinterpret_cast<const float*>(&motion->packed[i]);
-        for (int k = 0; k < kMotionFloats; ++k) motion_columns[k * r_stride + i] = record[k];
+  r_buffers.column_offsets.resize(guides_num + 1);
+  for (int g = 0; g <= guides_num; ++g) r_buffers.column_offsets[g] = rows * guides.offsets[g];
+  const std::size_t floats = std::size_t(rows) * guides.u.size();
+  r_buffers.columns.resize(floats + blend::kColumnPadding);
+  std::fill_n(r_buffers.columns.data() + floats, blend::kColumnPadding, 0.0f);
+  float* columns = r_buffers.columns.data();
+  parallel_for(guides_num, 16, [&](int begin, int end) {
+    for (int g = begin; g < end; ++g) {
+      const IndexRange pts = guides.points(g);
+      const int n = pts.size;
+      float* block = columns + r_buffers.column_offsets[g];
+      for (int j = 0; j < n; ++j) {
+        const int i = pts.start + j;
+        const Eigen::Vector4f& p = state.points4[i];
+        const Eigen::Vector4f& q = state.rotations[i].coeffs();
+        for (int k = 0; k < 4; ++k) {
+          block[(blend::kColumnX + k) * n + j] = p[k];
+          block[(blend::kColumnQx + k) * n + j] = q[k];
+        }
+        block[blend::kColumnInvDu * n + j] = guides.inv_du[i];
+        if (motion != nullptr) {
+          const float* record = reinterpret_cast<const float*>(&motion->packed[i]);
+          for (int k = 0; k < blend::kMotionColumns; ++k) block[(blend::kColumns + k) * n + j] = record[k];
+        }
       }
-      const Eigen::Vector4f& p = state.points4[i];
-      const Eigen::Vector4f& q = state.rotations[i].coeffs();
-      for (int k = 0; k < 4; ++k) {
-        columns[(blend::kColumnX + k) * r_stride + i] = p[k];
-        columns[(blend::kColumnQx + k) * r_stride + i] = q[k];
-      }
-      columns[blend::kColumnInvDu * r_stride + i] = guides.inv_du[i];
     }
   });
-  for (int k = 0; k < blend::kColumns; ++k) {
-    std::fill_n(columns + k * r_stride + points_num, blend::kColumnPadding, 0.0f);
-  }
 }
 
 blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, const GuideMotion* motion,
@@ -338,9 +337,10 @@ blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, co
   static_assert(sizeof(Eigen::Vector2f) == 2 * sizeof(float));
   g.sigma_table = reinterpret_cast<const float*>(state.sigma_table.data());
   if (blend::kernel().reads_columns) {
-    fill_guide_columns(guides, state, motion, r_buffers.columns, r_buffers.motion_columns, g.column_stride);
+    fill_guide_columns(guides, state, motion, r_buffers);
     g.columns = r_buffers.columns.data();
-    if (motion != nullptr) g.motion_columns = r_buffers.motion_columns.data();
+    g.column_offsets = r_buffers.column_offsets.data();
+    g.motion_columns = motion != nullptr;
   }
   return g;
 }
@@ -381,24 +381,18 @@ void prefetch_guides(const Binding& binding, const Binding::Visit& v, const Guid
     const int begin = guides.offsets[g];
     const int end = guides.offsets[g + 1];
     if (k.columns != nullptr) {
-      // The columns it reads windows of, and the tip's record.
-      const int columns = rotation ? blend::kColumns : blend::kColumnQx;
-      for (int c = 0; c < columns; ++c) {
-        const float* column = k.columns + std::size_t(c) * k.column_stride;
-        prefetch_lines(column + begin, column + end);
-      }
+      // The rows it reads windows of, and the tip's record.
+      const int n = end - begin;
+      const int rows = k.motion_columns ? blend::kColumns + blend::kMotionColumns : rotation ? blend::kColumns : blend::kColumnQx;
+      const float* block = k.columns + k.column_offsets[g];
+      prefetch_lines(block, block + rows * n);
       prefetch_lines(k.points + 4 * (end - 1), k.points + 4 * end);
       if (rotation) prefetch_lines(k.rotations + 4 * (end - 1), k.rotations + 4 * end);
     } else {
       prefetch_lines(k.points + 4 * begin, k.points + 4 * end);
       if (rotation) prefetch_lines(k.rotations + 4 * begin, k.rotations + 4 * end);
     }
-    if (k.motion_columns != nullptr) {
-      for (int c = 0; c < 12; ++c) {
-        const float* column = k.motion_columns + std::size_t(c) * k.column_stride;
-        prefetch_lines(column + begin, column + end);
-      }
-    } else if (k.motion != nullptr) {
+    if (k.motion != nullptr && !k.motion_columns) {
       prefetch_lines(k.motion + 12 * begin, k.motion + 12 * end);
     }
     if (binding.segments.empty()) {
