@@ -445,6 +445,46 @@ inline void store_xyz(float* p, int first, int count, F1 x, F1 y, F1 z) {
 /// store_xyz for output that is not read back (non-temporal stores where the lane type has them).
 inline void stream_xyz(float* p, int first, int count, F1 x, F1 y, F1 z) { store_xyz(p, first, count, x, y, z); }
 
+/// The table entries (σ, dσ/de) m and m + 1 of an extension per lane, m < table_size - 1.
+template <typename F>
+[[gnu::always_inline]] inline void sigma_pairs(const hair::blend::Extension& ext, const float* table, IntOf<F> m, F& ax,
+                                               F& ay, F& bx, F& by) {
+  const IntOf<F> at = m + m + splat_int(2 * ext.table_offset, F{});
+  ax = gather(table, at);
+  ay = gather(table + 1, at);
+  bx = gather(table + 2, at);
+  by = gather(table + 3, at);
+}
+
+#if defined(__AVX512F__)
+/// With sixteen lanes and at most 17 entries: picked from the table in registers (masked loads
+/// read nothing past its end).
+template <>
+[[gnu::always_inline]] inline void sigma_pairs<F16>(const hair::blend::Extension& ext, const float* table, I16 m,
+                                                    F16& ax, F16& ay, F16& bx, F16& by) {
+  if (ext.table_size > 17) {
+    const I16 at = m + m + splat_int(2 * ext.table_offset, F16{});
+    ax = gather(table, at);
+    ay = gather(table + 1, at);
+    bx = gather(table + 2, at);
+    by = gather(table + 3, at);
+    return;
+  }
+  const float* pairs = table + 2 * ext.table_offset;
+  const int floats = 2 * ext.table_size;
+  const __m512 a_low = _mm512_maskz_loadu_ps(first_lanes(floats), pairs);
+  const __m512 a_high = _mm512_maskz_loadu_ps(first_lanes(floats - 16), pairs + 16);
+  const __m512 b_low = _mm512_maskz_loadu_ps(first_lanes(floats - 2), pairs + 2);
+  const __m512 b_high = _mm512_maskz_loadu_ps(first_lanes(floats - 18), pairs + 18);
+  const __m512i sigma_at = _mm512_add_epi32(m.v, m.v);
+  const __m512i rate_at = _mm512_add_epi32(sigma_at, _mm512_set1_epi32(1));
+  ax = {_mm512_permutex2var_ps(a_low, sigma_at, a_high)};
+  ay = {_mm512_permutex2var_ps(a_low, rate_at, a_high)};
+  bx = {_mm512_permutex2var_ps(b_low, sigma_at, b_high)};
+  by = {_mm512_permutex2var_ps(b_low, rate_at, b_high)};
+}
+#endif
+
 /// σ of an extension at arc lengths e >= 0 past the tip: hair::extension_sigma per lane.
 template <typename F>
 F extension_sigma(const hair::blend::Extension& ext, const float* table, F e) {
@@ -463,9 +503,8 @@ F extension_sigma(const hair::blend::Extension& ext, const float* table, F e) {
   // read its last interval, and are replaced below).
   const I m = truncate(min_lanes(max_lanes(x, splat(0.0f, F{})), splat(float(last - 1), F{})));
   const F t = x - to_float(m);
-  const I at = m + m + splat_int(2 * ext.table_offset, F{});
-  const float* pairs = table;
-  const F ax = gather(pairs, at), ay = gather(pairs + 1, at), bx = gather(pairs + 2, at), by = gather(pairs + 3, at);
+  F ax, ay, bx, by;
+  sigma_pairs<F>(ext, table, m, ax, ay, bx, by);
   const F t2 = t * t, t3 = t2 * t;
   const F two = splat(2.0f, F{}), three = splat(3.0f, F{});
   const F hermite = (((two * t3 - three * t2) + splat(1.0f, F{})) * ax + (((t3 - two * t2) + t) * step) * ay) +
@@ -746,12 +785,12 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         F ex = tx, ey = ty, ez = tz;
         const M past = less(one, u);
         if (lane_bits(past) != 0) {
-          const hair::blend::Extension& e = g.extensions[gid];
-          const F sigma = extension_sigma(e, g.sigma_table, (u - one) * splat(e.length, F{}));
+          const hair::blend::Extension& x = g.extensions[gid];
+          const F sigma = extension_sigma(x, g.sigma_table, (u - one) * splat(x.length, F{}));
           const F sigma2 = sigma * sigma;
-          ex = (tx + splat(e.b[0], F{}) * sigma) + splat(e.c[0], F{}) * sigma2;
-          ey = (ty + splat(e.b[1], F{}) * sigma) + splat(e.c[1], F{}) * sigma2;
-          ez = (tz + splat(e.b[2], F{}) * sigma) + splat(e.c[2], F{}) * sigma2;
+          ex = (tx + splat(x.b[0], F{}) * sigma) + splat(x.c[0], F{}) * sigma2;
+          ey = (ty + splat(x.b[1], F{}) * sigma) + splat(x.c[1], F{}) * sigma2;
+          ez = (tz + splat(x.b[2], F{}) * sigma) + splat(x.c[2], F{}) * sigma2;
         }
         px = select(tip, select(past, ex, tx), px);
         py = select(tip, select(past, ey, ty), py);
