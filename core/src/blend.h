@@ -97,7 +97,7 @@ constexpr int workspace_floats(int n) { return 24 * padded_points(n); }
 constexpr int chain_stage_floats(int n) { return 4 * padded_points(n); }
 
 /// Curves a ChainFn runs side by side.
-constexpr int kChainLanes = 8;
+constexpr int kChainLanes = 16;
 
 /// One curve of a follow-the-leader batch.
 struct ChainLane {

@@ -993,111 +993,131 @@ inline float chain_curves(const hair::blend::ChainBatch& b, F1) {
 }
 
 #if defined(__AVX2__)
-/// Follow-the-leader with the eight curves in the lanes: per block of eight points the staged
-/// rows are transposed so that a step reads one register per coordinate, and the placed points
-/// are transposed back and written eight at a time.
+/// Follow-the-leader with the curves in the lanes, eight per register and two registers (lanes
+/// 0-7, 8-15) stepped side by side, whose chains of dependent square roots and divisions then
+/// overlap: per block of eight points the staged rows are transposed so that a step reads one
+/// register per coordinate, and the placed points are transposed back and written eight at a time.
 inline float chain_curves(const hair::blend::ChainBatch& b, F8) {
-  alignas(32) int ns[8];
+  constexpr int kGroups = hair::blend::kChainLanes / 8;
+  static_assert(kGroups * 8 == hair::blend::kChainLanes);
+  alignas(32) int ns[hair::blend::kChainLanes];
   int longest = 0;
-  for (int lane = 0; lane < 8; ++lane) {
+  for (int lane = 0; lane < hair::blend::kChainLanes; ++lane) {
     ns[lane] = lane < b.count ? b.lanes[lane].n : 0;
     longest = ns[lane] > longest ? ns[lane] : longest;
   }
-  const __m256i n_lanes = _mm256_load_si256(reinterpret_cast<const __m256i*>(ns));
+  const int groups = (b.count + 7) / 8;
   const __m256 zero = _mm256_setzero_ps();
   const __m256 one = _mm256_set1_ps(1.0f);
-  __m256 px = zero, py = zero, pz = zero, previous_arc = zero, worst = zero;
+  __m256i n_lanes[kGroups];
+  __m256 px[kGroups], py[kGroups], pz[kGroups], previous_arc[kGroups], worst = zero;
+  for (int grp = 0; grp < kGroups; ++grp) {
+    n_lanes[grp] = _mm256_load_si256(reinterpret_cast<const __m256i*>(ns + 8 * grp));
+    px[grp] = py[grp] = pz[grp] = previous_arc[grp] = zero;
+  }
   for (int jb = 0; jb < longest; jb += 8) {
-    __m256 xs[8], ys[8], zs[8], arcs[8];
-    for (int lane = 0; lane < 8; ++lane) {
-      if (ns[lane] > jb) {
-        const int stride = hair::blend::padded_points(ns[lane]);
-        const float* row = b.lanes[lane].stage + jb;
-        xs[lane] = _mm256_loadu_ps(row);
-        ys[lane] = _mm256_loadu_ps(row + stride);
-        zs[lane] = _mm256_loadu_ps(row + 2 * stride);
-        arcs[lane] = _mm256_loadu_ps(row + 3 * stride);
-      } else {
-        xs[lane] = ys[lane] = zs[lane] = arcs[lane] = zero;
+    __m256 xs[kGroups][8], ys[kGroups][8], zs[kGroups][8], arcs[kGroups][8];
+    for (int grp = 0; grp < groups; ++grp) {
+      for (int l = 0; l < 8; ++l) {
+        const int lane = 8 * grp + l;
+        if (ns[lane] > jb) {
+          const int stride = hair::blend::padded_points(ns[lane]);
+          const float* row = b.lanes[lane].stage + jb;
+          xs[grp][l] = _mm256_loadu_ps(row);
+          ys[grp][l] = _mm256_loadu_ps(row + stride);
+          zs[grp][l] = _mm256_loadu_ps(row + 2 * stride);
+          arcs[grp][l] = _mm256_loadu_ps(row + 3 * stride);
+        } else {
+          xs[grp][l] = ys[grp][l] = zs[grp][l] = arcs[grp][l] = zero;
+        }
       }
+      transpose8(xs[grp]);
+      transpose8(ys[grp]);
+      transpose8(zs[grp]);
+      transpose8(arcs[grp]);
     }
-    transpose8(xs);
-    transpose8(ys);
-    transpose8(zs);
-    transpose8(arcs);
-    __m256 rx[8], ry[8], rz[8];
+    __m256 rx[kGroups][8], ry[kGroups][8], rz[kGroups][8];
     const int steps = longest - jb < 8 ? longest - jb : 8;
     for (int s = 0; s < 8; ++s) {
-      if (s >= steps) {
-        rx[s] = ry[s] = rz[s] = zero;
-        continue;
-      }
-      const int j = jb + s;
-      const __m256 active = _mm256_castsi256_ps(_mm256_cmpgt_epi32(n_lanes, _mm256_set1_epi32(j)));
-      if (j == 0) {
-        px = _mm256_and_ps(active, xs[0]);
-        py = _mm256_and_ps(active, ys[0]);
-        pz = _mm256_and_ps(active, zs[0]);
-        previous_arc = arcs[0];
-      } else {
-        // A finished lane takes a harmless unit step of length 0.
-        const __m256 bx = _mm256_blendv_ps(_mm256_add_ps(px, one), xs[s], active);
-        const __m256 by = _mm256_blendv_ps(py, ys[s], active);
-        const __m256 bz = _mm256_blendv_ps(pz, zs[s], active);
-        const __m256 l = _mm256_and_ps(active, _mm256_sub_ps(arcs[s], previous_arc));
-        previous_arc = arcs[s];
-        const __m256 dx = _mm256_sub_ps(bx, px), dy = _mm256_sub_ps(by, py), dz = _mm256_sub_ps(bz, pz);
-        const __m256 len = _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz)));
-        const __m256 scale = _mm256_div_ps(l, len);
-        const __m256 ox = px, oy = py, oz = pz;
-        px = _mm256_add_ps(px, _mm256_mul_ps(dx, scale));
-        py = _mm256_add_ps(py, _mm256_mul_ps(dy, scale));
-        pz = _mm256_add_ps(pz, _mm256_mul_ps(dz, scale));
-        const int degenerate = _mm256_movemask_ps(_mm256_andnot_ps(_mm256_cmp_ps(len, zero, _CMP_GT_OQ), active));
-        if (degenerate != 0) {
-          alignas(32) float qx[8], qy[8], qz[8], old_x[8], old_y[8], old_z[8];
-          _mm256_store_ps(qx, px);
-          _mm256_store_ps(qy, py);
-          _mm256_store_ps(qz, pz);
-          _mm256_store_ps(old_x, ox);
-          _mm256_store_ps(old_y, oy);
-          _mm256_store_ps(old_z, oz);
-          for (int lane = 0; lane < 8; ++lane) {
-            if ((degenerate >> lane & 1) == 0) continue;
-            float point[3] = {old_x[lane], old_y[lane], old_z[lane]};
-            b.fallback(b.context, lane, j, point);
-            qx[lane] = point[0];
-            qy[lane] = point[1];
-            qz[lane] = point[2];
+      for (int grp = 0; grp < groups; ++grp) {
+        if (s >= steps) {
+          rx[grp][s] = ry[grp][s] = rz[grp][s] = zero;
+          continue;
+        }
+        const int j = jb + s;
+        const __m256 active = _mm256_castsi256_ps(_mm256_cmpgt_epi32(n_lanes[grp], _mm256_set1_epi32(j)));
+        __m256& x = px[grp];
+        __m256& y = py[grp];
+        __m256& z = pz[grp];
+        if (j == 0) {
+          x = _mm256_and_ps(active, xs[grp][0]);
+          y = _mm256_and_ps(active, ys[grp][0]);
+          z = _mm256_and_ps(active, zs[grp][0]);
+          previous_arc[grp] = arcs[grp][0];
+        } else {
+          // A finished lane takes a harmless unit step of length 0.
+          const __m256 bx = _mm256_blendv_ps(_mm256_add_ps(x, one), xs[grp][s], active);
+          const __m256 by = _mm256_blendv_ps(y, ys[grp][s], active);
+          const __m256 bz = _mm256_blendv_ps(z, zs[grp][s], active);
+          const __m256 l = _mm256_and_ps(active, _mm256_sub_ps(arcs[grp][s], previous_arc[grp]));
+          previous_arc[grp] = arcs[grp][s];
+          const __m256 dx = _mm256_sub_ps(bx, x), dy = _mm256_sub_ps(by, y), dz = _mm256_sub_ps(bz, z);
+          const __m256 len = _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz)));
+          const __m256 scale = _mm256_div_ps(l, len);
+          const __m256 ox = x, oy = y, oz = z;
+          x = _mm256_add_ps(x, _mm256_mul_ps(dx, scale));
+          y = _mm256_add_ps(y, _mm256_mul_ps(dy, scale));
+          z = _mm256_add_ps(z, _mm256_mul_ps(dz, scale));
+          const int degenerate = _mm256_movemask_ps(_mm256_andnot_ps(_mm256_cmp_ps(len, zero, _CMP_GT_OQ), active));
+          if (degenerate != 0) {
+            alignas(32) float qx[8], qy[8], qz[8], old_x[8], old_y[8], old_z[8];
+            _mm256_store_ps(qx, x);
+            _mm256_store_ps(qy, y);
+            _mm256_store_ps(qz, z);
+            _mm256_store_ps(old_x, ox);
+            _mm256_store_ps(old_y, oy);
+            _mm256_store_ps(old_z, oz);
+            for (int l8 = 0; l8 < 8; ++l8) {
+              if ((degenerate >> l8 & 1) == 0) continue;
+              float point[3] = {old_x[l8], old_y[l8], old_z[l8]};
+              b.fallback(b.context, 8 * grp + l8, j, point);
+              qx[l8] = point[0];
+              qy[l8] = point[1];
+              qz[l8] = point[2];
+            }
+            x = _mm256_load_ps(qx);
+            y = _mm256_load_ps(qy);
+            z = _mm256_load_ps(qz);
           }
-          px = _mm256_load_ps(qx);
-          py = _mm256_load_ps(qy);
-          pz = _mm256_load_ps(qz);
+          if (b.stats) {
+            const __m256 sx = _mm256_sub_ps(x, ox), sy = _mm256_sub_ps(y, oy), sz = _mm256_sub_ps(z, oz);
+            const __m256 placed = _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(sx, sx), _mm256_mul_ps(sy, sy)), _mm256_mul_ps(sz, sz)));
+            const __m256 diff = _mm256_sub_ps(placed, l);
+            const __m256 magnitude = _mm256_max_ps(diff, _mm256_sub_ps(zero, diff));
+            const __m256 error = _mm256_and_ps(_mm256_cmp_ps(l, zero, _CMP_GT_OQ), _mm256_div_ps(magnitude, l));
+            worst = _mm256_max_ps(worst, error);
+          }
         }
-        if (b.stats) {
-          const __m256 sx = _mm256_sub_ps(px, ox), sy = _mm256_sub_ps(py, oy), sz = _mm256_sub_ps(pz, oz);
-          const __m256 placed = _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(sx, sx), _mm256_mul_ps(sy, sy)), _mm256_mul_ps(sz, sz)));
-          const __m256 diff = _mm256_sub_ps(placed, l);
-          const __m256 magnitude = _mm256_max_ps(diff, _mm256_sub_ps(zero, diff));
-          const __m256 error = _mm256_and_ps(_mm256_cmp_ps(l, zero, _CMP_GT_OQ), _mm256_div_ps(magnitude, l));
-          worst = _mm256_max_ps(worst, error);
-        }
+        rx[grp][s] = x;
+        ry[grp][s] = y;
+        rz[grp][s] = z;
       }
-      rx[s] = px;
-      ry[s] = py;
-      rz[s] = pz;
     }
-    transpose8(rx);
-    transpose8(ry);
-    transpose8(rz);
-    for (int lane = 0; lane < b.count; ++lane) {
-      const int count = ns[lane] - jb < 8 ? ns[lane] - jb : 8;
-      if (count <= 0) continue;
-      float* out = b.lanes[lane].out + 3 * jb;
-      if (count == 8) {
-        store_xyz8(out, rx[lane], ry[lane], rz[lane]);
-      } else {
-        store_xyz(out, 0, count, F8{rx[lane]}, F8{ry[lane]}, F8{rz[lane]});
+    for (int grp = 0; grp < groups; ++grp) {
+      transpose8(rx[grp]);
+      transpose8(ry[grp]);
+      transpose8(rz[grp]);
+      for (int l = 0; l < 8; ++l) {
+        const int lane = 8 * grp + l;
+        if (lane >= b.count) break;
+        const int count = ns[lane] - jb < 8 ? ns[lane] - jb : 8;
+        if (count <= 0) continue;
+        float* out = b.lanes[lane].out + 3 * jb;
+        if (count == 8) {
+          store_xyz8(out, rx[grp][l], ry[grp][l], rz[grp][l]);
+        } else {
+          store_xyz(out, 0, count, F8{rx[grp][l]}, F8{ry[grp][l]}, F8{rz[grp][l]});
+        }
       }
     }
   }
