@@ -213,4 +213,12 @@ BENCHMARK(BM_PeakMemory)->Iterations(1);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // Which compiled blend the figures are of.
+  benchmark::AddCustomContext("blend_kernel", hair::blend_kernel_name());
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -46,9 +46,11 @@ result = {
     "threads": threads, "capture_s": ms(find("BM_Capture")) / 1e3, "deform_ms": deform,
     "velocity_ms": velocity, "stream_ms": stream, "peak_rss_mb": peak,
     "motion_writes_ms": ms(find("BM_MotionWrites")),
+    "blend_kernel": data["context"].get("blend_kernel", "unknown"),
 }
 print(f"hairdeform benchmark: {result['curves']} curves, {result['points']} points, "
-      f"{result['guides']} guides, K = 4, {threads} thread(s) on {cores} core(s); medians of 5")
+      f"{result['guides']} guides, K = 4, {threads} thread(s) on {cores} core(s), "
+      f"{result['blend_kernel']} blend; medians of 5")
 print(f"  capture            {result['capture_s']*1e3:9.1f} ms")
 for m, t in deform.items():
     print(f"  deform {m:<12}{t:9.1f} ms   {result['points']/t/1e3:7.1f} M points/s   {t/stream:5.1f} x stream copy")

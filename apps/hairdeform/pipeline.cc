@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hair/check.h"
+#include "hair/deform.h"
 #include "hair/io/file_util.h"
 #include "hair/io/frames.h"
 #include "hair/io/params_io.h"
@@ -250,6 +251,8 @@ void run_deform(const DeformJob& job) {
 
   ordered_json report;
   report["version"] = HAIR_VERSION;
+  // Which compiled blend ran (all give the same bits; the timings depend on it).
+  report["blend_kernel"] = blend_kernel_name();
   report["params"] = params_json(job.params);
   report["capture"] = capture_json(setup, capture_s);
   report["frames"] = ordered_json::array();

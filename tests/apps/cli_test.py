@@ -155,7 +155,7 @@ class Deform(unittest.TestCase):
         self.assertTrue(attrs[("primitive", "guides")]["array"])
         with open(report) as f:
             rep = json.load(f)
-        for key in ("version", "params", "capture", "frames", "velocity", "warnings"):
+        for key in ("version", "blend_kernel", "params", "capture", "frames", "velocity", "warnings"):
             self.assertIn(key, rep)
         self.assertEqual(rep["velocity"], "centred")
         self.assertEqual(rep["capture"]["curves"], 800)
@@ -175,6 +175,27 @@ class Deform(unittest.TestCase):
             with open(os.path.join(out, "groom.0002.bgeo.sc"), "rb") as f:
                 outs.append(f.read())
         self.assertEqual(outs[0], outs[1])
+
+    def test_identical_for_every_blend_kernel(self):
+        # HAIR_SIMD picks the compiled blend; the report names the one that ran, and the bytes
+        # (positions, v and accel) are the same whichever it was. A kernel this CPU lacks falls
+        # back to the widest it has, so only the kernels that ran are compared.
+        outs = {}
+        for kernel in ("generic", "avx2", "avx512"):
+            out = os.path.join(self.dir, "kernel_" + kernel)
+            report = os.path.join(out, "run.json")
+            env = dict(os.environ, HAIR_SIMD=kernel)
+            r = subprocess.run([HAIRDEFORM, *self.args(out, "2"), "--report", report], capture_output=True,
+                               text=True, timeout=120, env=env)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            with open(report) as f:
+                ran = json.load(f)["blend_kernel"]
+            self.assertIn(ran, ("generic", "avx2", "avx512"))
+            with open(os.path.join(out, "groom.0002.bgeo.sc"), "rb") as f:
+                outs[ran] = f.read()
+        self.assertIn("generic", outs)
+        for ran, data in outs.items():
+            self.assertEqual(data, outs["generic"], ran)
 
     def test_missing_frame_keeps_finished_frames_and_names_the_file(self):
         out = os.path.join(self.dir, "missing")
