@@ -447,13 +447,19 @@ inline void stream_xyz(float* p, int first, int count, F1 x, F1 y, F1 z) { store
 
 /// The table entries (σ, dσ/de) m and m + 1 of an extension per lane, m < table_size - 1.
 template <typename F>
-[[gnu::always_inline]] inline void sigma_pairs(const hair::blend::Extension& ext, const float* table, IntOf<F> m, F& ax,
-                                               F& ay, F& bx, F& by) {
+[[gnu::always_inline]] inline void gather_sigma_pairs(const hair::blend::Extension& ext, const float* table, IntOf<F> m,
+                                                      F& ax, F& ay, F& bx, F& by) {
   const IntOf<F> at = m + m + splat_int(2 * ext.table_offset, F{});
   ax = gather(table, at);
   ay = gather(table + 1, at);
   bx = gather(table + 2, at);
   by = gather(table + 3, at);
+}
+
+template <typename F>
+[[gnu::always_inline]] inline void sigma_pairs(const hair::blend::Extension& ext, const float* table, IntOf<F> m, F& ax,
+                                               F& ay, F& bx, F& by) {
+  gather_sigma_pairs(ext, table, m, ax, ay, bx, by);
 }
 
 #if defined(__AVX512F__)
@@ -463,11 +469,7 @@ template <>
 [[gnu::always_inline]] inline void sigma_pairs<F16>(const hair::blend::Extension& ext, const float* table, I16 m,
                                                     F16& ax, F16& ay, F16& bx, F16& by) {
   if (ext.table_size > 17) {
-    const I16 at = m + m + splat_int(2 * ext.table_offset, F16{});
-    ax = gather(table, at);
-    ay = gather(table + 1, at);
-    bx = gather(table + 2, at);
-    by = gather(table + 3, at);
+    gather_sigma_pairs(ext, table, m, ax, ay, bx, by);
     return;
   }
   const float* pairs = table + 2 * ext.table_offset;
@@ -636,14 +638,15 @@ inline void blend_motion_rows(const hair::blend::Guides& g, int gid, int start, 
   store(lane_dz, dz);
   const float* records = g.motion + kMotionFloats * start;
   for (int l = 0; l < 16; ++l) {
-    float m[kMotionFloats];
-    const float* r = records + kMotionFloats * segment[l];
-    for (int k = 0; k < kMotionFloats; ++k) {
-      m[k] = (tip_lanes >> l & 1) != 0 ? ((tl[k] + lane_dx[l] * tl[12 + k]) + lane_dy[l] * tl[24 + k]) + lane_dz[l] * tl[36 + k]
-                                       : r[k] + lane_f[l] * (r[kMotionFloats + k] - r[k]);
-      float& s = rows[k * stride + j + l];
-      s = (first ? 0.0f : s) + w * m[k];
+    // The lane's sums out of the rows, the point's motion added as the one-lane kernel adds it.
+    float acc[kMotionFloats];
+    for (int k = 0; k < kMotionFloats; ++k) acc[k] = rows[k * stride + j + l];
+    if ((tip_lanes >> l & 1) != 0) {
+      motion_carry(acc, tl, lane_dx[l], lane_dy[l], lane_dz[l], w, first, F1{});
+    } else {
+      motion_lerp(acc, records + kMotionFloats * segment[l], lane_f[l], w, first, F1{});
     }
+    for (int k = 0; k < kMotionFloats; ++k) rows[k * stride + j + l] = acc[k];
   }
 }
 #endif
