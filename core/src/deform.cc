@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <new>
 #include <utility>
 
@@ -249,7 +250,6 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
   }
 }
 
-/// The blend kernel's view of the guides in `state` (and their motion).
 /// The buffers a blend::Guides view points into besides the guide state itself.
 struct KernelGuideBuffers {
   std::vector<blend::Extension> extensions;
@@ -294,6 +294,7 @@ void fill_guide_columns(const GuideRest& guides, const GuideState& state, const 
   });
 }
 
+/// The blend kernel's view of the guides in `state` (and their motion).
 blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, const GuideMotion* motion,
                             KernelGuideBuffers& r_buffers) {
   std::vector<blend::Extension>& r_extensions = r_buffers.extensions;
@@ -549,23 +550,24 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
   b.guide_ids.reserve(capture.guide_ids.size());
   b.guide_weights.reserve(capture.weights.size());
   int next = 0;
-  int segments_next = 0;
+  std::int64_t segments_next = 0;
   for (const int c : morton_order(groom_rest)) {
     const IndexRange pts = groom_rest.points(c);
     const auto ids = capture.guides_of(c);
     const auto weights = capture.weights_of(c);
     b.first[c] = next;
     b.visits.push_back({c, pts.start, pts.size, next, static_cast<int>(b.guide_ids.size()), static_cast<int>(ids.size()),
-                        segments_next});
-    segments_next += static_cast<int>(ids.size()) * blend::padded_points(pts.size);
+                        static_cast<int>(std::min<std::int64_t>(segments_next, std::numeric_limits<int>::max()))});
+    segments_next += std::int64_t(ids.size()) * blend::padded_points(pts.size);
     b.guide_ids.insert(b.guide_ids.end(), ids.begin(), ids.end());
     b.guide_weights.insert(b.guide_weights.end(), weights.begin(), weights.end());
     next += pts.size;
   }
-  // Segments fit a byte when no guide has more than kMaxTabledSegment + 2 points.
-  bool tabled = true;
+  // Segments fit a byte when no guide has more than kMaxTabledSegment + 2 points (and the table
+  // an int index).
+  bool tabled = segments_next <= std::numeric_limits<int>::max();
   for (int g = 0; g < guides.guides_num(); ++g) tabled = tabled && guides.points(g).size <= blend::kMaxTabledSegment + 2;
-  b.segments.assign(tabled ? std::size_t(segments_next) : 0, 0);
+  b.segments.assign(tabled ? static_cast<std::size_t>(segments_next) : 0, 0);
   b.arc_length.assign(points_num, 0.0f);
   b.offset.assign(points_num, Vec3f::Zero());
   b.curve_length.assign(curves_num, 0.0f);

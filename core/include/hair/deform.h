@@ -57,7 +57,8 @@ struct Binding {
   /// Per visited curve and guide, each point's guide segment (the start of the segment its rest
   /// parameter falls in; the same every frame): one byte each, a row per guide of the curve's
   /// point count rounded up to 16 (padded with the last point's). Empty when a guide has more
-  /// than 257 points; the segments are then looked up every frame.
+  /// than 257 points (or the table would pass 2^31 bytes); the segments are then looked up every
+  /// frame.
   std::vector<std::uint8_t> segments;
   /// Per curve: rest length L_c and blended guide length L_B = sum w_i L_i.
   std::vector<float> curve_length;
