@@ -1,18 +1,20 @@
 /// \file
 /// The per-curve blend and displacement of the untwisted case, written once over a lane type and
-/// compiled twice: with one float per lane (blend_generic.cc, any CPU) and with eight (AVX2,
-/// blend_avx2.cc). Both perform the same IEEE operations in the same order on every point, so
-/// their results are bit-identical and a run gives the same output on any x86-64 machine (no
-/// fused multiply-add, no approximate reciprocals; the files are compiled with
-/// -ffp-contract=off).
+/// compiled three times: with one float per lane (blend_generic.cc, any CPU), with eight (AVX2,
+/// blend_avx2.cc) and with sixteen (AVX-512F, blend_avx512.cc). All perform the same IEEE
+/// operations in the same order on every point, so their results are bit-identical and a run
+/// gives the same output on any x86-64 machine (no fused multiply-add, no approximate
+/// reciprocals; the files are compiled with -ffp-contract=off).
 ///
 /// Layout: guide-major per curve. For each guide of the curve, blocks of lanes (consecutive
-/// points) find their segment (a per-guide table, one step), read the segment's ends (position
-/// and rest u, rotation: 16 bytes each) and accumulate into per-point sums held structure-of-arrays in a small
-/// workspace. The accumulation order over guides is the capture's order for every point.
+/// points) take their segment (kept in the binding, or looked up in a per-guide table, one
+/// step), read the segment's ends (position and rest u, rotation: 16-byte records, or with
+/// sixteen lanes a window of the guide's rows) and accumulate into per-point sums held
+/// structure-of-arrays in a small workspace. The accumulation order over guides is the
+/// capture's order for every point.
 ///
-/// Only for inclusion by those two files, inside an anonymous namespace: no name here may reach
-/// the linker, since the two copies are compiled for different instruction sets.
+/// Only for inclusion by those files, inside an anonymous namespace: no name here may reach
+/// the linker, since the copies are compiled for different instruction sets.
 
 // The lane types: F (floats), I (ints), M (masks), each with kLanes lanes.
 
