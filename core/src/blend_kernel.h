@@ -684,8 +684,7 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
     if (kMotion) clear(kMotion0, kMotionFloats);
   }
   // The arc lengths: a row of the sums, or of the stage when the chain reads them next.
-  const int stage_stride = stride;
-  float* const arc_row = c.stage != nullptr ? c.stage + 3 * stage_stride : sums[kArc];
+  float* const arc_row = c.stage != nullptr ? c.stage + 3 * stride : sums[kArc];
   for (int j = 0; j < end; ++j) arc_row[j] = c.arc[j < n ? j : n - 1];
 
   alignas(64) int index[L];
@@ -886,8 +885,8 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
     }
     if (c.stage != nullptr) {
       store(c.stage + j, sx + dx);
-      store(c.stage + stage_stride + j, sy + dy);
-      store(c.stage + 2 * stage_stride + j, sz + dz);
+      store(c.stage + stride + j, sy + dy);
+      store(c.stage + 2 * stride + j, sz + dz);
     } else {
       store_xyz(c.out, j, count, sx + dx, sy + dy, sz + dz);
     }
