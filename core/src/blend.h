@@ -49,8 +49,9 @@ struct Guides {
   const unsigned char* walk = nullptr;
   /// When not null, the guide points once more, guide by guide as rows, for kernels that read
   /// windows of them (Kernel::reads_columns): guide g's rows start at columns + column_offsets[g],
-  /// row k (a Column; then, with motion_columns, the 12 floats of the motion records) n_g floats
-  /// long at + k * n_g for a guide of n_g points; kColumnPadding floats follow the last guide's.
+  /// row k (a Column; then, with motion_columns, the 12 floats of the motion records) at
+  /// + k * padded_points(n_g) for a guide of n_g points, its first n_g floats the points'. The
+  /// rows start on 64-byte lines; kColumnPadding floats follow the last guide's.
   const float* columns = nullptr;
   const int* column_offsets = nullptr;
   bool motion_columns = false;

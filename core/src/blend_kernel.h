@@ -555,15 +555,24 @@ template <bool kRotation, typename F>
 template <bool kRotation>
 [[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int gid, int start, int last, I16 a, SegmentEnds<F16>& e, F16) {
   if (g.columns != nullptr) {
-    // The window starts at lane 0's segment, or 32 points before the guide's end.
+    // The window starts on the vector that holds lane 0's segment (so its loads do not span
+    // cache lines); if the block's segments reach past it, at lane 0's segment or 32 points
+    // before the guide's end.
     const int first = _mm_cvtsi128_si32(_mm512_castsi512_si128(a.v));
-    const int window = first < last + 1 - 32 ? first : (last + 1 - 32 > 0 ? last + 1 - 32 : 0);
-    const __m512i at = _mm512_sub_epi32(a.v, _mm512_set1_epi32(window));
-    if (_mm512_cmplt_epu32_mask(at, _mm512_set1_epi32(31)) == 0xFFFF) {
+    const __m512i within = _mm512_set1_epi32(31);
+    int window = first & ~15;
+    __m512i at = _mm512_sub_epi32(a.v, _mm512_set1_epi32(window));
+    __mmask16 fits = _mm512_cmplt_epu32_mask(at, within);
+    if (fits != 0xFFFF) {
+      window = first < last + 1 - 32 ? first : (last + 1 - 32 > 0 ? last + 1 - 32 : 0);
+      at = _mm512_sub_epi32(a.v, _mm512_set1_epi32(window));
+      fits = _mm512_cmplt_epu32_mask(at, within);
+    }
+    if (fits == 0xFFFF) {
       const __m512i next = _mm512_add_epi32(at, _mm512_set1_epi32(1));
-      // (Rows past the guide's last point hold the next guide's: never picked.)
+      // (Floats past the guide's last point are padding or the next guide's: never picked.)
       const float* column = g.columns + g.column_offsets[gid] + window;
-      const int row = last + 1;
+      const int row = hair::blend::padded_points(last + 1);
       const auto pick = [&](int k, F16& at_a, F16* at_b) {
         const __m512 low = _mm512_loadu_ps(column + k * row);
         const __m512 high = _mm512_loadu_ps(column + k * row + 16);
@@ -618,7 +627,7 @@ inline void blend_motion_rows(const hair::blend::Guides& g, int gid, int start, 
     return;
   }
   if (e.window >= 0 && g.motion_columns) {
-    const int row = last + 1;
+    const int row = hair::blend::padded_points(last + 1);
     const float* column = g.columns + g.column_offsets[gid] + hair::blend::kColumns * row + e.window;
     for (int k = 0; k < kMotionFloats; ++k) {
       const __m512 low = _mm512_loadu_ps(column + k * row);
@@ -656,6 +665,9 @@ inline void blend_motion_rows(const hair::blend::Guides& g, int gid, int start, 
 /// Blends the curve's guides at its points and moves the points: out = blend + offset, the
 /// offset rotated by the normalised blended rotation when kRotation. With kMotion also the
 /// blended packed motion (velocity, acceleration, angular velocity and acceleration).
+///
+/// Block by block: all of a block's guides are summed in registers, then the block is moved,
+/// so only what outlives the call (the blended positions, the motion) goes to the workspace.
 template <typename F, bool kRotation, bool kMotion>
 void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work) {
   using I = IntOf<F>;
@@ -668,47 +680,33 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
   // another lane width reads them); the blocks cover the first `end` of them.
   const int stride = hair::blend::padded_points(n);
   const int end = (n + L - 1) / L * L;
-  float* sums[kSums];
-  for (int k = 0; k < kSums; ++k) sums[k] = work + k * stride;
+  float* const blend_rows = work + kSumX * stride;
   float* const motion_sums = work + kMotion0 * stride;
-  const auto clear = [&](int first, int count) {
-    for (int k = first; k < first + count; ++k) {
-      for (int j = 0; j < stride; ++j) sums[k][j] = 0.0f;
-    }
-  };
-  // The first guide's terms are added to zero in registers (the same operations as adding
-  // them to cleared sums, without reading them); a curve without guides has zero sums.
-  if (c.k == 0) {
-    clear(kSumX, 3);
-    if (kRotation) clear(kRotX, 4);
-    if (kMotion) clear(kMotion0, kMotionFloats);
+  // A curve without guides has zero sums.
+  if (kMotion && c.k == 0) {
+    for (int j = 0; j < kMotionFloats * stride; ++j) motion_sums[j] = 0.0f;
   }
-  // The arc lengths: a row of the sums, or of the stage when the chain reads them next.
-  float* const arc_row = c.stage != nullptr ? c.stage + 3 * stride : sums[kArc];
+  // The arc lengths: a row of the workspace, or of the stage when the chain reads them next.
+  float* const arc_row = c.stage != nullptr ? c.stage + 3 * stride : work + kArc * stride;
   for (int j = 0; j < end; ++j) arc_row[j] = c.arc[j < n ? j : n - 1];
 
   alignas(64) int index[L];
-  for (int i = 0; i < c.k; ++i) {
-    const int gid = c.ids[i];
-    const int start = g.offsets[gid];
-    const int last = g.offsets[gid + 1] - start - 1;
-    const float* points = g.points + 4 * start;
-    const float* rotations = g.rotations + 4 * start;
-    const float* motion = kMotion ? g.motion + kMotionFloats * start : nullptr;
-    const float* guide_u = g.u + start;
-    const int* lut = g.lut + g.lut_offsets[gid];
-    const float* lut_next = g.lut_next + g.lut_offsets[gid];
-    const bool walk = g.walk[gid] != 0;
-    const float bins = static_cast<float>(g.lut_offsets[gid + 1] - g.lut_offsets[gid]);
-    const F inv_length = splat(1.0f / g.length[gid], F{});
-    const float w = c.weights[i];
-    const F weight = splat(w, F{});
-    const F top_bin = splat(bins - 1.0f, F{});
-    const F scaled_bins = splat(bins, F{});
-    const I last_index = splat_int(last, F{});
-    const I one_index = splat_int(1, F{});
-    for (int j = 0; j < end; j += L) {
-      const F u = load(arc_row + j, F{}) * inv_length;
+  for (int j = 0; j < end; j += L) {
+    const F arc = load(arc_row + j, F{});
+    // The sums over the guides, in the capture's order; the first guide's rotation is the
+    // reference the others are sign-aligned with.
+    F sx = zero, sy = zero, sz = zero;
+    F rx = zero, ry = zero, rz = zero, rw = zero;
+    F ref_x = zero, ref_y = zero, ref_z = zero, ref_w = zero;
+    for (int i = 0; i < c.k; ++i) {
+      const int gid = c.ids[i];
+      const int start = g.offsets[gid];
+      const int last = g.offsets[gid + 1] - start - 1;
+      const float* points = g.points + 4 * start;
+      const float* rotations = g.rotations + 4 * start;
+      const float w = c.weights[i];
+      const F weight = splat(w, F{});
+      const F u = arc * splat(1.0f / g.length[gid], F{});
       F px = zero, py = zero, pz = zero, qx = zero, qy = zero, qz = zero, qw = zero, qs = one;
       // Per lane for the motion: the fraction along the segment, the offset from the tip.
       alignas(64) float lane_f[L], lane_dx[L], lane_dy[L], lane_dz[L];
@@ -717,20 +715,24 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
       I a = splat_int(0, F{});
       F f = zero, tip_dx = zero, tip_dy = zero, tip_dz = zero;
       if (last > 0) {
-        // The segment: from the table, one step at most; a guide flagged to walk goes forward
-        // while the next point's u is still <= u (never onto the tip, which the u >= 1 lanes
-        // reach as tip lanes).
-        // (Curves bound with their segments read them: the lookup is the same every frame.)
+        // The segment: kept in the binding (the lookup is the same every frame), or from the
+        // guide's table, one step at most; a guide flagged to walk goes forward while the next
+        // point's u is still <= u (never onto the tip, which the u >= 1 lanes reach as tip lanes).
         if (c.segments != nullptr) {
           a = load_bytes(c.segments + i * stride + j, F{});
         } else {
-          const I bin = truncate(min_lanes(u * scaled_bins, top_bin));
+          const int* lut = g.lut + g.lut_offsets[gid];
+          const float* lut_next = g.lut_next + g.lut_offsets[gid];
+          const float bins = static_cast<float>(g.lut_offsets[gid + 1] - g.lut_offsets[gid]);
+          const I bin = truncate(min_lanes(u * splat(bins, F{}), splat(bins - 1.0f, F{})));
           a = gather_int(lut, bin);
-          if (!walk) {
+          if (g.walk[gid] == 0) {
             a = step_where(a, greater_equal(u, gather(lut_next, bin)));
           } else {
+            const float* guide_u = g.u + start;
+            const I last_index = splat_int(last, F{});
             for (;;) {
-              const I next = a + one_index;
+              const I next = a + splat_int(1, F{});
               const auto step = greater_equal(u, gather(guide_u, next)) & less_int(next, last_index);
               if (lane_bits(step) == 0) break;
               a = step_where(a, step);
@@ -815,34 +817,31 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
           }
         }
       }
-      const bool first = i == 0;
-      const auto accumulate = [&](int k, F term) {
-        store(sums[k] + j, (first ? zero : load(sums[k] + j, F{})) + term);
-      };
-      accumulate(kSumX, weight * px);
-      accumulate(kSumY, weight * py);
-      accumulate(kSumZ, weight * pz);
+      sx = sx + weight * px;
+      sy = sy + weight * py;
+      sz = sz + weight * pz;
       if constexpr (kRotation) {
         // Sign-aligned with the first (highest-weight) guide's rotation.
         F wq = weight * qs;
         if (i == 0) {
-          store(sums[kRefX] + j, qx);
-          store(sums[kRefY] + j, qy);
-          store(sums[kRefZ] + j, qz);
-          store(sums[kRefW] + j, qw);
+          ref_x = qx;
+          ref_y = qy;
+          ref_z = qz;
+          ref_w = qw;
         } else {
-          const F dot = ((qx * load(sums[kRefX] + j, F{}) + qy * load(sums[kRefY] + j, F{})) +
-                         qz * load(sums[kRefZ] + j, F{})) + qw * load(sums[kRefW] + j, F{});
+          const F dot = ((qx * ref_x + qy * ref_y) + qz * ref_z) + qw * ref_w;
           wq = select(less(dot, zero), negate(wq), wq);
         }
-        accumulate(kRotX, wq * qx);
-        accumulate(kRotY, wq * qy);
-        accumulate(kRotZ, wq * qz);
-        accumulate(kRotW, wq * qw);
+        rx = rx + wq * qx;
+        ry = ry + wq * qy;
+        rz = rz + wq * qz;
+        rw = rw + wq * qw;
       }
+      const bool first = i == 0;
       if constexpr (kMotion && kMotionRows<F>) {
         blend_motion_rows(g, gid, start, last, e, a, f, tip_lanes, tip_dx, tip_dy, tip_dz, w, first, motion_sums, stride, j);
       } else if constexpr (kMotion) {
+        const float* motion = g.motion + kMotionFloats * start;
         float* acc = motion_sums + kMotionFloats * j;
         if (tip_lanes == 0) {
           for (int l = 0; l < L; ++l) motion_lerp(acc + kMotionFloats * l, motion + index[l], lane_f[l], w, first, F{});
@@ -858,30 +857,25 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         }
       }
     }
-  }
+    // The blended positions stay in the workspace (the transport and tightening read them).
+    store(blend_rows + j, sx);
+    store(blend_rows + stride + j, sy);
+    store(blend_rows + 2 * stride + j, sz);
 
-  // The displacement: out = blend + offset (rotated by q / |q| in the swing modes:
-  // o + (2 / |q|^2) (w (v x o) + v x (v x o)) with v the vector part).
-  for (int j = 0; j < end; j += L) {
+    // The displacement: out = blend + offset (rotated by q / |q| in the swing modes:
+    // o + (2 / |q|^2) (w (v x o) + v x (v x o)) with v the vector part).
     const int count = n - j < L ? n - j : L;
     F ox, oy, oz;
     load_xyz(c.offset, j, count, ox, oy, oz);
-    const F sx = load(sums[kSumX] + j, F{});
-    const F sy = load(sums[kSumY] + j, F{});
-    const F sz = load(sums[kSumZ] + j, F{});
     F dx = ox, dy = oy, dz = oz;
     if constexpr (kRotation) {
-      const F vx = load(sums[kRotX] + j, F{});
-      const F vy = load(sums[kRotY] + j, F{});
-      const F vz = load(sums[kRotZ] + j, F{});
-      const F w = load(sums[kRotW] + j, F{});
-      const F scale = splat(2.0f, F{}) / (((vx * vx + vy * vy) + vz * vz) + w * w);
-      const F tx = scale * (vy * oz - vz * oy);
-      const F ty = scale * (vz * ox - vx * oz);
-      const F tz = scale * (vx * oy - vy * ox);
-      dx = (ox + w * tx) + (vy * tz - vz * ty);
-      dy = (oy + w * ty) + (vz * tx - vx * tz);
-      dz = (oz + w * tz) + (vx * ty - vy * tx);
+      const F scale = splat(2.0f, F{}) / (((rx * rx + ry * ry) + rz * rz) + rw * rw);
+      const F tx = scale * (ry * oz - rz * oy);
+      const F ty = scale * (rz * ox - rx * oz);
+      const F tz = scale * (rx * oy - ry * ox);
+      dx = (ox + rw * tx) + (ry * tz - rz * ty);
+      dy = (oy + rw * ty) + (rz * tx - rx * tz);
+      dz = (oz + rw * tz) + (rx * ty - ry * tx);
     }
     if (c.stage != nullptr) {
       store(c.stage + j, sx + dx);

@@ -13,6 +13,7 @@
 #include <tbb/task_arena.h>
 
 #include "blend.h"
+#include "line_storage.h"
 #include "parallel.h"
 
 namespace hair {
@@ -125,10 +126,10 @@ struct Scratch {
   std::vector<Vec3f> acceleration;
   std::vector<Vec3f> angular_velocity;
   std::vector<Vec3f> angular_acceleration;
-  /// The blend kernel's sums (blend::workspace_floats).
-  std::vector<float> work;
+  /// The blend kernel's sums (blend::workspace_floats), rows on cache lines.
+  LineVector<float> work;
   /// The displaced points as the follow-the-leader chain reads them (blend::chain_stage_floats).
-  std::vector<float> stage;
+  LineVector<float> stage;
 
   void reserve(int n) {
     if (static_cast<int>(blend.size()) >= n) return;
@@ -253,8 +254,9 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
 /// The buffers a blend::Guides view points into besides the guide state itself.
 struct KernelGuideBuffers {
   std::vector<blend::Extension> extensions;
-  /// blend::Guides::columns and column_offsets, filled only for a kernel that reads them.
-  std::vector<float> columns;
+  /// blend::Guides::columns and column_offsets, filled only for a kernel that reads them
+  /// (every row on a cache line).
+  LineVector<float> columns;
   std::vector<int> column_offsets;
 };
 
@@ -266,8 +268,14 @@ void fill_guide_columns(const GuideRest& guides, const GuideState& state, const 
   const int rows = blend::kColumns + (motion != nullptr ? blend::kMotionColumns : 0);
   // (resize keeps the capacity: no allocation after the first frame.)
   r_buffers.column_offsets.resize(guides_num + 1);
-  for (int g = 0; g <= guides_num; ++g) r_buffers.column_offsets[g] = rows * guides.offsets[g];
-  const std::size_t floats = std::size_t(rows) * guides.u.size();
+  // Rows padded to whole vectors: each guide's block, and each of its rows, starts on a line.
+  int offset = 0;
+  for (int g = 0; g < guides_num; ++g) {
+    r_buffers.column_offsets[g] = offset;
+    offset += rows * blend::padded_points(guides.points(g).size);
+  }
+  r_buffers.column_offsets[guides_num] = offset;
+  const std::size_t floats = offset;
   r_buffers.columns.resize(floats + blend::kColumnPadding);
   std::fill_n(r_buffers.columns.data() + floats, blend::kColumnPadding, 0.0f);
   float* columns = r_buffers.columns.data();
@@ -275,19 +283,20 @@ void fill_guide_columns(const GuideRest& guides, const GuideState& state, const 
     for (int g = begin; g < end; ++g) {
       const IndexRange pts = guides.points(g);
       const int n = pts.size;
+      const int row = blend::padded_points(n);
       float* block = columns + r_buffers.column_offsets[g];
       for (int j = 0; j < n; ++j) {
         const int i = pts.start + j;
         const Eigen::Vector4f& p = state.points4[i];
         const Eigen::Vector4f& q = state.rotations[i].coeffs();
         for (int k = 0; k < 4; ++k) {
-          block[(blend::kColumnX + k) * n + j] = p[k];
-          block[(blend::kColumnQx + k) * n + j] = q[k];
+          block[(blend::kColumnX + k) * row + j] = p[k];
+          block[(blend::kColumnQx + k) * row + j] = q[k];
         }
-        block[blend::kColumnInvDu * n + j] = guides.inv_du[i];
+        block[blend::kColumnInvDu * row + j] = guides.inv_du[i];
         if (motion != nullptr) {
           const float* record = reinterpret_cast<const float*>(&motion->packed[i]);
-          for (int k = 0; k < blend::kMotionColumns; ++k) block[(blend::kColumns + k) * n + j] = record[k];
+          for (int k = 0; k < blend::kMotionColumns; ++k) block[(blend::kColumns + k) * row + j] = record[k];
         }
       }
     }
@@ -383,10 +392,10 @@ void prefetch_guides(const Binding& binding, const Binding::Visit& v, const Guid
     const int end = guides.offsets[g + 1];
     if (k.columns != nullptr) {
       // The rows it reads windows of, and the tip's record.
-      const int n = end - begin;
+      const int row = blend::padded_points(end - begin);
       const int rows = k.motion_columns ? blend::kColumns + blend::kMotionColumns : rotation ? blend::kColumns : blend::kColumnQx;
       const float* block = k.columns + k.column_offsets[g];
-      prefetch_lines(block, block + rows * n);
+      prefetch_lines(block, block + rows * row);
       prefetch_lines(k.points + 4 * (end - 1), k.points + 4 * end);
       if (rotation) prefetch_lines(k.rotations + 4 * (end - 1), k.rotations + 4 * end);
     } else {
