@@ -3,6 +3,7 @@
 /// so that its compiled copies — any CPU, AVX2 and AVX-512 — need nothing but these declarations.
 #pragma once
 
+#include <cstddef>
 #include <string_view>
 
 namespace hair::blend {
@@ -151,6 +152,11 @@ struct Kernel {
 
 /// Orders the calling thread's cache-bypassing stores before its later stores (an sfence).
 void fence_streamed();
+
+/// Copies `count` floats to `dst`, its whole 64-byte lines past the caches (they are not read
+/// back; no line is read for ownership first): call fence_streamed() before the results are
+/// read on another thread.
+void stream_floats(const float* src, float* dst, std::size_t count);
 
 /// One float per lane: runs on any CPU.
 const Kernel& generic_kernel();

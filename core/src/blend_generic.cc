@@ -1,7 +1,9 @@
 // The blend kernel with one float per lane, for any CPU (see blend_kernel.h).
 #include "blend.h"
 
+#include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <string_view>
@@ -18,6 +20,24 @@ void fence_streamed() {
 #if defined(__SSE__)
   _mm_sfence();
 #endif
+}
+
+void stream_floats(const float* src, float* dst, std::size_t count) {
+#if defined(__SSE__)
+  // Up to the first line boundary and after the last one as ordinary stores (a partial line
+  // written past the caches would be merged in memory), the lines between streamed.
+  const std::size_t head = std::min(count, ((64 - reinterpret_cast<std::uintptr_t>(dst) % 64) % 64) / sizeof(float));
+  if (reinterpret_cast<std::uintptr_t>(dst) % sizeof(float) == 0) {
+    std::memcpy(dst, src, head * sizeof(float));
+    std::size_t i = head;
+    for (; i + 16 <= count; i += 16) {
+      for (int k = 0; k < 16; k += 4) _mm_stream_ps(dst + i + k, _mm_loadu_ps(src + i + k));
+    }
+    std::memcpy(dst + i, src + i, (count - i) * sizeof(float));
+    return;
+  }
+#endif
+  std::memcpy(dst, src, count * sizeof(float));
 }
 
 const Kernel& generic_kernel() {

@@ -130,11 +130,14 @@ struct Scratch {
   LineVector<float> work;
   /// The displaced points as the follow-the-leader chain reads them (blend::chain_stage_floats).
   LineVector<float> stage;
+  /// The chain's points, finished here (tightening, motion) and then streamed to the output.
+  LineVector<Vec3f> placed;
 
   void reserve(int n) {
     if (static_cast<int>(blend.size()) >= n) return;
     work.resize(blend::workspace_floats(n));
     stage.resize(blend::chain_stage_floats(n));
+    placed.resize(n);
     velocity.resize(n);
     acceleration.resize(n);
     angular_velocity.resize(n);
@@ -729,7 +732,13 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               const Binding::Visit& ahead = binding.visits[visit + kPrefetchAhead];
               prefetch_guides(binding, ahead, guides, kernel_anim, swing);
               Vec3f* ahead_out = r_positions.data() + ahead.points_start;
-              prefetch_lines<1>(ahead_out, ahead_out + ahead.points);
+              if (!preserve) {
+                prefetch_lines<1>(ahead_out, ahead_out + ahead.points);
+              } else if (ahead.points > 0) {
+                // Streamed but for the partial lines at either end.
+                __builtin_prefetch(ahead_out, 1, 3);
+                __builtin_prefetch(reinterpret_cast<const char*>(ahead_out + ahead.points) - 1, 1, 3);
+              }
               prefetch_lines(binding.offset.data() + ahead.first, binding.offset.data() + ahead.first + ahead.points);
               prefetch_lines(binding.arc_length.data() + ahead.first, binding.arc_length.data() + ahead.first + ahead.points);
             }
@@ -778,8 +787,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           blend::ChainBatch chain;
           chain.count = lanes_used;
           for (int lane = 0; lane < lanes_used; ++lane) {
-            chain.lanes[lane] = {lanes[lane].stage.data(), lane_pts[lane].size,
-                                 (r_positions.data() + lane_pts[lane].start)->data()};
+            chain.lanes[lane] = {lanes[lane].stage.data(), lane_pts[lane].size, lanes[lane].placed.data()->data()};
           }
           ChainContext context{&chain, &lanes, lane_curve, &capture, &binding, &guides, &anim};
           chain.fallback = &chain_fallback;
@@ -789,8 +797,10 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
         }
         for (int lane = 0; lane < lanes_used; ++lane) {
           const IndexRange pts = lane_pts[lane];
-          const Scratch& s = lanes[lane];
-          Vec3f* out = r_positions.data() + pts.start;
+          Scratch& s = lanes[lane];
+          // With length preservation the chain's points are finished in the scratch, then
+          // streamed to the output: the output lines are written whole, never read.
+          Vec3f* out = preserve ? s.placed.data() : r_positions.data() + pts.start;
           const int n = pts.size;
           if (tighten) {
             for (int j = 0; j < n; ++j) {
@@ -835,13 +845,14 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               }
             }
           }
+          if (preserve) blend::stream_floats(out->data(), (r_positions.data() + pts.start)->data(), 3 * std::size_t(n));
         }
       }
       chunk_segment_error[chunk] = max_segment_error;
       chunk_tightening[chunk] = max_move;
     }
-    // The transport's v and accel bypass the caches.
-    if (motion != nullptr) blend::fence_streamed();
+    // The preserved points, and the transport's v and accel, bypass the caches.
+    blend::fence_streamed();
   });
   if (r_stats != nullptr) {
     r_stats->max_segment_error = *std::max_element(chunk_segment_error.begin(), chunk_segment_error.end());
