@@ -93,7 +93,7 @@ constexpr int kMaxTabledSegment = 255;
 /// Points per row of a curve's workspace and stage: n rounded up to 16, the widest lanes.
 constexpr int padded_points(int n) { return (n + 15) / 16 * 16; }
 /// Floats of workspace a curve of n points needs (kernel sums, structure of arrays).
-constexpr int workspace_floats(int n) { return 24 * padded_points(n); }
+constexpr int workspace_floats(int n) { return 16 * padded_points(n); }
 /// Floats of a follow-the-leader stage for a curve of n points: rows x, y, z and rest arc
 /// length, padded_points(n) floats each. Row entries past n are read but never used.
 constexpr int chain_stage_floats(int n) { return 4 * padded_points(n); }
@@ -130,8 +130,7 @@ using BlendFn = void (*)(const Guides&, const Curve&, float* work, bool rotation
 /// The motion of a curve's n points (SPEC §6) from the sums a blend with motion left in `work`
 /// and the final positions `out`: in the swing modes v = v_B + w x r and
 /// a = a_B + alpha x r + w x (w x r) with r = out - blend, else v_B and a_B. `acceleration`
-/// may be null. The writes may bypass the caches (they are not read back): call
-/// fence_streamed() before the results are read on another thread.
+/// may be null.
 using TransportFn = void (*)(const float* work, int n, const float* out, bool swing, float* velocity,
                              float* acceleration);
 

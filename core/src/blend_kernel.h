@@ -6,12 +6,13 @@
 /// gives the same output on any x86-64 machine (no fused multiply-add, no approximate
 /// reciprocals; the files are compiled with -ffp-contract=off).
 ///
-/// Layout: guide-major per curve. For each guide of the curve, blocks of lanes (consecutive
-/// points) take their segment (kept in the binding, or looked up in a per-guide table, one
-/// step), read the segment's ends (position and rest u, rotation: 16-byte records, or with
-/// sixteen lanes a window of the guide's rows) and accumulate into per-point sums held
-/// structure-of-arrays in a small workspace. The accumulation order over guides is the
-/// capture's order for every point.
+/// Layout: block by block per curve. A block of lanes (consecutive points) takes, guide by
+/// guide, its segment (kept in the binding, or looked up in a per-guide table, one step), reads
+/// the segment's ends (position and rest u, rotation: 16-byte records, or with sixteen lanes a
+/// window of the guide's line-aligned rows) and adds them to sums held in registers; then the
+/// block is displaced. Only the blended positions and the motion sums, which the transport
+/// reads later, go to a small structure-of-arrays workspace. The accumulation order over guides
+/// is the capture's order for every point.
 ///
 /// Only for inclusion by those files, inside an anonymous namespace: no name here may reach
 /// the linker, since the copies are compiled for different instruction sets.
@@ -179,22 +180,6 @@ inline void store_xyz8(float* p, __m256 x, __m256 y, __m256 z) {
   _mm256_storeu_ps(p + 8, _mm256_permute2f128_ps(r2, r0, 0x30));
   _mm256_storeu_ps(p + 16, _mm256_permute2f128_ps(r1, r2, 0x31));
 }
-/// store_xyz8 past the caches (the lines are not read back) where p is 16-byte aligned; the
-/// caller fences (hair::blend::TransportFn's contract).
-inline void stream_xyz8(float* p, __m256 x, __m256 y, __m256 z) {
-  if ((reinterpret_cast<std::uintptr_t>(p) & 15) != 0) {
-    store_xyz8(p, x, y, z);
-    return;
-  }
-  __m256 r0, r1, r2;
-  interleave_xyz8(x, y, z, r0, r1, r2);
-  _mm_stream_ps(p, _mm256_castps256_ps128(r0));
-  _mm_stream_ps(p + 4, _mm256_castps256_ps128(r1));
-  _mm_stream_ps(p + 8, _mm256_castps256_ps128(r2));
-  _mm_stream_ps(p + 12, _mm256_extractf128_ps(r0, 1));
-  _mm_stream_ps(p + 16, _mm256_extractf128_ps(r1, 1));
-  _mm_stream_ps(p + 20, _mm256_extractf128_ps(r2, 1));
-}
 /// Writes x, y, z lanes to consecutive 3-float elements from `first` (count of them).
 inline void store_xyz(float* p, int first, int count, F8 x, F8 y, F8 z) {
   if (count == 8) {
@@ -209,13 +194,6 @@ inline void store_xyz(float* p, int first, int count, F8 x, F8 y, F8 z) {
     p[3 * (first + l)] = xs[l];
     p[3 * (first + l) + 1] = ys[l];
     p[3 * (first + l) + 2] = zs[l];
-  }
-}
-inline void stream_xyz(float* p, int first, int count, F8 x, F8 y, F8 z) {
-  if (count == 8) {
-    stream_xyz8(p + 3 * first, x.v, y.v, z.v);
-  } else {
-    store_xyz(p, first, count, x, y, z);
   }
 }
 #endif
@@ -343,26 +321,6 @@ inline void store_xyz(float* p, int first, int count, F16 x, F16 y, F16 z) {
   _mm512_mask_storeu_ps(q + 16, first_lanes(floats - 16), r[1]);
   _mm512_mask_storeu_ps(q + 32, first_lanes(floats - 32), r[2]);
 }
-/// store_xyz past the caches where 16 points fill whole 16-byte aligned vectors.
-inline void stream_xyz(float* p, int first, int count, F16 x, F16 y, F16 z) {
-  float* q = p + 3 * first;
-  if (count != 16 || (reinterpret_cast<std::uintptr_t>(q) & 15) != 0) {
-    store_xyz(p, first, count, x, y, z);
-    return;
-  }
-  __m512 r[3];
-  interleave_xyz16(x.v, y.v, z.v, r);
-  if ((reinterpret_cast<std::uintptr_t>(q) & 63) == 0) {
-    for (int k = 0; k < 3; ++k) _mm512_stream_ps(q + 16 * k, r[k]);
-    return;
-  }
-  for (int k = 0; k < 3; ++k) {
-    _mm_stream_ps(q + 16 * k, _mm512_castps512_ps128(r[k]));
-    _mm_stream_ps(q + 16 * k + 4, _mm512_extractf32x4_ps(r[k], 1));
-    _mm_stream_ps(q + 16 * k + 8, _mm512_extractf32x4_ps(r[k], 2));
-    _mm_stream_ps(q + 16 * k + 12, _mm512_extractf32x4_ps(r[k], 3));
-  }
-}
 #endif
 
 template <typename F>
@@ -373,10 +331,11 @@ using MaskOf = decltype(less(F{}, F{}));
 /// Floats per point of GuideMotion::packed (three 4-wide vectors).
 constexpr int kMotionFloats = 12;
 
-/// The structure-of-arrays sums of one curve in the workspace, `stride` floats apart. From
-/// kMotion0 on, the blended motion is held point by point instead: 12 floats per point, in
-/// the order of GuideMotion::packed (v, a, w, alpha).
-enum Sum { kSumX, kSumY, kSumZ, kRotX, kRotY, kRotZ, kRotW, kRefX, kRefY, kRefZ, kRefW, kArc, kMotion0, kSums = kMotion0 + 12 };
+/// The rows of a curve's workspace, `stride` floats apart: the blended position, the rest arc
+/// lengths (when there is no stage) and, from kMotion0 on, the blended motion: 12 rows with
+/// kMotionRows, else 12 floats per point in the order of GuideMotion::packed (v, a, w, alpha).
+enum Sum { kSumX, kSumY, kSumZ, kArc, kMotion0, kSums = kMotion0 + 12 };
+static_assert(kSums * hair::blend::padded_points(1) == hair::blend::workspace_floats(1), "the workspace holds the rows");
 
 // The motion of one point and guide, 12 floats at a time (a point's record is too wide for the
 // lanes to gather it cheaply; read whole, it needs no shuffles). acc = (first ? 0 : acc) + w m
@@ -445,7 +404,6 @@ inline void store_xyz(float* p, int first, int count, F1 x, F1 y, F1 z) {
   p[3 * first + 2] = z.v;
 }
 /// store_xyz for output that is not read back (non-temporal stores where the lane type has them).
-inline void stream_xyz(float* p, int first, int count, F1 x, F1 y, F1 z) { store_xyz(p, first, count, x, y, z); }
 
 /// The table entries (σ, dσ/de) m and m + 1 of an extension per lane, m < table_size - 1.
 template <typename F>
@@ -857,7 +815,7 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         }
       }
     }
-    // The blended positions stay in the workspace (the transport and tightening read them).
+    // The blended positions stay in the workspace (the transport reads them).
     store(blend_rows + j, sx);
     store(blend_rows + stride + j, sy);
     store(blend_rows + 2 * stride + j, sz);
@@ -920,8 +878,8 @@ void transport_lanes(const float* work, int n, const float* out, float* velocity
       load4(motion_sums + 8, index, wz, alpha_x, alpha_y, alpha_z);
     }
     if constexpr (!kSwing) {
-      stream_xyz(velocity, j, count, vx, vy, vz);
-      if constexpr (kAccel) stream_xyz(acceleration, j, count, ax, ay, az);
+      store_xyz(velocity, j, count, vx, vy, vz);
+      if constexpr (kAccel) store_xyz(acceleration, j, count, ax, ay, az);
       continue;
     }
     // r = out - blend
@@ -930,12 +888,12 @@ void transport_lanes(const float* work, int n, const float* out, float* velocity
     const F rx = px - sum(kSumX, j), ry = py - sum(kSumY, j), rz = pz - sum(kSumZ, j);
     F cx, cy, cz;
     cross_lanes(wx, wy, wz, rx, ry, rz, cx, cy, cz);
-    stream_xyz(velocity, j, count, vx + cx, vy + cy, vz + cz);
+    store_xyz(velocity, j, count, vx + cx, vy + cy, vz + cz);
     if constexpr (kAccel) {
       F ex, ey, ez, fx, fy, fz;
       cross_lanes(alpha_x, alpha_y, alpha_z, rx, ry, rz, ex, ey, ez);
       cross_lanes(wx, wy, wz, cx, cy, cz, fx, fy, fz);
-      stream_xyz(acceleration, j, count, (ax + ex) + fx, (ay + ey) + fy, (az + ez) + fz);
+      store_xyz(acceleration, j, count, (ax + ex) + fx, (ay + ey) + fy, (az + ez) + fz);
     }
   }
 }

@@ -132,12 +132,17 @@ struct Scratch {
   LineVector<float> stage;
   /// The chain's points, finished here (tightening, motion) and then streamed to the output.
   LineVector<Vec3f> placed;
+  /// The kernel transport's v and accel, streamed to the output.
+  LineVector<Vec3f> placed_velocity;
+  LineVector<Vec3f> placed_acceleration;
 
   void reserve(int n) {
     if (static_cast<int>(blend.size()) >= n) return;
     work.resize(blend::workspace_floats(n));
     stage.resize(blend::chain_stage_floats(n));
     placed.resize(n);
+    placed_velocity.resize(n);
+    placed_acceleration.resize(n);
     velocity.resize(n);
     acceleration.resize(n);
     angular_velocity.resize(n);
@@ -382,6 +387,14 @@ void prefetch_lines(const void* begin, const void* end) {
   const char* e = static_cast<const char*>(end);
   for (; p < e; p += 64) __builtin_prefetch(p, kWrite, 3);
   if (e > begin) __builtin_prefetch(e - 1, kWrite, 3);
+}
+
+/// Asks for the first and last line of n points to be written: the partial lines of a range
+/// blend::stream_floats writes.
+void prefetch_line_ends(const Vec3f* points, int n) {
+  if (n <= 0) return;
+  __builtin_prefetch(points, 1, 3);
+  __builtin_prefetch(reinterpret_cast<const char*>(points + n) - 1, 1, 3);
 }
 
 /// Starts loading what the kernel will read of the visited curve's guides. Even in visit order
@@ -734,10 +747,12 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               Vec3f* ahead_out = r_positions.data() + ahead.points_start;
               if (!preserve) {
                 prefetch_lines<1>(ahead_out, ahead_out + ahead.points);
-              } else if (ahead.points > 0) {
-                // Streamed but for the partial lines at either end.
-                __builtin_prefetch(ahead_out, 1, 3);
-                __builtin_prefetch(reinterpret_cast<const char*>(ahead_out + ahead.points) - 1, 1, 3);
+              } else {
+                prefetch_line_ends(ahead_out, ahead.points);
+              }
+              if (motion != nullptr) {
+                prefetch_line_ends(r_velocity.data() + ahead.points_start, ahead.points);
+                if (want_accel) prefetch_line_ends(r_acceleration.data() + ahead.points_start, ahead.points);
               }
               prefetch_lines(binding.offset.data() + ahead.first, binding.offset.data() + ahead.first + ahead.points);
               prefetch_lines(binding.arc_length.data() + ahead.first, binding.arc_length.data() + ahead.first + ahead.points);
@@ -827,8 +842,12 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
             Vec3f* a_out = want_accel ? r_acceleration.data() + pts.start : nullptr;
             if (packed_path) {
               // In lanes, from the sums the kernel left in the workspace.
-              run_kernel.transport(s.work.data(), n, out->data(), swing, v_out->data(),
-                                   a_out != nullptr ? a_out->data() : nullptr);
+              run_kernel.transport(s.work.data(), n, out->data(), swing, s.placed_velocity.data()->data(),
+                                   a_out != nullptr ? s.placed_acceleration.data()->data() : nullptr);
+              blend::stream_floats(s.placed_velocity.data()->data(), v_out->data(), 3 * std::size_t(n));
+              if (a_out != nullptr) {
+                blend::stream_floats(s.placed_acceleration.data()->data(), a_out->data(), 3 * std::size_t(n));
+              }
             } else {
               for (int j = 0; j < n; ++j) {
                 if (!swing) {
