@@ -130,7 +130,8 @@ struct Scratch {
   LineVector<float> work;
   /// The displaced points as the follow-the-leader chain reads them (blend::chain_stage_floats).
   LineVector<float> stage;
-  /// The chain's points, finished here (tightening, motion) and then streamed to the output.
+  /// A curve's points (the chain's, or the displaced ones), finished here (tightening, motion)
+  /// and then streamed to the output.
   LineVector<Vec3f> placed;
   /// The kernel transport's v and accel, streamed to the output.
   LineVector<Vec3f> placed_velocity;
@@ -380,13 +381,12 @@ blend::Curve kernel_curve(const Binding& binding, const Binding::Visit& v, const
   return k;
 }
 
-/// Asks for the cache lines of [begin, end) ahead of their use (kWrite: to be written).
-template <int kWrite = 0>
+/// Asks for the cache lines of [begin, end) ahead of their use.
 void prefetch_lines(const void* begin, const void* end) {
   const char* p = static_cast<const char*>(begin);
   const char* e = static_cast<const char*>(end);
-  for (; p < e; p += 64) __builtin_prefetch(p, kWrite, 3);
-  if (e > begin) __builtin_prefetch(e - 1, kWrite, 3);
+  for (; p < e; p += 64) __builtin_prefetch(p, 0, 3);
+  if (e > begin) __builtin_prefetch(e - 1, 0, 3);
 }
 
 /// Asks for the first and last line of n points to be written: the partial lines of a range
@@ -721,9 +721,8 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           const int c = v.curve;
           const IndexRange pts{v.points_start, v.points};
           const int n = pts.size;
-          Vec3f* out = r_positions.data() + pts.start;
           if (v.guides == 0) {
-            std::copy_n(rest_positions.data() + pts.start, n, out);
+            std::copy_n(rest_positions.data() + pts.start, n, r_positions.data() + pts.start);
             if (motion != nullptr) std::fill_n(r_velocity.data() + pts.start, n, Vec3f::Zero());
             if (want_accel) std::fill_n(r_acceleration.data() + pts.start, n, Vec3f::Zero());
             continue;
@@ -732,10 +731,12 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           lane_visit[lanes_used] = &v;
           lane_curve[lanes_used++] = c;
           s.reserve(n);
-          // With length preservation the displaced points are the chain's input, staged in the
-          // scratch (structure of arrays); the chain writes the output.
+          // The finished points are written to the scratch, then streamed to the output. With
+          // length preservation the displaced points are the chain's input, staged in the
+          // scratch (structure of arrays), and the chain writes the finished ones.
           const int stride = blend::padded_points(n);
           float* stage = s.stage.data();
+          Vec3f* out = s.placed.data();
           Vec3f* displaced = preserve ? s.before.data() : out;
           if (packed_path) {
             s.has_tangent = false;
@@ -744,12 +745,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               // anywhere in the output).
               const Binding::Visit& ahead = binding.visits[visit + kPrefetchAhead];
               prefetch_guides(binding, ahead, guides, kernel_anim, swing);
-              Vec3f* ahead_out = r_positions.data() + ahead.points_start;
-              if (!preserve) {
-                prefetch_lines<1>(ahead_out, ahead_out + ahead.points);
-              } else {
-                prefetch_line_ends(ahead_out, ahead.points);
-              }
+              prefetch_line_ends(r_positions.data() + ahead.points_start, ahead.points);
               if (motion != nullptr) {
                 prefetch_line_ends(r_velocity.data() + ahead.points_start, ahead.points);
                 if (want_accel) prefetch_line_ends(r_acceleration.data() + ahead.points_start, ahead.points);
@@ -813,9 +809,9 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
         for (int lane = 0; lane < lanes_used; ++lane) {
           const IndexRange pts = lane_pts[lane];
           Scratch& s = lanes[lane];
-          // With length preservation the chain's points are finished in the scratch, then
-          // streamed to the output: the output lines are written whole, never read.
-          Vec3f* out = preserve ? s.placed.data() : r_positions.data() + pts.start;
+          // The points are finished in the scratch, then streamed to the output: the output
+          // lines are written whole, never read.
+          Vec3f* out = s.placed.data();
           const int n = pts.size;
           if (tighten) {
             for (int j = 0; j < n; ++j) {
@@ -864,7 +860,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               }
             }
           }
-          if (preserve) blend::stream_floats(out->data(), (r_positions.data() + pts.start)->data(), 3 * std::size_t(n));
+          blend::stream_floats(out->data(), (r_positions.data() + pts.start)->data(), 3 * std::size_t(n));
         }
       }
       chunk_segment_error[chunk] = max_segment_error;
