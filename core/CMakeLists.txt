@@ -21,17 +21,17 @@ target_include_directories(hair_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hair_core PUBLIC Eigen3::Eigen PRIVATE hair_warnings TBB::tbb nanoflann::nanoflann)
 
 # The blend kernel is compiled three times (blend_kernel.h): for any CPU and, on x86-64, for
-# AVX2 and for AVX-512, picked at run time. No copy may fuse multiply-adds, so all give the
-# same bits (results must not depend on the machine): contraction is off in each, and FMA is
-# not enabled for the AVX2 copy. A function, because source
+# AVX2 and for AVX-512, picked at run time. All give the same bits (results must not depend on
+# the machine): contraction is off in each, so the only fused multiply-adds are the kernel's
+# own, rounded once in every copy (the AVX2 copy needs FMA3). A function, because source
 # properties are per directory and the sanitizer build compiles these files again in tests/.
 function(hair_kernel_source_flags)
   set(core ${PROJECT_SOURCE_DIR}/core/src)
   set_source_files_properties(${core}/blend_generic.cc PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
   if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
-    set_source_files_properties(${core}/blend_avx2.cc PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-mavx2;-mno-fma")
+    set_source_files_properties(${core}/blend_avx2.cc PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-mavx2;-mfma")
     # (GCC 12 warns inside its own avx512fintrin.h on _mm512_undefined_ps, GCC bug 105593.)
-    set_source_files_properties(${core}/blend_avx512.cc PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-mavx512f;-Wno-maybe-uninitialized")
+    set_source_files_properties(${core}/blend_avx512.cc PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-mavx512f;-mfma;-Wno-maybe-uninitialized")
   endif()
 endfunction()
 hair_kernel_source_flags()

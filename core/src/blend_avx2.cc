@@ -1,5 +1,6 @@
-// The blend kernel with eight floats per lane (see blend_kernel.h). Compiled with -mavx2 on
-// x86-64 (and nothing that would allow fused multiply-adds); elsewhere it is not compiled in.
+// The blend kernel with eight floats per lane (see blend_kernel.h). Compiled with -mavx2 -mfma
+// on x86-64 (contraction off: only the kernel's own fused multiply-adds); elsewhere it is not
+// compiled in.
 #include "blend.h"
 
 #if defined(__AVX2__)

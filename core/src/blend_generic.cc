@@ -51,8 +51,14 @@ namespace {
 const Kernel* runnable(std::string_view name) {
   if (name == "generic") return &generic_kernel();
 #if defined(__x86_64__) || defined(__i386__)
-  if (name == "avx2" && avx2_kernel() != nullptr && __builtin_cpu_supports("avx2")) return avx2_kernel();
-  if (name == "avx512" && avx512_kernel() != nullptr && __builtin_cpu_supports("avx512f")) return avx512_kernel();
+  if (name == "avx2" && avx2_kernel() != nullptr && __builtin_cpu_supports("avx2") &&
+      __builtin_cpu_supports("fma")) {
+    return avx2_kernel();
+  }
+  if (name == "avx512" && avx512_kernel() != nullptr && __builtin_cpu_supports("avx512f") &&
+      __builtin_cpu_supports("fma")) {
+    return avx512_kernel();
+  }
 #endif
   return nullptr;
 }

@@ -3,8 +3,9 @@
 /// compiled three times: with one float per lane (blend_generic.cc, any CPU), with eight (AVX2,
 /// blend_avx2.cc) and with sixteen (AVX-512F, blend_avx512.cc). All perform the same IEEE
 /// operations in the same order on every point, so their results are bit-identical and a run
-/// gives the same output on any x86-64 machine (no fused multiply-add, no approximate
-/// reciprocals; the files are compiled with -ffp-contract=off).
+/// gives the same output on any machine: fused multiply-adds only where written (mul_add,
+/// mul_sub: one rounding in every lane type; the one-lane copy calls fmaf), no approximate
+/// reciprocals, and the files are compiled with -ffp-contract=off.
 ///
 /// Layout: block by block per curve. A block of lanes (consecutive points) takes, guide by
 /// guide, its segment (kept in the binding, or looked up in a per-guide table, one step), reads
@@ -36,6 +37,9 @@ inline F1 operator+(F1 a, F1 b) { return {a.v + b.v}; }
 inline F1 operator-(F1 a, F1 b) { return {a.v - b.v}; }
 inline F1 operator*(F1 a, F1 b) { return {a.v * b.v}; }
 inline F1 operator/(F1 a, F1 b) { return {a.v / b.v}; }
+/// a b + c and a b - c, rounded once.
+inline F1 mul_add(F1 a, F1 b, F1 c) { return {__builtin_fmaf(a.v, b.v, c.v)}; }
+inline F1 mul_sub(F1 a, F1 b, F1 c) { return {__builtin_fmaf(a.v, b.v, -c.v)}; }
 inline F1 sqrt_lanes(F1 a) { return {__builtin_sqrtf(a.v)}; }
 /// min / max with the semantics of minps / maxps (the second operand when unordered).
 inline F1 min_lanes(F1 a, F1 b) { return {a.v < b.v ? a.v : b.v}; }
@@ -95,6 +99,8 @@ inline F8 operator+(F8 a, F8 b) { return {_mm256_add_ps(a.v, b.v)}; }
 inline F8 operator-(F8 a, F8 b) { return {_mm256_sub_ps(a.v, b.v)}; }
 inline F8 operator*(F8 a, F8 b) { return {_mm256_mul_ps(a.v, b.v)}; }
 inline F8 operator/(F8 a, F8 b) { return {_mm256_div_ps(a.v, b.v)}; }
+inline F8 mul_add(F8 a, F8 b, F8 c) { return {_mm256_fmadd_ps(a.v, b.v, c.v)}; }
+inline F8 mul_sub(F8 a, F8 b, F8 c) { return {_mm256_fmsub_ps(a.v, b.v, c.v)}; }
 inline F8 sqrt_lanes(F8 a) { return {_mm256_sqrt_ps(a.v)}; }
 inline F8 min_lanes(F8 a, F8 b) { return {_mm256_min_ps(a.v, b.v)}; }
 inline F8 max_lanes(F8 a, F8 b) { return {_mm256_max_ps(a.v, b.v)}; }
@@ -218,6 +224,8 @@ inline F16 operator+(F16 a, F16 b) { return {_mm512_add_ps(a.v, b.v)}; }
 inline F16 operator-(F16 a, F16 b) { return {_mm512_sub_ps(a.v, b.v)}; }
 inline F16 operator*(F16 a, F16 b) { return {_mm512_mul_ps(a.v, b.v)}; }
 inline F16 operator/(F16 a, F16 b) { return {_mm512_div_ps(a.v, b.v)}; }
+inline F16 mul_add(F16 a, F16 b, F16 c) { return {_mm512_fmadd_ps(a.v, b.v, c.v)}; }
+inline F16 mul_sub(F16 a, F16 b, F16 c) { return {_mm512_fmsub_ps(a.v, b.v, c.v)}; }
 inline F16 sqrt_lanes(F16 a) { return {_mm512_sqrt_ps(a.v)}; }
 inline F16 min_lanes(F16 a, F16 b) { return {_mm512_min_ps(a.v, b.v)}; }
 inline F16 max_lanes(F16 a, F16 b) { return {_mm512_max_ps(a.v, b.v)}; }
@@ -340,19 +348,20 @@ static_assert(kSums * hair::blend::padded_points(1) == hair::blend::workspace_fl
 // The motion of one point and guide, 12 floats at a time (a point's record is too wide for the
 // lanes to gather it cheaply; read whole, it needs no shuffles). acc = (first ? 0 : acc) + w m
 // with m = a + f (b - a) between the segment's two records, or m = t0 + dx t1 + dy t2 + dz t3
-// carried from the tip: per float the same operations in every lane type.
+// carried from the tip, each product added with one rounding: per float the same operations
+// in every lane type.
 
 inline void motion_lerp(float* acc, const float* a, float f, float w, bool first, F1) {
   for (int v = 0; v < kMotionFloats; ++v) {
-    const float m = a[v] + f * (a[kMotionFloats + v] - a[v]);
-    acc[v] = (first ? 0.0f : acc[v]) + w * m;
+    const float m = __builtin_fmaf(f, a[kMotionFloats + v] - a[v], a[v]);
+    acc[v] = __builtin_fmaf(w, m, first ? 0.0f : acc[v]);
   }
 }
 
 inline void motion_carry(float* acc, const float* t, float dx, float dy, float dz, float w, bool first, F1) {
   for (int v = 0; v < kMotionFloats; ++v) {
-    const float m = ((t[v] + dx * t[12 + v]) + dy * t[24 + v]) + dz * t[36 + v];
-    acc[v] = (first ? 0.0f : acc[v]) + w * m;
+    const float m = __builtin_fmaf(dz, t[36 + v], __builtin_fmaf(dy, t[24 + v], __builtin_fmaf(dx, t[12 + v], t[v])));
+    acc[v] = __builtin_fmaf(w, m, first ? 0.0f : acc[v]);
   }
 }
 
@@ -362,27 +371,26 @@ inline void motion_lerp(float* acc, const float* a, float f, float w, bool first
   const __m128 f4 = _mm_set1_ps(f), w4 = _mm_set1_ps(w);
   const __m256 a0 = _mm256_loadu_ps(a), b0 = _mm256_loadu_ps(a + kMotionFloats);
   const __m128 a1 = _mm_loadu_ps(a + 8), b1 = _mm_loadu_ps(a + kMotionFloats + 8);
-  const __m256 m0 = _mm256_add_ps(a0, _mm256_mul_ps(f8, _mm256_sub_ps(b0, a0)));
-  const __m128 m1 = _mm_add_ps(a1, _mm_mul_ps(f4, _mm_sub_ps(b1, a1)));
+  const __m256 m0 = _mm256_fmadd_ps(f8, _mm256_sub_ps(b0, a0), a0);
+  const __m128 m1 = _mm_fmadd_ps(f4, _mm_sub_ps(b1, a1), a1);
   const __m256 s0 = first ? _mm256_setzero_ps() : _mm256_loadu_ps(acc);
   const __m128 s1 = first ? _mm_setzero_ps() : _mm_loadu_ps(acc + 8);
-  _mm256_storeu_ps(acc, _mm256_add_ps(s0, _mm256_mul_ps(w8, m0)));
-  _mm_storeu_ps(acc + 8, _mm_add_ps(s1, _mm_mul_ps(w4, m1)));
+  _mm256_storeu_ps(acc, _mm256_fmadd_ps(w8, m0, s0));
+  _mm_storeu_ps(acc + 8, _mm_fmadd_ps(w4, m1, s1));
 }
 
 inline void motion_carry(float* acc, const float* t, float dx, float dy, float dz, float w, bool first, F8) {
   const __m256 x8 = _mm256_set1_ps(dx), y8 = _mm256_set1_ps(dy), z8 = _mm256_set1_ps(dz), w8 = _mm256_set1_ps(w);
   const __m128 x4 = _mm_set1_ps(dx), y4 = _mm_set1_ps(dy), z4 = _mm_set1_ps(dz), w4 = _mm_set1_ps(w);
-  const __m256 m0 = _mm256_add_ps(
-      _mm256_add_ps(_mm256_add_ps(_mm256_loadu_ps(t), _mm256_mul_ps(x8, _mm256_loadu_ps(t + 12))), _mm256_mul_ps(y8, _mm256_loadu_ps(t + 24))),
-      _mm256_mul_ps(z8, _mm256_loadu_ps(t + 36)));
-  const __m128 m1 = _mm_add_ps(
-      _mm_add_ps(_mm_add_ps(_mm_loadu_ps(t + 8), _mm_mul_ps(x4, _mm_loadu_ps(t + 20))), _mm_mul_ps(y4, _mm_loadu_ps(t + 32))),
-      _mm_mul_ps(z4, _mm_loadu_ps(t + 44)));
+  const __m256 m0 = _mm256_fmadd_ps(
+      z8, _mm256_loadu_ps(t + 36),
+      _mm256_fmadd_ps(y8, _mm256_loadu_ps(t + 24), _mm256_fmadd_ps(x8, _mm256_loadu_ps(t + 12), _mm256_loadu_ps(t))));
+  const __m128 m1 = _mm_fmadd_ps(z4, _mm_loadu_ps(t + 44),
+                                 _mm_fmadd_ps(y4, _mm_loadu_ps(t + 32), _mm_fmadd_ps(x4, _mm_loadu_ps(t + 20), _mm_loadu_ps(t + 8))));
   const __m256 s0 = first ? _mm256_setzero_ps() : _mm256_loadu_ps(acc);
   const __m128 s1 = first ? _mm_setzero_ps() : _mm_loadu_ps(acc + 8);
-  _mm256_storeu_ps(acc, _mm256_add_ps(s0, _mm256_mul_ps(w8, m0)));
-  _mm_storeu_ps(acc + 8, _mm_add_ps(s1, _mm_mul_ps(w4, m1)));
+  _mm256_storeu_ps(acc, _mm256_fmadd_ps(w8, m0, s0));
+  _mm_storeu_ps(acc + 8, _mm_fmadd_ps(w4, m1, s1));
 }
 #endif
 
@@ -574,11 +582,11 @@ inline void blend_motion_rows(const hair::blend::Guides& g, int gid, int start, 
   const F16 weight = splat(w, F16{});
   const M16 tip = {static_cast<__mmask16>(tip_lanes)};
   const auto carried = [&](int k) {
-    return ((splat(tl[k], F16{}) + dx * splat(tl[12 + k], F16{})) + dy * splat(tl[24 + k], F16{})) + dz * splat(tl[36 + k], F16{});
+    return mul_add(dz, splat(tl[36 + k], F16{}), mul_add(dy, splat(tl[24 + k], F16{}), mul_add(dx, splat(tl[12 + k], F16{}), splat(tl[k], F16{}))));
   };
   const auto add = [&](int k, F16 m) {
     float* row = rows + k * stride + j;
-    store(row, (first ? splat(0.0f, F16{}) : load(row, F16{})) + weight * m);
+    store(row, mul_add(weight, m, first ? splat(0.0f, F16{}) : load(row, F16{})));
   };
   if (last == 0 || tip_lanes == 0xFFFF) {
     for (int k = 0; k < kMotionFloats; ++k) add(k, carried(k));
@@ -592,7 +600,7 @@ inline void blend_motion_rows(const hair::blend::Guides& g, int gid, int start, 
       const __m512 high = _mm512_loadu_ps(column + k * row + 16);
       const F16 ma = {_mm512_permutex2var_ps(low, e.at.v, high)};
       const F16 mb = {_mm512_permutex2var_ps(low, e.next.v, high)};
-      const F16 m = ma + f * (mb - ma);
+      const F16 m = mul_add(f, mb - ma, ma);
       add(k, tip_lanes == 0 ? m : select(tip, carried(k), m));
     }
     return;
@@ -707,9 +715,9 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         py = e.a[1];
         pz = e.a[2];
         f = min_lanes(max_lanes((u - e.a[3]) * e.inv_du, zero), one);
-        px = px + f * (e.b[0] - px);
-        py = py + f * (e.b[1] - py);
-        pz = pz + f * (e.b[2] - pz);
+        px = mul_add(f, e.b[0] - px, px);
+        py = mul_add(f, e.b[1] - py, py);
+        pz = mul_add(f, e.b[2] - pz, pz);
         if constexpr (kRotation) {
           qx = e.qa[0];
           qy = e.qa[1];
@@ -717,15 +725,15 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
           qw = e.qa[3];
           const F bx = e.qb[0], by = e.qb[1], bz = e.qb[2], bw = e.qb[3];
           // An interpolated rotation of unit ends has |q|^2 = 1 - x, x = 2 f (1 - f) (1 - qa.qb).
-          const F ends = ((qx * bx + qy * by) + qz * bz) + qw * bw;
-          qx = qx + f * (bx - qx);
-          qy = qy + f * (by - qy);
-          qz = qz + f * (bz - qz);
-          qw = qw + f * (bw - qw);
+          const F ends = mul_add(qw, bw, mul_add(qz, bz, mul_add(qy, by, qx * bx)));
+          qx = mul_add(f, bx - qx, qx);
+          qy = mul_add(f, by - qy, qy);
+          qz = mul_add(f, bz - qz, qz);
+          qw = mul_add(f, bw - qw, qw);
           // 1 / sqrt(1 - x) by its series when x is small (error 5x^3/16 < 4e-8 for
           // x < 0.005), else the square root.
           const F x = f * (one - f) * (splat(2.0f, F{}) * (one - ends));
-          const F series = one + x * (splat(0.5f, F{}) + splat(0.375f, F{}) * x);
+          const F series = mul_add(x, mul_add(splat(0.375f, F{}), x, splat(0.5f, F{})), one);
           const M small = less(x, splat(0.005f, F{}));
           // (Mostly every lane is small: the square root and division are then skipped.)
           qs = lane_bits(!small) == 0 ? series : select(small, series, one / sqrt_lanes(one - x));
@@ -752,9 +760,9 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
           const hair::blend::Extension& x = g.extensions[gid];
           const F sigma = extension_sigma(x, g.sigma_table, (u - one) * splat(x.length, F{}));
           const F sigma2 = sigma * sigma;
-          ex = (tx + splat(x.b[0], F{}) * sigma) + splat(x.c[0], F{}) * sigma2;
-          ey = (ty + splat(x.b[1], F{}) * sigma) + splat(x.c[1], F{}) * sigma2;
-          ez = (tz + splat(x.b[2], F{}) * sigma) + splat(x.c[2], F{}) * sigma2;
+          ex = mul_add(splat(x.c[0], F{}), sigma2, mul_add(splat(x.b[0], F{}), sigma, tx));
+          ey = mul_add(splat(x.c[1], F{}), sigma2, mul_add(splat(x.b[1], F{}), sigma, ty));
+          ez = mul_add(splat(x.c[2], F{}), sigma2, mul_add(splat(x.b[2], F{}), sigma, tz));
         }
         px = select(tip, select(past, ex, tx), px);
         py = select(tip, select(past, ey, ty), py);
@@ -775,9 +783,9 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
           }
         }
       }
-      sx = sx + weight * px;
-      sy = sy + weight * py;
-      sz = sz + weight * pz;
+      sx = mul_add(weight, px, sx);
+      sy = mul_add(weight, py, sy);
+      sz = mul_add(weight, pz, sz);
       if constexpr (kRotation) {
         // Sign-aligned with the first (highest-weight) guide's rotation.
         F wq = weight * qs;
@@ -787,13 +795,13 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
           ref_z = qz;
           ref_w = qw;
         } else {
-          const F dot = ((qx * ref_x + qy * ref_y) + qz * ref_z) + qw * ref_w;
+          const F dot = mul_add(qw, ref_w, mul_add(qz, ref_z, mul_add(qy, ref_y, qx * ref_x)));
           wq = select(less(dot, zero), negate(wq), wq);
         }
-        rx = rx + wq * qx;
-        ry = ry + wq * qy;
-        rz = rz + wq * qz;
-        rw = rw + wq * qw;
+        rx = mul_add(wq, qx, rx);
+        ry = mul_add(wq, qy, ry);
+        rz = mul_add(wq, qz, rz);
+        rw = mul_add(wq, qw, rw);
       }
       const bool first = i == 0;
       if constexpr (kMotion && kMotionRows<F>) {
@@ -827,13 +835,13 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
     load_xyz(c.offset, j, count, ox, oy, oz);
     F dx = ox, dy = oy, dz = oz;
     if constexpr (kRotation) {
-      const F scale = splat(2.0f, F{}) / (((rx * rx + ry * ry) + rz * rz) + rw * rw);
-      const F tx = scale * (ry * oz - rz * oy);
-      const F ty = scale * (rz * ox - rx * oz);
-      const F tz = scale * (rx * oy - ry * ox);
-      dx = (ox + rw * tx) + (ry * tz - rz * ty);
-      dy = (oy + rw * ty) + (rz * tx - rx * tz);
-      dz = (oz + rw * tz) + (rx * ty - ry * tx);
+      const F scale = splat(2.0f, F{}) / mul_add(rw, rw, mul_add(rz, rz, mul_add(ry, ry, rx * rx)));
+      const F tx = scale * mul_sub(ry, oz, rz * oy);
+      const F ty = scale * mul_sub(rz, ox, rx * oz);
+      const F tz = scale * mul_sub(rx, oy, ry * ox);
+      dx = mul_add(rw, tx, ox) + mul_sub(ry, tz, rz * ty);
+      dy = mul_add(rw, ty, oy) + mul_sub(rz, tx, rx * tz);
+      dz = mul_add(rw, tz, oz) + mul_sub(rx, ty, ry * tx);
     }
     if (c.stage != nullptr) {
       store(c.stage + j, sx + dx);
@@ -846,12 +854,12 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
   }
 }
 
-/// a x b, component by component as Eigen's cross product computes it.
+/// a x b, component by component (each difference of products rounded twice).
 template <typename F>
 void cross_lanes(F ax, F ay, F az, F bx, F by, F bz, F& rx, F& ry, F& rz) {
-  rx = ay * bz - az * by;
-  ry = az * bx - ax * bz;
-  rz = ax * by - ay * bx;
+  rx = mul_sub(ay, bz, az * by);
+  ry = mul_sub(az, bx, ax * bz);
+  rz = mul_sub(ax, by, ay * bx);
 }
 
 /// The motion of the points from the sums blend_displace_lanes<F, *, true> left in `work`
@@ -920,13 +928,13 @@ inline float chain_curves(const hair::blend::ChainBatch& b, F1) {
     c.out[2] = pz;
     for (int j = 1; j < n; ++j) {
       const float dx = x[j] - px, dy = y[j] - py, dz = z[j] - pz;
-      const float len = __builtin_sqrtf((dx * dx + dy * dy) + dz * dz);
+      const float len = __builtin_sqrtf(__builtin_fmaf(dz, dz, __builtin_fmaf(dy, dy, dx * dx)));
       const float l = arc[j] - arc[j - 1];
       const float scale = l / len;
       const float ox = px, oy = py, oz = pz;
-      px = px + dx * scale;
-      py = py + dy * scale;
-      pz = pz + dz * scale;
+      px = __builtin_fmaf(dx, scale, px);
+      py = __builtin_fmaf(dy, scale, py);
+      pz = __builtin_fmaf(dz, scale, pz);
       if (!(len > 0.0f)) {
         float point[3] = {ox, oy, oz};
         b.fallback(b.context, lane, j, point);
@@ -939,7 +947,7 @@ inline float chain_curves(const hair::blend::ChainBatch& b, F1) {
       c.out[3 * j + 2] = pz;
       if (b.stats) {
         const float sx = px - ox, sy = py - oy, sz = pz - oz;
-        const float diff = __builtin_sqrtf((sx * sx + sy * sy) + sz * sz) - l;
+        const float diff = __builtin_sqrtf(__builtin_fmaf(sz, sz, __builtin_fmaf(sy, sy, sx * sx))) - l;
         const float magnitude = max_of(diff, 0.0f - diff);
         worst = max_of(worst, l > 0.0f ? magnitude / l : 0.0f);
       }
@@ -1018,12 +1026,12 @@ inline float chain_curves(const hair::blend::ChainBatch& b, F8) {
           const __m256 l = _mm256_and_ps(active, _mm256_sub_ps(arcs[grp][s], previous_arc[grp]));
           previous_arc[grp] = arcs[grp][s];
           const __m256 dx = _mm256_sub_ps(bx, x), dy = _mm256_sub_ps(by, y), dz = _mm256_sub_ps(bz, z);
-          const __m256 len = _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz)));
+          const __m256 len = _mm256_sqrt_ps(_mm256_fmadd_ps(dz, dz, _mm256_fmadd_ps(dy, dy, _mm256_mul_ps(dx, dx))));
           const __m256 scale = _mm256_div_ps(l, len);
           const __m256 ox = x, oy = y, oz = z;
-          x = _mm256_add_ps(x, _mm256_mul_ps(dx, scale));
-          y = _mm256_add_ps(y, _mm256_mul_ps(dy, scale));
-          z = _mm256_add_ps(z, _mm256_mul_ps(dz, scale));
+          x = _mm256_fmadd_ps(dx, scale, x);
+          y = _mm256_fmadd_ps(dy, scale, y);
+          z = _mm256_fmadd_ps(dz, scale, z);
           const int degenerate = _mm256_movemask_ps(_mm256_andnot_ps(_mm256_cmp_ps(len, zero, _CMP_GT_OQ), active));
           if (degenerate != 0) {
             alignas(32) float qx[8], qy[8], qz[8], old_x[8], old_y[8], old_z[8];
@@ -1047,7 +1055,7 @@ inline float chain_curves(const hair::blend::ChainBatch& b, F8) {
           }
           if (b.stats) {
             const __m256 sx = _mm256_sub_ps(x, ox), sy = _mm256_sub_ps(y, oy), sz = _mm256_sub_ps(z, oz);
-            const __m256 placed = _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(sx, sx), _mm256_mul_ps(sy, sy)), _mm256_mul_ps(sz, sz)));
+            const __m256 placed = _mm256_sqrt_ps(_mm256_fmadd_ps(sz, sz, _mm256_fmadd_ps(sy, sy, _mm256_mul_ps(sx, sx))));
             const __m256 diff = _mm256_sub_ps(placed, l);
             const __m256 magnitude = _mm256_max_ps(diff, _mm256_sub_ps(zero, diff));
             const __m256 error = _mm256_and_ps(_mm256_cmp_ps(l, zero, _CMP_GT_OQ), _mm256_div_ps(magnitude, l));
