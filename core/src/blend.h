@@ -15,6 +15,8 @@ struct Extension {
   float c[3];
   float length;
   float step;
+  /// 1 / step (0 without a table).
+  float inv_step;
   int table_offset;
   int table_size;
 };

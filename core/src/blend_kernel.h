@@ -455,19 +455,20 @@ template <>
 }
 #endif
 
-/// σ of an extension at arc lengths e >= 0 past the tip: hair::extension_sigma per lane.
+/// σ of an extension at arc lengths e >= 0 past the tip: hair::extension_sigma per lane (with
+/// the table's position x = e / step taken as e times 1 / step, and fused multiply-adds).
 template <typename F>
-F extension_sigma(const hair::blend::Extension& ext, const float* table, F e) {
+[[gnu::always_inline]] inline F extension_sigma(const hair::blend::Extension& ext, const float* table, F e) {
   using I = IntOf<F>;
   using M = MaskOf<F>;
   if (ext.table_size == 0) return e;
   const int last = ext.table_size - 1;
   // Past the table (no captured curve reads there): continue at the end's rate.
   const float* end = table + 2 * (ext.table_offset + last);
-  const F beyond = splat(end[0], F{}) + (e - splat(float(last) * ext.step, F{})) * splat(end[1], F{});
+  const F beyond = mul_add(e - splat(float(last) * ext.step, F{}), splat(end[1], F{}), splat(end[0], F{}));
   if (last == 0) return beyond;
   const F step = splat(ext.step, F{});
-  const F x = e / step;
+  const F x = e * splat(ext.inv_step, F{});
   const M inside = less(x, splat(float(last), F{}));
   // Cubic Hermite in e with the exact derivative dσ/de = 1 / |x'(σ)| (lanes past the table
   // read its last interval, and are replaced below).
@@ -477,8 +478,12 @@ F extension_sigma(const hair::blend::Extension& ext, const float* table, F e) {
   sigma_pairs<F>(ext, table, m, ax, ay, bx, by);
   const F t2 = t * t, t3 = t2 * t;
   const F two = splat(2.0f, F{}), three = splat(3.0f, F{});
-  const F hermite = (((two * t3 - three * t2) + splat(1.0f, F{})) * ax + (((t3 - two * t2) + t) * step) * ay) +
-                    (splat(-2.0f, F{}) * t3 + three * t2) * bx + ((t3 - t2) * step) * by;
+  // The four Hermite basis functions, then their sum against the ends and rates.
+  const F h00 = mul_add(two, t3, splat(1.0f, F{}) - three * t2);
+  const F h10 = (t3 - mul_sub(two, t2, t)) * step;
+  const F h01 = mul_sub(three, t2, two * t3);
+  const F h11 = (t3 - t2) * step;
+  const F hermite = mul_add(h11, by, mul_add(h01, bx, mul_add(h10, ay, h00 * ax)));
   return select(inside, hermite, beyond);
 }
 

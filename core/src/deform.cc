@@ -349,6 +349,7 @@ blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, co
     }
     r.length = e.length;
     r.step = e.step;
+    r.inv_step = e.step > 0.0f ? 1.0f / e.step : 0.0f;
     r.table_offset = e.table_offset;
     r.table_size = e.table_size;
   }
