@@ -100,6 +100,21 @@ void BM_Deform(benchmark::State& state) {
   set_counters(state);
 }
 
+/// swing_slide with the quality statistics the command line reports (DeformStats).
+void BM_DeformWithStats(benchmark::State& state) {
+  Fixture& f = fixture();
+  const Params p = slide_params(f);
+  const CurveSet& anim = f.scene.guides_anim[1];
+  DeformStats stats;
+  for (auto _ : state) {
+    prepare_guides_anim(f.rest, anim, p, f.state);
+    deform_groom(f.scene.groom, f.capture, f.binding, f.rest, f.state, p, {}, f.out, &stats);
+    benchmark::DoNotOptimize(f.out.data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state);
+}
+
 /// The per-frame guide preparation alone (part of every BM_Deform figure).
 void BM_PrepareGuides(benchmark::State& state) {
   Fixture& f = fixture();
@@ -204,6 +219,7 @@ BENCHMARK(BM_Deform)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);
+BENCHMARK(BM_DeformWithStats)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_PrepareGuides)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_GuideMotion)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_Velocity)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);

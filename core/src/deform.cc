@@ -664,9 +664,11 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
                         (params.mode == DeformMode::Translate && params.preserve_length);
   const bool tighten = params.tightening > 0.0;
   const float tightening = static_cast<float>(params.tightening);
-  // With length preservation and no tightening after it, the segment statistics are taken in
-  // the follow-the-leader chain itself.
-  const bool stats_in_chain = preserve && !tighten;
+  // The quality statistics only when asked for; with length preservation and no tightening
+  // after it, the segment lengths are measured in the follow-the-leader chain itself.
+  const bool want_stats = r_stats != nullptr;
+  const bool stats_in_chain = want_stats && preserve && !tighten;
+  const bool stats_after = want_stats && !stats_in_chain;
   const auto rest_positions = groom_rest.positions();
   // Without any twist: the blend kernel.
   const bool packed_path = anim.twist.empty() && !(params.use_twist && params.twist != 0.0);
@@ -827,7 +829,7 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               }
             }
           }
-          for (int j = 1; !stats_in_chain && j < n; ++j) {
+          for (int j = 1; stats_after && j < n; ++j) {
             const float l = lane_arc[lane][j] - lane_arc[lane][j - 1];
             if (l > 0.0f) {
               max_segment_error = std::max(max_segment_error, std::abs((out[j] - out[j - 1]).norm() - l) / l);

@@ -86,7 +86,8 @@ struct DeformStats {
 /// `root_targets`, when not empty, holds per curve the animated skin attachment point its root
 /// is moved to (SPEC §5.1). With `motion` (mode not None) the point velocities go to
 /// `r_velocity` and, when the guides had `accel` and `r_acceleration` is not empty, the
-/// accelerations too (SPEC §6); uncaptured curves get zero.
+/// accelerations too (SPEC §6); uncaptured curves get zero. The quality statistics are measured
+/// only when `r_stats` is given (they cost a square root and a division per point).
 void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Binding& binding,
                   const GuideRest& guides, const GuideState& anim, const Params& params,
                   std::span<const Vec3f> root_targets, std::span<Vec3f> r_positions,
