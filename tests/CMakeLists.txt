@@ -6,7 +6,7 @@ target_include_directories(hair_test_support PUBLIC test_support)
 target_compile_definitions(hair_test_support PUBLIC HAIR_SHARED_DIR="${HAIR_SHARED_DIR}")
 target_link_libraries(hair_test_support PUBLIC hair::io GTest::gtest)
 
-# One test program per module; `io` tests may use io's private headers.
+# One test program per module; `io` tests may use io's private headers, and core's its own.
 add_executable(core_tests
   core/attributes_test.cc
   core/capture_test.cc
@@ -15,8 +15,11 @@ add_executable(core_tests
   core/guides_test.cc
   core/params_test.cc
   core/skin_test.cc
+  core/stream_test.cc
   core/velocity_test.cc
 )
+# (stream_test.cc reads core's private blend.h and line_storage.h.)
+target_include_directories(core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_link_libraries(core_tests PRIVATE hair::core hair::scene hair_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "core")
 

@@ -26,18 +26,17 @@ void stream_floats(const float* src, float* dst, std::size_t count) {
 #if defined(__SSE__)
   // Up to the first line boundary and after the last one as ordinary stores (a partial line
   // written past the caches would be merged in memory), the lines between streamed.
+  // (A float is 4-byte aligned, so the floats to the first line boundary are whole.)
   const std::size_t head = std::min(count, ((64 - reinterpret_cast<std::uintptr_t>(dst) % 64) % 64) / sizeof(float));
-  if (reinterpret_cast<std::uintptr_t>(dst) % sizeof(float) == 0) {
-    std::memcpy(dst, src, head * sizeof(float));
-    std::size_t i = head;
-    for (; i + 16 <= count; i += 16) {
-      for (int k = 0; k < 16; k += 4) _mm_stream_ps(dst + i + k, _mm_loadu_ps(src + i + k));
-    }
-    std::memcpy(dst + i, src + i, (count - i) * sizeof(float));
-    return;
+  std::memcpy(dst, src, head * sizeof(float));
+  std::size_t i = head;
+  for (; i + 16 <= count; i += 16) {
+    for (int k = 0; k < 16; k += 4) _mm_stream_ps(dst + i + k, _mm_loadu_ps(src + i + k));
   }
-#endif
+  std::memcpy(dst + i, src + i, (count - i) * sizeof(float));
+#else
   std::memcpy(dst, src, count * sizeof(float));
+#endif
 }
 
 const Kernel& generic_kernel() {
