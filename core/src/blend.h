@@ -126,8 +126,8 @@ struct ChainBatch {
   bool stats = false;
 };
 
-/// Blends curve c's guides at its points and writes its displaced points to c.out; the sums
-/// (blended position, rotation and, with motion, the blended guide motion) stay in `work`.
+/// Blends curve c's guides at its points and writes its displaced points to c.out (or the
+/// stage); the blended positions and, with motion, the blended guide motion stay in `work`.
 using BlendFn = void (*)(const Guides&, const Curve&, float* work, bool rotation, bool motion);
 /// The motion of a curve's n points (SPEC §6) from the sums a blend with motion left in `work`
 /// and the final positions `out`: in the swing modes v = v_B + w x r and
