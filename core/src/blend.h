@@ -58,8 +58,9 @@ struct Guides {
   const float* columns = nullptr;
   const int* column_offsets = nullptr;
   bool motion_columns = false;
-  /// Rest length per guide.
+  /// Rest length per guide, and its reciprocal (what a point's parameter is read with).
   const float* length = nullptr;
+  const float* inv_length = nullptr;
   /// Per guide its extension; the extension tables (σ, dσ/de pairs) as floats.
   const Extension* extensions = nullptr;
   const float* sigma_table = nullptr;

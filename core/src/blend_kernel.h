@@ -677,7 +677,7 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
       const float* rotations = g.rotations + 4 * start;
       const float w = c.weights[i];
       const F weight = splat(w, F{});
-      const F u = arc * splat(1.0f / g.length[gid], F{});
+      const F u = arc * splat(g.inv_length[gid], F{});
       F px = zero, py = zero, pz = zero, qx = zero, qy = zero, qz = zero, qw = zero, qs = one;
       // Per lane for the motion: the fraction along the segment, the offset from the tip.
       alignas(64) float lane_f[L], lane_dx[L], lane_dy[L], lane_dz[L];

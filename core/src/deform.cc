@@ -263,6 +263,8 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
 /// The buffers a blend::Guides view points into besides the guide state itself.
 struct KernelGuideBuffers {
   std::vector<blend::Extension> extensions;
+  /// 1 / rest length per guide (blend::Guides::inv_length).
+  std::vector<float> inv_length;
   /// blend::Guides::columns and column_offsets, filled only for a kernel that reads them
   /// (every row on a cache line).
   LineVector<float> columns;
@@ -338,6 +340,10 @@ blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, co
   g.lut_offsets = guides.segment_table_offsets.data();
   g.walk = guides.segment_walk.data();
   g.length = guides.length.data();
+  // Once per guide here, not once per block of points in the kernel.
+  r_buffers.inv_length.resize(guides.length.size());
+  for (std::size_t i = 0; i < guides.length.size(); ++i) r_buffers.inv_length[i] = 1.0f / guides.length[i];
+  g.inv_length = r_buffers.inv_length.data();
   r_extensions.resize(state.extensions.size());
   for (std::size_t i = 0; i < state.extensions.size(); ++i) {
     const GuideExtension& e = state.extensions[i];
