@@ -15,6 +15,7 @@
 #include <memory>
 
 #include "hair/deform.h"
+#include "hair/large_pages.h"
 #include "hair/node.h"
 #include "hair/velocity.h"
 #include "hair/scene/demo_scene.h"
@@ -29,10 +30,11 @@ struct Fixture {
   Capture capture;
   GuideRest rest;
   Binding binding;
-  std::vector<Vec3f> out;
-  /// v and accel of BM_Velocity (written alone by BM_MotionWrites).
-  std::vector<Vec3f> velocity;
-  std::vector<Vec3f> acceleration;
+  /// The deformed points, and the v and accel of BM_Velocity (written alone by
+  /// BM_MotionWrites), on large pages as the command line keeps them (FrameWorkspace).
+  LargeVector<Vec3f> out;
+  LargeVector<Vec3f> velocity;
+  LargeVector<Vec3f> acceleration;
   GuideState state;
   /// The guides' motion per frame and its workspace (BM_GuideMotion, BM_Velocity).
   MotionWorkspace motion_workspace;
@@ -161,7 +163,8 @@ void BM_Velocity(benchmark::State& state) {
 void BM_StreamCopy(benchmark::State& state) {
   Fixture& f = fixture();
   const std::size_t bytes = std::size_t(f.scene.groom.points_num()) * 16;
-  static std::vector<char> src(bytes, 1), dst(bytes, 0);
+  // On large pages like the outputs it is the floor for.
+  static LargeVector<char> src(bytes, 1), dst(bytes, 0);
   for (auto _ : state) {
     std::memcpy(dst.data(), src.data(), bytes);
     benchmark::DoNotOptimize(dst.data());
@@ -172,7 +175,7 @@ void BM_StreamCopy(benchmark::State& state) {
 
 /// Sets every coordinate of `points` to x, in parallel, with non-temporal stores where the
 /// address allows (as the velocity transport writes).
-void stream_fill(std::vector<Vec3f>& points, float x) {
+void stream_fill(LargeVector<Vec3f>& points, float x) {
   float* const data = points.data()->data();
   const std::size_t floats = points.size() * 3;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, floats, 1 << 16), [&](const tbb::blocked_range<std::size_t>& r) {

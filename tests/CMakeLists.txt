@@ -13,6 +13,7 @@ add_executable(core_tests
   core/curves_test.cc
   core/deform_test.cc
   core/guides_test.cc
+  core/large_pages_test.cc
   core/params_test.cc
   core/skin_test.cc
   core/stream_test.cc

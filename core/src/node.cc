@@ -155,7 +155,7 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
     std::copy_n(ws.positions.data() + pts.start, pts.size, out.data() + at);
     at += pts.size;
   }
-  const auto gather_vectors = [&](const char* name, const std::vector<Vec3f>& all) {
+  const auto gather_vectors = [&](const char* name, std::span<const Vec3f> all) {
     Attribute* a = r.deformed.point_attributes().find_for_write(name);
     if (a == nullptr) {
       a = &r.deformed.point_attributes().add(name, AttrType::Float32, 3);

@@ -12,6 +12,7 @@
 #include "hair/capture.h"
 #include "hair/deform.h"
 #include "hair/guides.h"
+#include "hair/large_pages.h"
 #include "hair/mesh.h"
 #include "hair/params.h"
 #include "hair/skin.h"
@@ -57,12 +58,13 @@ struct FrameWorkspace {
   /// Skip the velocity pass even when the guides carry `v` (interactive viewing).
   bool skip_velocity = false;
   GuideState state;
-  std::vector<Vec3f> positions;
+  /// The deformed points, v and accel of every groom curve, on large pages (large_pages.h).
+  LargeVector<Vec3f> positions;
   std::vector<Vec3f> root_targets;
   MotionWorkspace motion_workspace;
   GuideMotion motion;
-  std::vector<Vec3f> velocity;
-  std::vector<Vec3f> acceleration;
+  LargeVector<Vec3f> velocity;
+  LargeVector<Vec3f> acceleration;
 };
 
 struct FrameStats {
