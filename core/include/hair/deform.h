@@ -14,6 +14,7 @@
 
 #include "hair/capture.h"
 #include "hair/guides.h"
+#include "hair/large_pages.h"
 #include "hair/velocity.h"
 
 namespace hair {
@@ -23,7 +24,8 @@ namespace hair {
 /// The per point arrays are stored in the order deform_groom visits the curves (`visits`), not in
 /// the groom's: along a Morton curve of the roots, so that curves deformed one after another lie
 /// side by side on the scalp and read the same guides while they are still in cache. Curve c's
-/// points are [first[c], first[c] + n) of them; use arc_lengths(c) and offsets(c).
+/// points are [first[c], first[c] + n) of them; use arc_lengths(c) and offsets(c). What the
+/// per-frame loop reads in visit order is on large pages (large_pages.h).
 struct Binding {
   /// One curve as deform_groom visits it, with what it reads from the groom and the capture,
   /// so that the per-frame loop reads these records in sequence instead of three arrays at
@@ -43,23 +45,23 @@ struct Binding {
     int segments_first = 0;
   };
   /// Every curve once, in visit order.
-  std::vector<Visit> visits;
+  LargeVector<Visit> visits;
   /// The capture's guide ids and weights, curve by curve in visit order.
-  std::vector<int> guide_ids;
-  std::vector<float> guide_weights;
+  LargeVector<int> guide_ids;
+  LargeVector<float> guide_weights;
   /// Per curve: index of its first point in arc_length and offset.
   std::vector<int> first;
   /// Per point (visit order): rest arc length from the root.
-  std::vector<float> arc_length;
+  LargeVector<float> arc_length;
   /// Per point (visit order): rest position minus the blended rest guide at the same arc length
   /// (for an uncaptured curve, its rest position).
-  std::vector<Vec3f> offset;
+  LargeVector<Vec3f> offset;
   /// Per visited curve and guide, each point's guide segment (the start of the segment its rest
   /// parameter falls in; the same every frame): one byte each, a row per guide of the curve's
   /// point count rounded up to 16 (padded with the last point's). Empty when a guide has more
   /// than 257 points (or the table would pass 2^31 bytes); the segments are then looked up every
   /// frame.
-  std::vector<std::uint8_t> segments;
+  LargeVector<std::uint8_t> segments;
   /// Per curve: rest length L_c and blended guide length L_B = sum w_i L_i.
   std::vector<float> curve_length;
   std::vector<float> blended_length;
