@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <tuple>
 
 #include "parallel.h"
 
@@ -52,32 +53,62 @@ Mat3d initial_frame(const Vec3d& t) {
   return f;
 }
 
-/// Propagates a frame along the points by double reflection [Wang et al. 2008].
+/// One step of the double reflection [Wang et al. 2008]: frame j from frame j - 1.
+[[gnu::always_inline]] inline void propagate_step(std::span<const Vec3d> p, std::span<const Vec3d> t, double tiny2,
+                                                  std::span<Mat3d> r_frames, std::size_t j) {
+  const Mat3d& f = r_frames[j - 1];
+  const Vec3d v1 = p[j] - p[j - 1];
+  const double c1 = v1.squaredNorm();
+  if (c1 <= tiny2) {
+    r_frames[j] = f;
+    return;
+  }
+  const Vec3d r0 = f.col(1);
+  const Vec3d t0 = f.col(0);
+  const Vec3d rl = r0 - (2.0 / c1) * v1.dot(r0) * v1;
+  const Vec3d tl = t0 - (2.0 / c1) * v1.dot(t0) * v1;
+  const Vec3d v2 = t[j] - tl;
+  const double c2 = v2.squaredNorm();
+  Vec3d r1 = c2 > 1e-30 ? Vec3d(rl - (2.0 / c2) * v2.dot(rl) * v2) : rl;
+  // Re-orthonormalise against drift.
+  r1 = (r1 - r1.dot(t[j]) * t[j]).normalized();
+  Mat3d next;
+  next.col(0) = t[j];
+  next.col(1) = r1;
+  next.col(2) = t[j].cross(r1);
+  r_frames[j] = next;
+}
+
+/// Propagates a frame along the points by double reflection.
 void propagate_frames(std::span<const Vec3d> p, std::span<const Vec3d> t, double length,
                       std::span<Mat3d> r_frames) {
   const double tiny2 = (1e-9 * length) * (1e-9 * length);
-  for (std::size_t j = 1; j < p.size(); ++j) {
-    const Mat3d& f = r_frames[j - 1];
-    const Vec3d v1 = p[j] - p[j - 1];
-    const double c1 = v1.squaredNorm();
-    if (c1 <= tiny2) {
-      r_frames[j] = f;
-      continue;
+  for (std::size_t j = 1; j < p.size(); ++j) propagate_step(p, t, tiny2, r_frames, j);
+}
+
+/// A guide whose frames propagate_frames_together steps, its frame 0 set.
+struct FrameJob {
+  std::span<const Vec3d> p, t;
+  double length = 0.0;
+  std::span<Mat3d> frames;
+};
+
+/// propagate_frames for several guides at once, a point of each in turn: each guide's frames
+/// are a chain of dependent square roots and divisions, and stepping guides side by side lets
+/// the chains overlap. The same operations per guide, so the same frames.
+void propagate_frames_together(std::span<const FrameJob> jobs) {
+  constexpr std::size_t kMostJobs = 8;
+  HAIR_CHECK(jobs.size() <= kMostJobs);
+  double tiny2[kMostJobs];
+  std::size_t longest = 0;
+  for (std::size_t k = 0; k < jobs.size(); ++k) {
+    tiny2[k] = (1e-9 * jobs[k].length) * (1e-9 * jobs[k].length);
+    longest = std::max(longest, jobs[k].p.size());
+  }
+  for (std::size_t j = 1; j < longest; ++j) {
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+      if (j < jobs[k].p.size()) propagate_step(jobs[k].p, jobs[k].t, tiny2[k], jobs[k].frames, j);
     }
-    const Vec3d r0 = f.col(1);
-    const Vec3d t0 = f.col(0);
-    const Vec3d rl = r0 - (2.0 / c1) * v1.dot(r0) * v1;
-    const Vec3d tl = t0 - (2.0 / c1) * v1.dot(t0) * v1;
-    const Vec3d v2 = t[j] - tl;
-    const double c2 = v2.squaredNorm();
-    Vec3d r1 = c2 > 1e-30 ? Vec3d(rl - (2.0 / c2) * v2.dot(rl) * v2) : rl;
-    // Re-orthonormalise against drift.
-    r1 = (r1 - r1.dot(t[j]) * t[j]).normalized();
-    Mat3d next;
-    next.col(0) = t[j];
-    next.col(1) = r1;
-    next.col(2) = t[j].cross(r1);
-    r_frames[j] = next;
   }
 }
 
@@ -426,97 +457,125 @@ void prepare_state(const GuideRest& rest, std::span<const Vec3d> positions, std:
   r_state.work_tangents.resize(points_num);
   r_state.work_arc.resize(points_num);
   r_state.work_frames.resize(points_num);
-  parallel_for(guides_num, 16, [&](int begin, int end) {
-    for (int g = begin; g < end; ++g) {
-      if (rest.degenerate[g]) continue;
-      const IndexRange pts = rest.points(g);
-      const std::span<Vec3d> p(r_state.work_positions.data() + pts.start, pts.size);
-      const std::span<Vec3d> t(r_state.work_tangents.data() + pts.start, pts.size);
-      const std::span<double> arc(r_state.work_arc.data() + pts.start, pts.size);
-      const std::span<Mat3d> frames(r_state.work_frames.data() + pts.start, pts.size);
-      double s = 0.0;
+  // A guide's spans of the working buffers.
+  const auto spans_of = [&](int g) {
+    const IndexRange pts = rest.points(g);
+    return std::tuple(pts, std::span<Vec3d>(r_state.work_positions.data() + pts.start, pts.size),
+                      std::span<Vec3d>(r_state.work_tangents.data() + pts.start, pts.size),
+                      std::span<double>(r_state.work_arc.data() + pts.start, pts.size),
+                      std::span<Mat3d>(r_state.work_frames.data() + pts.start, pts.size));
+  };
+  // Up to the root frame: positions, arc lengths, tangents, and the root frame (or, from orient,
+  // the rotations). Returns the guide's length.
+  const auto begin_guide = [&](int g) {
+    const auto [pts, p, t, arc, frames] = spans_of(g);
+    double s = 0.0;
+    for (int j = 0; j < pts.size; ++j) {
+      p[j] = positions[pts.start + j];
+      if (j > 0) s += (p[j] - p[j - 1]).norm();
+      arc[j] = s;
+    }
+    const double length = s > 0 ? s : rest.length[g];
+    compute_tangents(p, length, t);
+    if (use_orient) {
       for (int j = 0; j < pts.size; ++j) {
-        p[j] = positions[pts.start + j];
-        if (j > 0) s += (p[j] - p[j - 1]).norm();
-        arc[j] = s;
+        Quatf q = (orient[pts.start + j] * rest.orient[pts.start + j].conjugate()).normalized();
+        // Keep neighbouring quaternions in the same hemisphere so they interpolate.
+        if (j > 0 && q.coeffs().dot(r_state.rotations[pts.start + j - 1].coeffs()) < 0) q.coeffs() = -q.coeffs();
+        r_state.rotations[pts.start + j] = q;
+        r_state.rotations_precise[pts.start + j] = q.cast<double>();
       }
-      const double length = s > 0 ? s : rest.length[g];
-      compute_tangents(p, length, t);
-      if (use_orient) {
-        for (int j = 0; j < pts.size; ++j) {
-          Quatf q = (orient[pts.start + j] * rest.orient[pts.start + j].conjugate()).normalized();
-          // Keep neighbouring quaternions in the same hemisphere so they interpolate.
-          if (j > 0 && q.coeffs().dot(r_state.rotations[pts.start + j - 1].coeffs()) < 0) q.coeffs() = -q.coeffs();
-          r_state.rotations[pts.start + j] = q;
-          r_state.rotations_precise[pts.start + j] = q.cast<double>();
-        }
-      } else {
-        // Best-fit rotation of the neighbourhood's roots and root tangents.
-        Vec3d c_rest = Vec3d::Zero(), c_anim = Vec3d::Zero();
-        int n = 0;
-        for (int k = rest.neighbor_offsets[g]; k < rest.neighbor_offsets[g + 1]; ++k) {
-          const int o = rest.neighbors[k];
-          c_rest += rest.state.positions[rest.offsets[o]].cast<double>();
-          c_anim += positions[rest.offsets[o]];
-          ++n;
-        }
-        c_rest /= n;
-        c_anim /= n;
-        const double lambda = 0.01 * rest.neighbor_spacing[g] * rest.neighbor_spacing[g];
-        Mat3d cov = Mat3d::Zero();
-        for (int k = rest.neighbor_offsets[g]; k < rest.neighbor_offsets[g + 1]; ++k) {
-          const int o = rest.neighbors[k];
-          const int root = rest.offsets[o];
-          const Vec3d r = rest.state.positions[root].cast<double>() - c_rest;
-          const Vec3d ra = positions[root] - c_anim;
-          cov += ra * r.transpose();
-          // Root tangent of the neighbour, at rest and now.
-          const Vec3d t_rest = rest.frames[root].col(0);
-          const Vec3d t_anim =
-              o == g ? t[0]
-                     : (positions[std::min(root + 1, rest.offsets[o + 1] - 1)] - positions[root]).normalized();
-          if (t_anim.allFinite()) cov += lambda * t_anim * t_rest.transpose();
-        }
-        Eigen::JacobiSVD<Mat3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-        Mat3d m = Mat3d::Identity();
-        const Eigen::Vector3d sv = svd.singularValues();
-        if (sv(1) < 1e-6 * sv(0) || !(sv(0) > 0)) {
-          flat_neighborhood[g] = 1;
-        } else {
-          Mat3d d = Mat3d::Identity();
-          d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
-          m = svd.matrixU() * d * svd.matrixV().transpose();
-        }
-        // Anim root frame: M applied to the rest root frame, then the smallest rotation that
-        // brings its tangent onto the animated root tangent.
-        Mat3d f0 = m * rest.frames[pts.start];
-        const Vec3d from = f0.col(0);
-        const Vec3d to = t[0];
-        const double cosine = std::clamp(from.dot(to), -1.0, 1.0);
-        Mat3d align;
-        if (cosine < -1.0 + 1e-12) {
-          align = Eigen::AngleAxisd(M_PI, f0.col(1)).toRotationMatrix();
-        } else {
-          align = Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix();
-        }
-        frames[0] = align * f0;
-        frames[0].col(0) = to;
-        propagate_frames(p, t, length, frames);
-        Eigen::Quaterniond previous = Eigen::Quaterniond::Identity();
-        for (int j = 0; j < pts.size; ++j) {
-          Eigen::Quaterniond q(Mat3d(frames[j] * rest.frames[pts.start + j].transpose()));
-          q.normalize();
-          if (j > 0 && q.coeffs().dot(previous.coeffs()) < 0) q.coeffs() = -q.coeffs();
-          r_state.rotations_precise[pts.start + j] = q;
-          r_state.rotations[pts.start + j] = q.cast<float>();
-          previous = q;
-        }
+      return length;
+    }
+    // Best-fit rotation of the neighbourhood's roots and root tangents.
+    Vec3d c_rest = Vec3d::Zero(), c_anim = Vec3d::Zero();
+    int n = 0;
+    for (int k = rest.neighbor_offsets[g]; k < rest.neighbor_offsets[g + 1]; ++k) {
+      const int o = rest.neighbors[k];
+      c_rest += rest.state.positions[rest.offsets[o]].cast<double>();
+      c_anim += positions[rest.offsets[o]];
+      ++n;
+    }
+    c_rest /= n;
+    c_anim /= n;
+    const double lambda = 0.01 * rest.neighbor_spacing[g] * rest.neighbor_spacing[g];
+    Mat3d cov = Mat3d::Zero();
+    for (int k = rest.neighbor_offsets[g]; k < rest.neighbor_offsets[g + 1]; ++k) {
+      const int o = rest.neighbors[k];
+      const int root = rest.offsets[o];
+      const Vec3d r = rest.state.positions[root].cast<double>() - c_rest;
+      const Vec3d ra = positions[root] - c_anim;
+      cov += ra * r.transpose();
+      // Root tangent of the neighbour, at rest and now.
+      const Vec3d t_rest = rest.frames[root].col(0);
+      const Vec3d t_anim =
+          o == g ? t[0] : (positions[std::min(root + 1, rest.offsets[o + 1] - 1)] - positions[root]).normalized();
+      if (t_anim.allFinite()) cov += lambda * t_anim * t_rest.transpose();
+    }
+    Eigen::JacobiSVD<Mat3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Mat3d m = Mat3d::Identity();
+    const Eigen::Vector3d sv = svd.singularValues();
+    if (sv(1) < 1e-6 * sv(0) || !(sv(0) > 0)) {
+      flat_neighborhood[g] = 1;
+    } else {
+      Mat3d d = Mat3d::Identity();
+      d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+      m = svd.matrixU() * d * svd.matrixV().transpose();
+    }
+    // Anim root frame: M applied to the rest root frame, then the smallest rotation that brings
+    // its tangent onto the animated root tangent.
+    Mat3d f0 = m * rest.frames[pts.start];
+    const Vec3d from = f0.col(0);
+    const Vec3d to = t[0];
+    const double cosine = std::clamp(from.dot(to), -1.0, 1.0);
+    Mat3d align;
+    if (cosine < -1.0 + 1e-12) {
+      align = Eigen::AngleAxisd(M_PI, f0.col(1)).toRotationMatrix();
+    } else {
+      align = Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix();
+    }
+    frames[0] = align * f0;
+    frames[0].col(0) = to;
+    return length;
+  };
+  // After the frames: the rest-to-anim rotations, the tangents, the extension.
+  const auto finish_guide = [&](int g, double length) {
+    const auto [pts, p, t, arc, frames] = spans_of(g);
+    if (!use_orient) {
+      Eigen::Quaterniond previous = Eigen::Quaterniond::Identity();
+      for (int j = 0; j < pts.size; ++j) {
+        Eigen::Quaterniond q(Mat3d(frames[j] * rest.frames[pts.start + j].transpose()));
+        q.normalize();
+        if (j > 0 && q.coeffs().dot(previous.coeffs()) < 0) q.coeffs() = -q.coeffs();
+        r_state.rotations_precise[pts.start + j] = q;
+        r_state.rotations[pts.start + j] = q.cast<float>();
+        previous = q;
       }
-      for (int j = 0; j < pts.size; ++j) r_state.tangents[pts.start + j] = t[j].cast<float>();
-      if (frames_only) continue;
-      tables[g].clear();
-      fit_extension(p, arc, length, rest.max_u[g], params.extrapolation, r_state.extensions[g],
-                    tables[g]);
+    }
+    for (int j = 0; j < pts.size; ++j) r_state.tangents[pts.start + j] = t[j].cast<float>();
+    if (frames_only) return;
+    tables[g].clear();
+    fit_extension(p, arc, length, rest.max_u[g], params.extrapolation, r_state.extensions[g], tables[g]);
+  };
+  parallel_for(guides_num, 16, [&](int begin, int end) {
+    // Guides a few at a time, their frames propagated side by side (propagate_frames_together).
+    constexpr int kTogether = 4;
+    for (int group = begin; group < end; group += kTogether) {
+      const int group_end = std::min(end, group + kTogether);
+      FrameJob jobs[kTogether];
+      double lengths[kTogether];
+      int jobs_num = 0;
+      for (int g = group; g < group_end; ++g) {
+        if (rest.degenerate[g]) continue;
+        lengths[g - group] = begin_guide(g);
+        if (use_orient) continue;
+        const auto [pts, p, t, arc, frames] = spans_of(g);
+        jobs[jobs_num++] = {p, t, lengths[g - group], frames};
+      }
+      propagate_frames_together(std::span<const FrameJob>(jobs, jobs_num));
+      for (int g = group; g < group_end; ++g) {
+        if (!rest.degenerate[g]) finish_guide(g, lengths[g - group]);
+      }
     }
   });
   if (frames_only) return;

@@ -1,6 +1,8 @@
 #include "hair/velocity.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 #include "parallel.h"
@@ -17,17 +19,26 @@ Vec3d log_rotation(Eigen::Quaterniond q) {
   return q.vec() * (angle / s);
 }
 
+/// Every value of a numeric attribute, converted to float.
+void copy_as_floats(const Attribute& a, float* r_out) {
+  const auto convert = [&](auto values) {
+    for (std::size_t i = 0; i < values.size(); ++i) r_out[i] = static_cast<float>(values[i]);
+  };
+  switch (a.type()) {
+    case AttrType::Float32: std::copy_n(a.values<float>().data(), a.values<float>().size(), r_out); break;
+    case AttrType::Float64: convert(a.values<double>()); break;
+    case AttrType::Int32: convert(a.values<std::int32_t>()); break;
+    case AttrType::Int64: convert(a.values<std::int64_t>()); break;
+    case AttrType::String: break;
+  }
+}
+
+/// A 3-value point attribute as floats; false when `name` is absent or of another shape.
 bool read_vectors(const CurveSet& curves, const char* name, std::vector<Vec3f>& r_values) {
   const Attribute* a = curves.point_attributes().find(name);
   if (a == nullptr || a->is_array() || !a->is_numeric() || a->tuple_size() != 3) return false;
   r_values.resize(curves.points_num());
-  for (int i = 0; i < curves.points_num(); ++i) {
-    for (int c = 0; c < 3; ++c) {
-      r_values[i][c] = a->type() == AttrType::Float32 ? a->values<float>()[3 * i + c]
-                       : a->type() == AttrType::Float64 ? static_cast<float>(a->values<double>()[3 * i + c])
-                                                        : 0.0f;
-    }
-  }
+  copy_as_floats(*a, r_values.data()->data());
   return true;
 }
 
@@ -66,79 +77,84 @@ void compute_guide_motion(const GuideRest& rest, const CurveSet& guides_anim,
     orient.resize(anim.rotations.size());
     for (std::size_t i = 0; i < orient.size(); ++i) orient[i] = anim.rotations[i] * rest.orient[i];
   }
+  // The reconstructed positions (double, as the positions' own path reads them), guide by guide.
   ws.positions.resize(points);
-  for (int i = 0; i < points; ++i) {
-    ws.positions[i] = p[i].cast<double>() - h * m.velocity[i].cast<double>();
-    if (centred) ws.positions[i] += 0.5 * h * h * m.acceleration[i].cast<double>();
-  }
-  prepare_guide_frames(rest, ws.positions, orient, anim.twist, params, ws.minus);
-  if (centred) {
-    for (int i = 0; i < points; ++i) {
-      ws.positions[i] = p[i].cast<double>() + h * m.velocity[i].cast<double>() +
-                        0.5 * h * h * m.acceleration[i].cast<double>();
+  ws.positions_plus.resize(centred ? points : 0);
+  parallel_for(points, 4096, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      const Vec3d x = p[i].cast<double>();
+      const Vec3d step = h * m.velocity[i].cast<double>();
+      if (centred) {
+        const Vec3d bend = 0.5 * h * h * m.acceleration[i].cast<double>();
+        ws.positions[i] = x - step + bend;
+        ws.positions_plus[i] = x + step + bend;
+      } else {
+        ws.positions[i] = x - step;
+      }
     }
-    prepare_guide_frames(rest, ws.positions, orient, anim.twist, params, ws.plus);
-  }
+  });
+  prepare_guide_frames(rest, ws.positions, orient, anim.twist, params, ws.minus);
+  if (centred) prepare_guide_frames(rest, ws.positions_plus, orient, anim.twist, params, ws.plus);
 
   std::vector<float>& twist_rate = ws.twist_rate;
   twist_rate.clear();
   if (const Attribute* a = guides_anim.point_attributes().find("twist_rate");
       a != nullptr && a->is_numeric() && !a->is_array() && a->tuple_size() == 1) {
     twist_rate.resize(points);
-    for (int i = 0; i < points; ++i) {
-      twist_rate[i] = a->type() == AttrType::Float32 ? a->values<float>()[i] : static_cast<float>(a->values<double>()[i]);
-    }
+    copy_as_floats(*a, twist_rate.data());
   }
   m.angular_velocity.assign(points, Vec3f::Zero());
   m.angular_acceleration.assign(points, Vec3f::Zero());
+  m.packed.resize(points);
+  m.tip_linear.resize(rest.guides_num());
   std::vector<std::uint8_t>& aliased = ws.aliased;
   aliased.assign(rest.guides_num(), 0);
   const double hd = 1.0 / params.fps;
   parallel_for(rest.guides_num(), 16, [&](int begin, int end) {
     for (int g = begin; g < end; ++g) {
-      if (rest.degenerate[g]) continue;
-      for (const int i : rest.points(g)) {
-        const Eigen::Quaterniond& q = anim.rotations_precise[i];
-        const Eigen::Quaterniond& qm = ws.minus.rotations_precise[i];
-        const Vec3d back = log_rotation(q * qm.conjugate());
-        Vec3d w;
-        double largest;
-        if (centred) {
-          const Eigen::Quaterniond& qp = ws.plus.rotations_precise[i];
-          const Vec3d across = log_rotation(qp * qm.conjugate());
-          const Vec3d ahead = log_rotation(qp * q.conjugate());
-          w = across / (2.0 * hd);
-          m.angular_acceleration[i] = ((ahead - back) / (hd * hd)).cast<float>();
-          largest = across.norm();
-        } else {
-          w = back / hd;
-          largest = back.norm();
+      const IndexRange pts = rest.points(g);
+      if (!rest.degenerate[g]) {
+        for (const int i : pts) {
+          const Eigen::Quaterniond& q = anim.rotations_precise[i];
+          const Eigen::Quaterniond& qm = ws.minus.rotations_precise[i];
+          const Vec3d back = log_rotation(q * qm.conjugate());
+          Vec3d w;
+          double largest;
+          if (centred) {
+            const Eigen::Quaterniond& qp = ws.plus.rotations_precise[i];
+            const Vec3d across = log_rotation(qp * qm.conjugate());
+            const Vec3d ahead = log_rotation(qp * q.conjugate());
+            w = across / (2.0 * hd);
+            m.angular_acceleration[i] = ((ahead - back) / (hd * hd)).cast<float>();
+            largest = across.norm();
+          } else {
+            w = back / hd;
+            largest = back.norm();
+          }
+          if (!twist_rate.empty()) w += double(twist_rate[i]) * anim.tangents[i].cast<double>();
+          m.angular_velocity[i] = w.cast<float>();
+          if (largest > std::numbers::pi - 0.1) aliased[g] = 1;
         }
-        if (!twist_rate.empty()) w += double(twist_rate[i]) * anim.tangents[i].cast<double>();
-        m.angular_velocity[i] = w.cast<float>();
-        if (largest > std::numbers::pi - 0.1) aliased[g] = 1;
+      }
+      // The guide's points packed for the blend, and its tip's motion as a linear function of
+      // the offset past the tip.
+      for (const int i : pts) {
+        m.packed[i] = pack_motion(m.velocity[i], m.acceleration[i], m.angular_velocity[i], m.angular_acceleration[i]);
+      }
+      if (pts.size == 0) continue;
+      const int t = pts.last();
+      const Vec3f& w = m.angular_velocity[t];
+      const Vec3f& alpha = m.angular_acceleration[t];
+      std::array<Eigen::Vector4f, 12>& r = m.tip_linear[g];
+      const auto constant = pack_motion(m.velocity[t], m.acceleration[t], w, alpha);
+      std::copy(constant.begin(), constant.end(), r.begin());
+      for (int axis = 0; axis < 3; ++axis) {
+        const Vec3f e = Vec3f::Unit(axis);
+        const auto linear = pack_motion(w.cross(e), alpha.cross(e) + w.cross(w.cross(e)), Vec3f::Zero(), Vec3f::Zero());
+        std::copy(linear.begin(), linear.end(), r.begin() + 3 * (axis + 1));
       }
     }
   });
-  m.packed.resize(points);
-  for (int i = 0; i < points; ++i) {
-    m.packed[i] = pack_motion(m.velocity[i], m.acceleration[i], m.angular_velocity[i], m.angular_acceleration[i]);
-  }
-  m.tip_linear.resize(rest.guides_num());
-  for (int g = 0; g < rest.guides_num(); ++g) {
-    const int t = rest.offsets[g + 1] - 1;
-    if (t < rest.offsets[g]) continue;
-    const Vec3f& w = m.angular_velocity[t];
-    const Vec3f& alpha = m.angular_acceleration[t];
-    std::array<Eigen::Vector4f, 12>& r = m.tip_linear[g];
-    const auto constant = pack_motion(m.velocity[t], m.acceleration[t], w, alpha);
-    std::copy(constant.begin(), constant.end(), r.begin());
-    for (int axis = 0; axis < 3; ++axis) {
-      const Vec3f e = Vec3f::Unit(axis);
-      const auto linear = pack_motion(w.cross(e), alpha.cross(e) + w.cross(w.cross(e)), Vec3f::Zero(), Vec3f::Zero());
-      std::copy(linear.begin(), linear.end(), r.begin() + 3 * (axis + 1));
-    }
-  }
   if (r_warnings != nullptr) {
     std::string list;
     int count = 0;

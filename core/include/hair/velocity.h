@@ -60,7 +60,9 @@ inline void unpack_motion(const std::array<Eigen::Vector4f, 3>& m, Vec3f& r_v, V
 struct MotionWorkspace {
   GuideState plus;
   GuideState minus;
+  /// The guides' positions at t - h and (centred) t + h.
   std::vector<Vec3d> positions;
+  std::vector<Vec3d> positions_plus;
   std::vector<Quatf> orient;
   std::vector<float> twist_rate;
   std::vector<std::uint8_t> aliased;
