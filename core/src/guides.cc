@@ -178,21 +178,29 @@ void fit_extension(std::span<const Vec3d> p, std::span<const double> s, double l
   r_ext.table_size = kTableSize;
   const double step = e_max / (kTableSize - 1);
   r_ext.step = static_cast<float>(step);
+  // Entry m solves arc(0, σ_m) = m step from the entry before: Newton on the arc from σ_{m-1},
+  // started from the second-order Taylor step of σ(e) (dσ/de = 1 / |x'|, d²σ/de² = -x'.x'' /
+  // |x'|^4 with x' = b + 2cσ, x'' = 2c). An iteration that moved σ by δ leaves an error of at
+  // most |c| δ² / |x'| (the arc's second derivative over twice its first), so it stops once
+  // that bound is below 1e-13 (1 + |σ|), without a further iteration to see it.
+  const double c_norm = c.norm();
   double sigma = 0.0;
-  double e_at = 0.0;
-  for (int m = 0; m < kTableSize; ++m) {
-    const double target = m * step;
-    double trial = sigma + (target - e_at) / (b + 2.0 * c * sigma).norm();
+  double speed = b.norm();
+  r_table.emplace_back(0.0f, static_cast<float>(1.0 / speed));
+  for (int m = 1; m < kTableSize; ++m) {
+    const Vec3d rate = b + 2.0 * c * sigma;
+    const double bend = -rate.dot(2.0 * c) / (speed * speed * speed * speed);
+    double trial = sigma + step / speed + 0.5 * bend * step * step;
     for (int it = 0; it < 6; ++it) {
-      const double e = e_at + parabola_arc(b, c, sigma, trial);
-      const double speed = (b + 2.0 * c * trial).norm();
-      const double delta = (e - target) / speed;
+      const double e = parabola_arc(b, c, sigma, trial);
+      const double trial_speed = (b + 2.0 * c * trial).norm();
+      const double delta = (e - step) / trial_speed;
       trial -= delta;
-      if (std::abs(delta) < 1e-12 * (1.0 + std::abs(trial))) break;
+      if (c_norm * delta * delta < 1e-13 * trial_speed * (1.0 + std::abs(trial))) break;
     }
-    e_at += parabola_arc(b, c, sigma, trial);
     sigma = trial;
-    r_table.emplace_back(static_cast<float>(sigma), static_cast<float>(1.0 / (b + 2.0 * c * sigma).norm()));
+    speed = (b + 2.0 * c * sigma).norm();
+    r_table.emplace_back(static_cast<float>(sigma), static_cast<float>(1.0 / speed));
   }
 }
 
