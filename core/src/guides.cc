@@ -212,16 +212,6 @@ std::string id_list(const std::vector<int>& ids) {
   return out.str();
 }
 
-void fill_rotation_dots(const GuideRest& rest, GuideState& state) {
-  state.rotation_dots.assign(state.rotations.size(), 1.0f);
-  for (int g = 0; g < rest.guides_num(); ++g) {
-    const IndexRange pts = rest.points(g);
-    for (int k = pts.start; k + 1 < pts.one_after_last(); ++k) {
-      state.rotation_dots[k] = state.rotations[k].coeffs().dot(state.rotations[k + 1].coeffs());
-    }
-  }
-}
-
 /// Per guide a table of bins over u: bin b holds the last segment start a whose u is at most
 /// b / bins - 1e-5, and the u of the point after it (+inf when that is the tip). A parameter u
 /// in [0, 1) of bin floor(u bins) — rounding included — lies at or past that start. The bins
@@ -441,7 +431,6 @@ void prepare_state(const GuideRest& rest, std::span<const Vec3d> positions, std:
   const std::size_t points_num = rest.u.size();
   HAIR_CHECK_EQ(positions.size(), points_num);
   r_state.positions.resize(points_num);
-  for (std::size_t i = 0; i < points_num; ++i) r_state.positions[i] = positions[i].cast<float>();
   r_state.tangents.resize(points_num);
   r_state.rotations.resize(points_num);
   r_state.rotations_precise.resize(points_num);
@@ -465,6 +454,10 @@ void prepare_state(const GuideRest& rest, std::span<const Vec3d> positions, std:
   r_state.work_tangents.resize(points_num);
   r_state.work_arc.resize(points_num);
   r_state.work_frames.resize(points_num);
+  if (!frames_only) {
+    r_state.points4.resize(points_num);
+    r_state.rotation_dots.resize(points_num);
+  }
   // A guide's spans of the working buffers.
   const auto spans_of = [&](int g) {
     const IndexRange pts = rest.points(g);
@@ -583,12 +576,21 @@ void prepare_state(const GuideRest& rest, std::span<const Vec3d> positions, std:
       propagate_frames_together(std::span<const FrameJob>(jobs, jobs_num));
       for (int g = group; g < group_end; ++g) {
         if (!rest.degenerate[g]) finish_guide(g, lengths[g - group]);
+        // Every guide's points in float, and (for the blend) packed with their rest u and the
+        // dot products of neighbouring rotations.
+        const IndexRange pts = rest.points(g);
+        for (const int i : pts) r_state.positions[i] = positions[i].cast<float>();
+        if (frames_only) continue;
+        for (const int i : pts) {
+          const Vec3f& x = r_state.positions[i];
+          r_state.points4[i] = Eigen::Vector4f(x.x(), x.y(), x.z(), rest.u[i]);
+          r_state.rotation_dots[i] =
+              i + 1 < pts.one_after_last() ? r_state.rotations[i].coeffs().dot(r_state.rotations[i + 1].coeffs()) : 1.0f;
+        }
       }
     }
   });
   if (frames_only) return;
-  fill_rotation_dots(rest, r_state);
-  pack_guide_state(rest.u, r_state);
   r_state.sigma_table.clear();
   for (int g = 0; g < guides_num; ++g) {
     if (r_state.extensions[g].table_size > 0) {
