@@ -579,9 +579,10 @@ void blend_motion_rows(const hair::blend::Guides&, int, int, int, const SegmentE
 #if defined(__AVX512F__)
 /// The motion of one guide at a block of sixteen points, added to the rows: per lane the same
 /// operations as motion_lerp (between the segment's records) and motion_carry (at and past the
-/// tip), picked from the window of the guide's motion columns when the positions were.
-inline void blend_motion_rows(const hair::blend::Guides& g, int gid, int start, int last, const SegmentEnds<F16>& e,
-                              I16 a, F16 f, int tip_lanes, F16 dx, F16 dy, F16 dz, float w, bool first, float* rows,
+/// tip), picked from the window of the guide's motion columns when the positions were. Inlined:
+/// a call would save and restore every live register of the block's sums (all are caller-saved).
+[[gnu::always_inline]] inline void blend_motion_rows(const hair::blend::Guides& g, int gid, int start, int last,
+                                                     const SegmentEnds<F16>& e, I16 a, F16 f, int tip_lanes, F16 dx, F16 dy, F16 dz, float w, bool first, float* rows,
                               int stride, int j) {
   const float* tl = g.tip_linear + 48 * gid;
   const F16 weight = splat(w, F16{});
