@@ -582,8 +582,9 @@ void blend_motion_rows(const hair::blend::Guides&, int, int, int, const SegmentE
 /// tip), picked from the window of the guide's motion columns when the positions were. Inlined:
 /// a call would save and restore every live register of the block's sums (all are caller-saved).
 [[gnu::always_inline]] inline void blend_motion_rows(const hair::blend::Guides& g, int gid, int start, int last,
-                                                     const SegmentEnds<F16>& e, I16 a, F16 f, int tip_lanes, F16 dx, F16 dy, F16 dz, float w, bool first, float* rows,
-                              int stride, int j) {
+                                                     const SegmentEnds<F16>& e, I16 a, F16 f, int tip_lanes, F16 dx,
+                                                     F16 dy, F16 dz, float w, bool first, float* rows, int stride,
+                                                     int j) {
   const float* tl = g.tip_linear + 48 * gid;
   const F16 weight = splat(w, F16{});
   const M16 tip = {static_cast<__mmask16>(tip_lanes)};
