@@ -572,31 +572,27 @@ constexpr bool kMotionRows = lanes_of<F> == 16;
 
 template <typename F>
 void blend_motion_rows(const hair::blend::Guides&, int, int, int, const SegmentEnds<F>&, IntOf<F>, F, int, F, F, F,
-                       float, bool, float*, int, int) {
+                       float, F*) {
   static_assert(!kMotionRows<F>, "a lane type with motion rows needs its own blend_motion_rows");
 }
 
 #if defined(__AVX512F__)
-/// The motion of one guide at a block of sixteen points, added to the rows: per lane the same
-/// operations as motion_lerp (between the segment's records) and motion_carry (at and past the
-/// tip), picked from the window of the guide's motion columns when the positions were. Inlined:
-/// a call would save and restore every live register of the block's sums (all are caller-saved).
+/// The motion of one guide at a block of sixteen points, added to the block's sums `acc` (12
+/// registers, one per packed float): per lane the same operations as motion_lerp (between the
+/// segment's records) and motion_carry (at and past the tip), picked from the window of the
+/// guide's motion columns when the positions were. Inlined: a call would save and restore every
+/// live register of the block's sums (all are caller-saved).
 [[gnu::always_inline]] inline void blend_motion_rows(const hair::blend::Guides& g, int gid, int start, int last,
                                                      const SegmentEnds<F16>& e, I16 a, F16 f, int tip_lanes, F16 dx,
-                                                     F16 dy, F16 dz, float w, bool first, float* rows, int stride,
-                                                     int j) {
+                                                     F16 dy, F16 dz, float w, F16* acc) {
   const float* tl = g.tip_linear + 48 * gid;
   const F16 weight = splat(w, F16{});
   const M16 tip = {static_cast<__mmask16>(tip_lanes)};
   const auto carried = [&](int k) {
     return mul_add(dz, splat(tl[36 + k], F16{}), mul_add(dy, splat(tl[24 + k], F16{}), mul_add(dx, splat(tl[12 + k], F16{}), splat(tl[k], F16{}))));
   };
-  const auto add = [&](int k, F16 m) {
-    float* row = rows + k * stride + j;
-    store(row, mul_add(weight, m, first ? splat(0.0f, F16{}) : load(row, F16{})));
-  };
   if (last == 0 || tip_lanes == 0xFFFF) {
-    for (int k = 0; k < kMotionFloats; ++k) add(k, carried(k));
+    for (int k = 0; k < kMotionFloats; ++k) acc[k] = mul_add(weight, carried(k), acc[k]);
     return;
   }
   if (e.window >= 0 && g.motion_columns) {
@@ -608,30 +604,33 @@ void blend_motion_rows(const hair::blend::Guides&, int, int, int, const SegmentE
       const F16 ma = {_mm512_permutex2var_ps(low, e.at.v, high)};
       const F16 mb = {_mm512_permutex2var_ps(low, e.next.v, high)};
       const F16 m = mul_add(f, mb - ma, ma);
-      add(k, tip_lanes == 0 ? m : select(tip, carried(k), m));
+      acc[k] = mul_add(weight, tip_lanes == 0 ? m : select(tip, carried(k), m), acc[k]);
     }
     return;
   }
-  // The segments span more than a window: record by record, lane by lane.
+  // The segments span more than a window: record by record, lane by lane (the sums through
+  // memory; the first guide adds to zeros as the one-lane kernel's first does).
   alignas(64) int segment[16];
   alignas(64) float lane_f[16], lane_dx[16], lane_dy[16], lane_dz[16];
+  alignas(64) float sums[kMotionFloats][16];
   store_int(segment, a);
   store(lane_f, f);
   store(lane_dx, dx);
   store(lane_dy, dy);
   store(lane_dz, dz);
+  for (int k = 0; k < kMotionFloats; ++k) store(sums[k], acc[k]);
   const float* records = g.motion + kMotionFloats * start;
   for (int l = 0; l < 16; ++l) {
-    // The lane's sums out of the rows, the point's motion added as the one-lane kernel adds it.
-    float acc[kMotionFloats];
-    for (int k = 0; k < kMotionFloats; ++k) acc[k] = rows[k * stride + j + l];
+    float lane_acc[kMotionFloats];
+    for (int k = 0; k < kMotionFloats; ++k) lane_acc[k] = sums[k][l];
     if ((tip_lanes >> l & 1) != 0) {
-      motion_carry(acc, tl, lane_dx[l], lane_dy[l], lane_dz[l], w, first, F1{});
+      motion_carry(lane_acc, tl, lane_dx[l], lane_dy[l], lane_dz[l], w, false, F1{});
     } else {
-      motion_lerp(acc, records + kMotionFloats * segment[l], lane_f[l], w, first, F1{});
+      motion_lerp(lane_acc, records + kMotionFloats * segment[l], lane_f[l], w, false, F1{});
     }
-    for (int k = 0; k < kMotionFloats; ++k) rows[k * stride + j + l] = acc[k];
+    for (int k = 0; k < kMotionFloats; ++k) sums[k][l] = lane_acc[k];
   }
+  for (int k = 0; k < kMotionFloats; ++k) acc[k] = load(sums[k], F16{});
 }
 #endif
 
@@ -671,6 +670,11 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
     F sx = zero, sy = zero, sz = zero;
     F rx = zero, ry = zero, rz = zero, rw = zero;
     F ref_x = zero, ref_y = zero, ref_z = zero, ref_w = zero;
+    // With motion rows, the block's motion sums (in registers while the guides are added).
+    F motion_acc[kMotionRows<F> ? kMotionFloats : 1];
+    if constexpr (kMotion && kMotionRows<F>) {
+      for (F& m : motion_acc) m = zero;
+    }
     for (int i = 0; i < c.k; ++i) {
       const int gid = c.ids[i];
       const int start = g.offsets[gid];
@@ -812,7 +816,7 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
       }
       const bool first = i == 0;
       if constexpr (kMotion && kMotionRows<F>) {
-        blend_motion_rows(g, gid, start, last, e, a, f, tip_lanes, tip_dx, tip_dy, tip_dz, w, first, motion_sums, stride, j);
+        blend_motion_rows(g, gid, start, last, e, a, f, tip_lanes, tip_dx, tip_dy, tip_dz, w, motion_acc);
       } else if constexpr (kMotion) {
         const float* motion = g.motion + kMotionFloats * start;
         float* acc = motion_sums + kMotionFloats * j;
@@ -829,6 +833,9 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
           }
         }
       }
+    }
+    if constexpr (kMotion && kMotionRows<F>) {
+      for (int k = 0; k < kMotionFloats; ++k) store(motion_sums + k * stride + j, motion_acc[k]);
     }
     // The blended positions stay in the workspace (the transport reads them).
     store(blend_rows + j, sx);
