@@ -1033,13 +1033,13 @@ inline float chain_curves(const hair::blend::ChainBatch& b, F8) {
           z = _mm256_and_ps(active, zs[grp][0]);
           previous_arc[grp] = arcs[grp][0];
         } else {
-          // A finished lane takes a harmless unit step of length 0 (chosen after the
-          // differences, so that the blend is not on the chain of dependent steps).
+          // A finished lane takes a harmless unit step of length 0.
+          const __m256 bx = _mm256_blendv_ps(_mm256_add_ps(x, one), xs[grp][s], active);
+          const __m256 by = _mm256_blendv_ps(y, ys[grp][s], active);
+          const __m256 bz = _mm256_blendv_ps(z, zs[grp][s], active);
           const __m256 l = _mm256_and_ps(active, _mm256_sub_ps(arcs[grp][s], previous_arc[grp]));
           previous_arc[grp] = arcs[grp][s];
-          const __m256 dx = _mm256_blendv_ps(one, _mm256_sub_ps(xs[grp][s], x), active);
-          const __m256 dy = _mm256_and_ps(active, _mm256_sub_ps(ys[grp][s], y));
-          const __m256 dz = _mm256_and_ps(active, _mm256_sub_ps(zs[grp][s], z));
+          const __m256 dx = _mm256_sub_ps(bx, x), dy = _mm256_sub_ps(by, y), dz = _mm256_sub_ps(bz, z);
           const __m256 len = _mm256_sqrt_ps(_mm256_fmadd_ps(dz, dz, _mm256_fmadd_ps(dy, dy, _mm256_mul_ps(dx, dx))));
           const __m256 scale = _mm256_div_ps(l, len);
           const __m256 ox = x, oy = y, oz = z;
