@@ -166,6 +166,8 @@ Scratch& thread_scratch() {
 constexpr int kBatch = blend::kChainLanes;
 /// How many curves ahead the guides a curve reads are prefetched.
 constexpr int kPrefetchAhead = 8;
+/// Curves ahead of the one being deformed whose segments and offsets are asked for a second time.
+constexpr int kPrefetchSoon = 2;
 using Lanes = std::array<Scratch, kBatch>;
 
 
@@ -761,6 +763,17 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               }
               prefetch_lines(binding.offset.data() + ahead.first, binding.offset.data() + ahead.first + ahead.points);
               prefetch_lines(binding.arc_length.data() + ahead.first, binding.arc_length.data() + ahead.first + ahead.points);
+            }
+            if (visit + kPrefetchSoon < curves_num) {
+              // Asked for again shortly before use: what the curves read once, streamed in
+              // visit order, has mostly left the first-level cache since the request
+              // kPrefetchAhead curves before (each curve brings in its guides' windows too).
+              const Binding::Visit& soon = binding.visits[visit + kPrefetchSoon];
+              if (!binding.segments.empty()) {
+                const std::uint8_t* segments = binding.segments.data() + soon.segments_first;
+                prefetch_lines(segments, segments + std::size_t(soon.guides) * blend::padded_points(soon.points));
+              }
+              prefetch_lines(binding.offset.data() + soon.first, binding.offset.data() + soon.first + soon.points);
             }
             blend::Curve k = kernel_curve(binding, v, binding.offset.data() + v.first, out,
                                           blend_wanted ? s.blend.data() : nullptr);
