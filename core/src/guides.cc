@@ -575,7 +575,16 @@ void prepare_state(const GuideRest& rest, std::span<const Vec3d> positions, std:
       }
       propagate_frames_together(std::span<const FrameJob>(jobs, jobs_num));
       for (int g = group; g < group_end; ++g) {
-        if (!rest.degenerate[g]) finish_guide(g, lengths[g - group]);
+        if (rest.degenerate[g]) {
+          // No curve reads it; its values are defined all the same (as at rest).
+          for (const int i : rest.points(g)) {
+            r_state.rotations[i] = Quatf::Identity();
+            r_state.rotations_precise[i] = Eigen::Quaterniond::Identity();
+            r_state.tangents[i] = Vec3f::UnitX();
+          }
+        } else {
+          finish_guide(g, lengths[g - group]);
+        }
         // Every guide's points in float, and (for the blend) packed with their rest u and the
         // dot products of neighbouring rotations.
         const IndexRange pts = rest.points(g);
