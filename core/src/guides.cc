@@ -14,6 +14,23 @@ namespace {
 
 constexpr int kTableSize = 17;
 
+/// A one-value point attribute as floats (r_values sized to its values).
+void read_floats(const Attribute& a, std::span<float> r_values) {
+  visit_numeric(a, [&](auto values) {
+    for (std::size_t i = 0; i < r_values.size(); ++i) r_values[i] = static_cast<float>(values[i]);
+  });
+}
+
+/// A Houdini `orient` point attribute (x, y, z, w) as normalised quaternions.
+void read_orient(const Attribute& a, std::span<Quatf> r_orient) {
+  visit_numeric(a, [&](auto values) {
+    for (std::size_t i = 0; i < r_orient.size(); ++i) {
+      const auto q = [&](int c) { return static_cast<float>(values[4 * i + c]); };
+      r_orient[i] = Quatf(q(3), q(0), q(1), q(2)).normalized();
+    }
+  });
+}
+
 using Mat3d = Eigen::Matrix3d;
 
 /// Unit tangents per point: central differences, one-sided at the ends; a point within
@@ -330,21 +347,12 @@ GuideRest prepare_guides_rest(const CurveSet& guides_rest, const Capture& captur
       throw InputError("guide point attribute 'orient' must be 4 floats (x, y, z, w)");
     }
     rest.orient.resize(points_num);
-    for (int i = 0; i < points_num; ++i) {
-      const auto q = [&](int c) {
-        return orient->type() == AttrType::Float32 ? orient->values<float>()[4 * i + c]
-                                                   : static_cast<float>(orient->values<double>()[4 * i + c]);
-      };
-      rest.orient[i] = Quatf(q(3), q(0), q(1), q(2)).normalized();
-    }
+    read_orient(*orient, rest.orient);
   }
   if (const Attribute* tw = guides_rest.point_attributes().find("twist");
       tw != nullptr && tw->is_numeric() && !tw->is_array() && tw->tuple_size() == 1) {
     rest.twist.resize(points_num);
-    for (int i = 0; i < points_num; ++i) {
-      rest.twist[i] = tw->type() == AttrType::Float32 ? tw->values<float>()[i]
-                                                      : static_cast<float>(tw->values<double>()[i]);
-    }
+    read_floats(*tw, rest.twist);
   }
   // The rest state: identity rotations, rest extensions.
   rest.state.rotation_dots.assign(points_num, 1.0f);
@@ -401,17 +409,15 @@ void check_guides_anim(const CurveSet& guides_rest, const CurveSet& guides_anim)
     const Attribute* a = guides_anim.point_attributes().find(name);
     if (a == nullptr || !a->is_numeric() || a->is_array()) continue;
     const int k = a->tuple_size();
-    for (std::int64_t i = 0; i < a->values_num(); ++i) {
-      const double v = a->type() == AttrType::Float32   ? a->values<float>()[i]
-                       : a->type() == AttrType::Float64 ? a->values<double>()[i]
-                                                        : 0.0;
-      if (!std::isfinite(v)) {
+    visit_numeric(*a, [&](auto values) {
+      for (std::size_t i = 0; i < values.size(); ++i) {
+        if (std::isfinite(static_cast<double>(values[i]))) continue;
         int g = 0;
         const int j = point_of(static_cast<int>(i / k), g);
         throw InputError("guide " + std::to_string(g) + ", point " + std::to_string(j) +
                          ": attribute '" + name + "' is not finite");
       }
-    }
+    });
   }
   const bool orient_rest = guides_rest.point_attributes().contains("orient");
   const bool orient_anim = guides_anim.point_attributes().contains("orient");
@@ -642,22 +648,16 @@ void prepare_guides_anim(const GuideRest& rest, const CurveSet& guides_anim, con
     const Attribute* a = guides_anim.point_attributes().find("orient");
     HAIR_CHECK(a != nullptr && a->tuple_size() == 4);
     orient.resize(guides_anim.points_num());
-    for (int i = 0; i < guides_anim.points_num(); ++i) {
-      const auto q = [&](int c) {
-        return a->type() == AttrType::Float32 ? a->values<float>()[4 * i + c]
-                                              : static_cast<float>(a->values<double>()[4 * i + c]);
-      };
-      orient[i] = Quatf(q(3), q(0), q(1), q(2)).normalized();
-    }
+    read_orient(*a, orient);
   }
   std::vector<float>& twist = r_state.input_twist;
   twist.clear();
   if (const Attribute* a = guides_anim.point_attributes().find("twist");
       a != nullptr && a->is_numeric() && !a->is_array() && a->tuple_size() == 1) {
     twist.resize(guides_anim.points_num());
-    for (int i = 0; i < guides_anim.points_num(); ++i) {
-      twist[i] = a->type() == AttrType::Float32 ? a->values<float>()[i] : static_cast<float>(a->values<double>()[i]);
-      if (!rest.twist.empty()) twist[i] -= rest.twist[i];  // anim minus rest
+    read_floats(*a, twist);
+    if (!rest.twist.empty()) {
+      for (std::size_t i = 0; i < twist.size(); ++i) twist[i] -= rest.twist[i];  // anim minus rest
     }
   }
   std::vector<Vec3d>& positions = r_state.input_positions;

@@ -21,16 +21,9 @@ Vec3d log_rotation(Eigen::Quaterniond q) {
 
 /// Every value of a numeric attribute, converted to float.
 void copy_as_floats(const Attribute& a, float* r_out) {
-  const auto convert = [&](auto values) {
+  visit_numeric(a, [&](auto values) {
     for (std::size_t i = 0; i < values.size(); ++i) r_out[i] = static_cast<float>(values[i]);
-  };
-  switch (a.type()) {
-    case AttrType::Float32: std::copy_n(a.values<float>().data(), a.values<float>().size(), r_out); break;
-    case AttrType::Float64: convert(a.values<double>()); break;
-    case AttrType::Int32: convert(a.values<std::int32_t>()); break;
-    case AttrType::Int64: convert(a.values<std::int64_t>()); break;
-    case AttrType::String: break;
-  }
+  });
 }
 
 /// A 3-value point attribute as floats; false when `name` is absent or of another shape.

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <type_traits>
 
 namespace hair {
 namespace {
@@ -19,6 +21,25 @@ TEST(Attributes, AddFindRemoveKeepOrder) {
   EXPECT_FALSE(set.remove("b"));
   EXPECT_EQ(set.all()[1].name(), "c");
   EXPECT_THROW(set.add("a", AttrType::Float32, 1), ContractError);
+}
+
+TEST(Attributes, VisitNumericPassesTheStoredTypeAndRefusesStrings) {
+  AttributeSet set(2);
+  set.add("i", AttrType::Int32, 1).set_values<std::int32_t>({3, -4});
+  set.add("d", AttrType::Float64, 1).set_values<double>({0.5, 2.5});
+  set.add("s", AttrType::String, 1);
+  double sum = 0.0;
+  visit_numeric(*set.find("i"), [&](auto values) {
+    EXPECT_TRUE((std::is_same_v<typename decltype(values)::element_type, const std::int32_t>));
+    for (const auto v : values) sum += v;
+  });
+  EXPECT_EQ(sum, -1.0);
+  visit_numeric(*set.find("d"), [&](auto values) {
+    EXPECT_TRUE((std::is_same_v<typename decltype(values)::element_type, const double>));
+    for (const auto v : values) sum += v;
+  });
+  EXPECT_EQ(sum, 2.0);
+  EXPECT_THROW(visit_numeric(*set.find("s"), [](auto) {}), ContractError);
 }
 
 TEST(Attributes, WrongTypeAccessIsAContractError) {

@@ -124,6 +124,21 @@ class Attribute {
   std::vector<std::int64_t> array_offsets_;
 };
 
+/// Calls fn with the values of a numeric attribute as a span of their stored type (float,
+/// double, int32 or int64), so that a loop over them is compiled per type instead of testing
+/// the type at every value. A string attribute is a ContractError.
+template <class Fn>
+void visit_numeric(const Attribute& a, Fn&& fn) {
+  switch (a.type()) {
+    case AttrType::Float32: fn(a.values<float>()); return;
+    case AttrType::Float64: fn(a.values<double>()); return;
+    case AttrType::Int32: fn(a.values<std::int32_t>()); return;
+    case AttrType::Int64: fn(a.values<std::int64_t>()); return;
+    case AttrType::String: break;
+  }
+  HAIR_CHECK_MSG(false, "attribute '" << a.name() << "' is not numeric");
+}
+
 /// The attributes of one domain of one geometry, in insertion order; names are unique.
 class AttributeSet {
  public:
