@@ -14,13 +14,6 @@ namespace {
 
 constexpr int kTableSize = 17;
 
-/// A one-value point attribute as floats (r_values sized to its values).
-void read_floats(const Attribute& a, std::span<float> r_values) {
-  visit_numeric(a, [&](auto values) {
-    for (std::size_t i = 0; i < r_values.size(); ++i) r_values[i] = static_cast<float>(values[i]);
-  });
-}
-
 /// A Houdini `orient` point attribute (x, y, z, w) as normalised quaternions.
 void read_orient(const Attribute& a, std::span<Quatf> r_orient) {
   visit_numeric(a, [&](auto values) {
@@ -202,10 +195,10 @@ void fit_extension(std::span<const Vec3d> p, std::span<const double> s, double l
   // that bound is below 1e-13 (1 + |σ|), without a further iteration to see it.
   const double c_norm = c.norm();
   double sigma = 0.0;
-  double speed = b.norm();
+  Vec3d rate = b;  // x'(σ)
+  double speed = rate.norm();
   r_table.emplace_back(0.0f, static_cast<float>(1.0 / speed));
   for (int m = 1; m < kTableSize; ++m) {
-    const Vec3d rate = b + 2.0 * c * sigma;
     const double bend = -rate.dot(2.0 * c) / (speed * speed * speed * speed);
     double trial = sigma + step / speed + 0.5 * bend * step * step;
     for (int it = 0; it < 6; ++it) {
@@ -216,7 +209,8 @@ void fit_extension(std::span<const Vec3d> p, std::span<const double> s, double l
       if (c_norm * delta * delta < 1e-13 * trial_speed * (1.0 + std::abs(trial))) break;
     }
     sigma = trial;
-    speed = (b + 2.0 * c * sigma).norm();
+    rate = b + 2.0 * c * sigma;
+    speed = rate.norm();
     r_table.emplace_back(static_cast<float>(sigma), static_cast<float>(1.0 / speed));
   }
 }
@@ -352,7 +346,7 @@ GuideRest prepare_guides_rest(const CurveSet& guides_rest, const Capture& captur
   if (const Attribute* tw = guides_rest.point_attributes().find("twist");
       tw != nullptr && tw->is_numeric() && !tw->is_array() && tw->tuple_size() == 1) {
     rest.twist.resize(points_num);
-    read_floats(*tw, rest.twist);
+    copy_as_floats(*tw, rest.twist);
   }
   // The rest state: identity rotations, rest extensions.
   rest.state.rotation_dots.assign(points_num, 1.0f);
@@ -655,7 +649,7 @@ void prepare_guides_anim(const GuideRest& rest, const CurveSet& guides_anim, con
   if (const Attribute* a = guides_anim.point_attributes().find("twist");
       a != nullptr && a->is_numeric() && !a->is_array() && a->tuple_size() == 1) {
     twist.resize(guides_anim.points_num());
-    read_floats(*a, twist);
+    copy_as_floats(*a, twist);
     if (!rest.twist.empty()) {
       for (std::size_t i = 0; i < twist.size(); ++i) twist[i] -= rest.twist[i];  // anim minus rest
     }

@@ -19,19 +19,12 @@ Vec3d log_rotation(Eigen::Quaterniond q) {
   return q.vec() * (angle / s);
 }
 
-/// Every value of a numeric attribute, converted to float.
-void copy_as_floats(const Attribute& a, float* r_out) {
-  visit_numeric(a, [&](auto values) {
-    for (std::size_t i = 0; i < values.size(); ++i) r_out[i] = static_cast<float>(values[i]);
-  });
-}
-
 /// A 3-value point attribute as floats; false when `name` is absent or of another shape.
 bool read_vectors(const CurveSet& curves, const char* name, std::vector<Vec3f>& r_values) {
   const Attribute* a = curves.point_attributes().find(name);
   if (a == nullptr || a->is_array() || !a->is_numeric() || a->tuple_size() != 3) return false;
   r_values.resize(curves.points_num());
-  copy_as_floats(*a, r_values.data()->data());
+  copy_as_floats(*a, std::span<float>(r_values.data()->data(), 3 * r_values.size()));
   return true;
 }
 
@@ -94,7 +87,7 @@ void compute_guide_motion(const GuideRest& rest, const CurveSet& guides_anim,
   if (const Attribute* a = guides_anim.point_attributes().find("twist_rate");
       a != nullptr && a->is_numeric() && !a->is_array() && a->tuple_size() == 1) {
     twist_rate.resize(points);
-    copy_as_floats(*a, twist_rate.data());
+    copy_as_floats(*a, twist_rate);
   }
   m.angular_velocity.assign(points, Vec3f::Zero());
   m.angular_acceleration.assign(points, Vec3f::Zero());

@@ -139,6 +139,14 @@ void visit_numeric(const Attribute& a, Fn&& fn) {
   HAIR_CHECK_MSG(false, "attribute '" << a.name() << "' is not numeric");
 }
 
+/// The first r_out.size() values of a numeric attribute, converted to float.
+inline void copy_as_floats(const Attribute& a, std::span<float> r_out) {
+  visit_numeric(a, [&](auto values) {
+    HAIR_CHECK(values.size() >= r_out.size());
+    for (std::size_t i = 0; i < r_out.size(); ++i) r_out[i] = static_cast<float>(values[i]);
+  });
+}
+
 /// The attributes of one domain of one geometry, in insertion order; names are unique.
 class AttributeSet {
  public:
