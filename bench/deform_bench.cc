@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 
@@ -46,6 +47,7 @@ Fixture& fixture() {
     auto fx = std::make_unique<Fixture>();
     scene::DemoSceneOptions o;
     o.curves = 150000;
+    if (const char* curves = std::getenv("HAIR_BENCH_CURVES")) o.curves = std::atoi(curves);
     o.min_points = 32;
     o.max_points = 32;
     o.guides = 1000;

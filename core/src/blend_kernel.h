@@ -59,6 +59,8 @@ inline M1 less_int(I1 a, I1 b) { return {a.v < b.v}; }
 inline I1 truncate(F1 a) { return {static_cast<int>(a.v)}; }
 inline F1 to_float(I1 a) { return {static_cast<float>(a.v)}; }
 inline F1 gather(const float* base, I1 i) { return {base[i.v]}; }
+/// base[index[lane] / 4] per lane: a value beside a lane's 16-byte record (index in floats).
+inline F1 pick_beside_records(const float* base, const int* index, F1) { return {base[index[0] >> 2]}; }
 inline I1 gather_int(const int* base, I1 i) { return {base[i.v]}; }
 inline void store_int(int* p, I1 i) { *p = i.v; }
 inline I1 load_bytes(const unsigned char* p, F1) { return {*p}; }
@@ -119,6 +121,11 @@ inline M8 less_int(I8 a, I8 b) { return {_mm256_castsi256_ps(_mm256_cmpgt_epi32(
 inline I8 truncate(F8 a) { return {_mm256_cvttps_epi32(a.v)}; }
 inline F8 to_float(I8 a) { return {_mm256_cvtepi32_ps(a.v)}; }
 inline F8 gather(const float* base, I8 i) { return {_mm256_i32gather_ps(base, i.v, 4)}; }
+inline F8 pick_beside_records(const float* base, const int* index, F8) {
+  // Scalar loads: the eight-lane gather is slow on some AVX2 cores (AMD Zen).
+  return {_mm256_setr_ps(base[index[0] >> 2], base[index[1] >> 2], base[index[2] >> 2], base[index[3] >> 2],
+                         base[index[4] >> 2], base[index[5] >> 2], base[index[6] >> 2], base[index[7] >> 2])};
+}
 inline I8 gather_int(const int* base, I8 i) { return {_mm256_i32gather_epi32(base, i.v, 4)}; }
 inline void store_int(int* p, I8 i) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), i.v); }
 inline I8 load_bytes(const unsigned char* p, F8) { return {_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)))}; }
@@ -137,13 +144,36 @@ inline void load4(const float* base, const int* index, F8& r0, F8& r1, F8& r2, F
   r2 = {_mm256_shuffle_ps(hi01, hi23, _MM_SHUFFLE(1, 0, 1, 0))};
   r3 = {_mm256_shuffle_ps(hi01, hi23, _MM_SHUFFLE(3, 2, 3, 2))};
 }
+/// Eight points' x, y, z from 24 interleaved floats: the inverse of interleave_xyz8 (per 128-bit
+/// half a 3 x 4 deinterleave; shuffles only, no gathers, which are slow on some AVX2 cores).
+inline void deinterleave_xyz8(const float* q, __m256& x, __m256& y, __m256& z) {
+  const __m256 r0 = _mm256_loadu_ps(q), r1 = _mm256_loadu_ps(q + 8), r2 = _mm256_loadu_ps(q + 16);
+  // Points 0-3 in the low halves, 4-7 in the high ones: m0 = x0 y0 z0 x1, m1 = y1 z1 x2 y2,
+  // m2 = z2 x3 y3 z3.
+  const __m256 m0 = _mm256_blend_ps(r0, r1, 0xF0);
+  const __m256 m1 = _mm256_permute2f128_ps(r0, r2, 0x21);
+  const __m256 m2 = _mm256_blend_ps(r1, r2, 0xF0);
+  const __m256 xy = _mm256_shuffle_ps(m1, m2, _MM_SHUFFLE(2, 1, 3, 2));  // x2 y2 x3 y3
+  const __m256 yz = _mm256_shuffle_ps(m0, m1, _MM_SHUFFLE(1, 0, 2, 1));  // y0 z0 y1 z1
+  x = _mm256_shuffle_ps(m0, xy, _MM_SHUFFLE(2, 0, 3, 0));
+  y = _mm256_shuffle_ps(yz, xy, _MM_SHUFFLE(3, 1, 2, 0));
+  z = _mm256_shuffle_ps(yz, m2, _MM_SHUFFLE(3, 0, 3, 1));
+}
 inline void load_xyz(const float* p, int first, int count, F8& x, F8& y, F8& z) {
+  const float* q = p + 3 * first;
+  if (count == 8) {
+    deinterleave_xyz8(q, x.v, y.v, z.v);
+    return;
+  }
   // Lanes past the end repeat the last element (their results are not stored).
-  const __m256i lane = _mm256_min_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(count - 1));
-  const __m256i index = _mm256_add_epi32(_mm256_set1_epi32(3 * first), _mm256_mullo_epi32(lane, _mm256_set1_epi32(3)));
-  x = {_mm256_i32gather_ps(p, index, 4)};
-  y = {_mm256_i32gather_ps(p + 1, index, 4)};
-  z = {_mm256_i32gather_ps(p + 2, index, 4)};
+  alignas(32) float points[24];
+  for (int l = 0; l < 8; ++l) {
+    const int from = 3 * (l < count ? l : count - 1);
+    points[3 * l] = q[from];
+    points[3 * l + 1] = q[from + 1];
+    points[3 * l + 2] = q[from + 2];
+  }
+  deinterleave_xyz8(points, x.v, y.v, z.v);
 }
 /// Transposes eight rows of eight floats in place.
 inline void transpose8(__m256* r) {
@@ -246,6 +276,10 @@ inline M16 less_int(I16 a, I16 b) { return {_mm512_cmplt_epi32_mask(a.v, b.v)}; 
 inline I16 truncate(F16 a) { return {_mm512_cvttps_epi32(a.v)}; }
 inline F16 to_float(I16 a) { return {_mm512_cvtepi32_ps(a.v)}; }
 inline F16 gather(const float* base, I16 i) { return {_mm512_i32gather_ps(i.v, base, 4)}; }
+inline F16 pick_beside_records(const float* base, const int* index, F16) {
+  const __m512i records = _mm512_srli_epi32(_mm512_load_si512(index), 2);
+  return {_mm512_i32gather_ps(records, base, 4)};
+}
 inline I16 gather_int(const int* base, I16 i) { return {_mm512_i32gather_epi32(i.v, base, 4)}; }
 inline void store_int(int* p, I16 i) { _mm512_storeu_si512(p, i.v); }
 inline I16 load_bytes(const unsigned char* p, F16) { return {_mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)))}; }
@@ -415,19 +449,18 @@ inline void store_xyz(float* p, int first, int count, F1 x, F1 y, F1 z) {
 
 /// The table entries (σ, dσ/de) m and m + 1 of an extension per lane, m < table_size - 1.
 template <typename F>
-[[gnu::always_inline]] inline void gather_sigma_pairs(const hair::blend::Extension& ext, const float* table, IntOf<F> m,
+[[gnu::always_inline]] inline void load_sigma_pairs(const hair::blend::Extension& ext, const float* table, IntOf<F> m,
                                                       F& ax, F& ay, F& bx, F& by) {
-  const IntOf<F> at = m + m + splat_int(2 * ext.table_offset, F{});
-  ax = gather(table, at);
-  ay = gather(table + 1, at);
-  bx = gather(table + 2, at);
-  by = gather(table + 3, at);
+  // The two entries are four consecutive floats: a record per lane, as the segment ends.
+  alignas(64) int index[lanes_of<F>];
+  store_int(index, m + m + splat_int(2 * ext.table_offset, F{}));
+  load4(table, index, ax, ay, bx, by);
 }
 
 template <typename F>
 [[gnu::always_inline]] inline void sigma_pairs(const hair::blend::Extension& ext, const float* table, IntOf<F> m, F& ax,
                                                F& ay, F& bx, F& by) {
-  gather_sigma_pairs(ext, table, m, ax, ay, bx, by);
+  load_sigma_pairs(ext, table, m, ax, ay, bx, by);
 }
 
 #if defined(__AVX512F__)
@@ -437,7 +470,7 @@ template <>
 [[gnu::always_inline]] inline void sigma_pairs<F16>(const hair::blend::Extension& ext, const float* table, I16 m,
                                                     F16& ax, F16& ay, F16& bx, F16& by) {
   if (ext.table_size > 17) {
-    gather_sigma_pairs(ext, table, m, ax, ay, bx, by);
+    load_sigma_pairs(ext, table, m, ax, ay, bx, by);
     return;
   }
   const float* pairs = table + 2 * ext.table_offset;
@@ -506,7 +539,7 @@ template <bool kRotation, typename F>
   const float* points = g.points + 4 * start;
   load4(points, index, e.a[0], e.a[1], e.a[2], e.a[3]);
   load4(points + 4, index, e.b[0], e.b[1], e.b[2], e.b[3]);
-  e.inv_du = gather(g.inv_du + start, a);
+  e.inv_du = pick_beside_records(g.inv_du + start, index, F{});
   if constexpr (kRotation) {
     const float* rotations = g.rotations + 4 * start;
     load4(rotations, index, e.qa[0], e.qa[1], e.qa[2], e.qa[3]);
