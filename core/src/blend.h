@@ -26,6 +26,8 @@ struct Extension {
 enum Column { kColumnX, kColumnY, kColumnZ, kColumnU, kColumnInvDu, kColumnQx, kColumnQy, kColumnQz, kColumnQw, kColumns };
 /// Rows of motion (GuideMotion::packed's 12 floats) after a guide's columns.
 constexpr int kMotionColumns = 12;
+/// Floats per Guides::segment_records entry.
+constexpr int kSegmentRecordFloats = 16;
 /// Floats read past a guide's last point in a column window (Guides::columns).
 constexpr int kColumnPadding = 32;
 
@@ -58,6 +60,11 @@ struct Guides {
   const float* columns = nullptr;
   const int* column_offsets = nullptr;
   bool motion_columns = false;
+  /// When not null (Kernel::reads_segment_records), per guide point i its segment to the next
+  /// point as kSegmentRecordFloats floats on one 64-byte line: x, y, z and rest u of point i,
+  /// the differences x, y, z of point i + 1 minus point i, 1 / du of the segment, then the
+  /// rotations of points i and i + 1 (a guide's last point: differences 0, its rotation twice).
+  const float* segment_records = nullptr;
   /// Rest length per guide, and its reciprocal (what a point's parameter is read with).
   const float* length = nullptr;
   const float* inv_length = nullptr;
@@ -150,6 +157,8 @@ struct Kernel {
   const char* name = "";
   /// Whether the blend reads Guides::columns when they are given (it works without them).
   bool reads_columns = false;
+  /// Whether the blend reads Guides::segment_records when they are given (it works without them).
+  bool reads_segment_records = false;
 };
 
 /// Orders the calling thread's cache-bypassing stores before its later stores (an sfence).

@@ -524,7 +524,8 @@ template <typename F>
 /// (qa, qb, when read) and the segment's 1 / du.
 template <typename F>
 struct SegmentEnds {
-  F a[4], b[4], qa[4], qb[4], inv_du;
+  /// a: the start's x, y, z and rest u; d: the end's x, y, z minus the start's.
+  F a[4], d[3], qa[4], qb[4], inv_du;
   /// When the ends were picked from a window of the guide's columns: its first point (else
   /// -1) and each lane's segment ends within it.
   int window = -1;
@@ -538,7 +539,11 @@ template <bool kRotation, typename F>
   store_int(index, (a + a) + (a + a));
   const float* points = g.points + 4 * start;
   load4(points, index, e.a[0], e.a[1], e.a[2], e.a[3]);
-  load4(points + 4, index, e.b[0], e.b[1], e.b[2], e.b[3]);
+  F bx, by, bz, bu;
+  load4(points + 4, index, bx, by, bz, bu);
+  e.d[0] = bx - e.a[0];
+  e.d[1] = by - e.a[1];
+  e.d[2] = bz - e.a[2];
   e.inv_du = pick_beside_records(g.inv_du + start, index, F{});
   if constexpr (kRotation) {
     const float* rotations = g.rotations + 4 * start;
@@ -551,6 +556,39 @@ template <bool kRotation, typename F>
 [[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int /*gid*/, int start, int /*last*/, IntOf<F> a, SegmentEnds<F>& e, F) {
   gather_segment_ends<kRotation>(g, start, a, e);
 }
+
+#if defined(__AVX2__)
+/// With eight lanes and segment records (Guides::segment_records): all of a segment's data is
+/// one 64-byte line per lane, read as two registers and brought into lanes by two 8 x 8
+/// transposes, instead of four records per lane with a transpose each, eight scalar reads for
+/// 1 / du and the differences of the ends.
+template <bool kRotation>
+[[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int /*gid*/, int start, int /*last*/, I8 a,
+                                                     SegmentEnds<F8>& e, F8) {
+  if (g.segment_records == nullptr) {
+    gather_segment_ends<kRotation>(g, start, a, e);
+    return;
+  }
+  constexpr int kFloats = hair::blend::kSegmentRecordFloats;
+  alignas(32) int index[8];
+  store_int(index, a);
+  const float* records = g.segment_records + kFloats * start;
+  __m256 r[8];
+  for (int l = 0; l < 8; ++l) r[l] = _mm256_load_ps(records + kFloats * index[l]);
+  transpose8(r);
+  for (int k = 0; k < 4; ++k) e.a[k] = {r[k]};
+  for (int k = 0; k < 3; ++k) e.d[k] = {r[4 + k]};
+  e.inv_du = {r[7]};
+  if constexpr (kRotation) {
+    for (int l = 0; l < 8; ++l) r[l] = _mm256_load_ps(records + kFloats * index[l] + 8);
+    transpose8(r);
+    for (int k = 0; k < 4; ++k) {
+      e.qa[k] = {r[k]};
+      e.qb[k] = {r[4 + k]};
+    }
+  }
+}
+#endif
 
 #if defined(__AVX512F__)
 /// With sixteen lanes the segments of a block mostly lie within 32 points of the guide: the
@@ -583,7 +621,11 @@ template <bool kRotation>
         at_a = {_mm512_permutex2var_ps(low, at, high)};
         if (at_b != nullptr) *at_b = {_mm512_permutex2var_ps(low, next, high)};
       };
-      for (int k = 0; k < 4; ++k) pick(hair::blend::kColumnX + k, e.a[k], &e.b[k]);
+      for (int k = 0; k < 4; ++k) {
+        F16 b;
+        pick(hair::blend::kColumnX + k, e.a[k], &b);
+        if (k < 3) e.d[k] = b - e.a[k];
+      }
       pick(hair::blend::kColumnInvDu, e.inv_du, nullptr);
       e.window = window;
       e.at = {at};
@@ -759,9 +801,9 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         py = e.a[1];
         pz = e.a[2];
         f = min_lanes(max_lanes((u - e.a[3]) * e.inv_du, zero), one);
-        px = mul_add(f, e.b[0] - px, px);
-        py = mul_add(f, e.b[1] - py, py);
-        pz = mul_add(f, e.b[2] - pz, pz);
+        px = mul_add(f, e.d[0], px);
+        py = mul_add(f, e.d[1], py);
+        pz = mul_add(f, e.d[2], pz);
         if constexpr (kRotation) {
           qx = e.qa[0];
           qy = e.qa[1];

@@ -271,7 +271,36 @@ struct KernelGuideBuffers {
   /// (every row on a cache line).
   LineVector<float> columns;
   std::vector<int> column_offsets;
+  /// blend::Guides::segment_records, filled only for a kernel that reads them.
+  LineVector<float> segment_records;
 };
+
+/// The guide points as blend::Guides::segment_records (the differences by the same float
+/// subtraction the kernel makes without them: the same bits either way).
+void fill_segment_records(const GuideRest& guides, const GuideState& state, KernelGuideBuffers& r_buffers) {
+  constexpr int kFloats = blend::kSegmentRecordFloats;
+  const int points_num = static_cast<int>(state.points4.size());
+  r_buffers.segment_records.resize(kFloats * std::size_t(points_num));
+  float* records = r_buffers.segment_records.data();
+  parallel_for(guides.guides_num(), 16, [&](int begin, int end) {
+    for (int g = begin; g < end; ++g) {
+      const IndexRange pts = guides.points(g);
+      for (int j = 0; j < pts.size; ++j) {
+        const int i = pts.start + j;
+        const int next = j + 1 < pts.size ? i + 1 : i;
+        const Eigen::Vector4f& p = state.points4[i];
+        float* r = records + kFloats * std::size_t(i);
+        for (int k = 0; k < 4; ++k) r[k] = p[k];
+        for (int k = 0; k < 3; ++k) r[4 + k] = next != i ? state.points4[next][k] - p[k] : 0.0f;
+        r[7] = guides.inv_du[i];
+        for (int k = 0; k < 4; ++k) {
+          r[8 + k] = state.rotations[i].coeffs()[k];
+          r[12 + k] = state.rotations[next].coeffs()[k];
+        }
+      }
+    }
+  });
+}
 
 /// The guide points as blend::Guides::columns: per guide its rows, one per blend::Column and,
 /// with motion, one per float of the motion records.
@@ -364,6 +393,10 @@ blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, co
   g.extensions = r_extensions.data();
   static_assert(sizeof(Eigen::Vector2f) == 2 * sizeof(float));
   g.sigma_table = reinterpret_cast<const float*>(state.sigma_table.data());
+  if (blend::kernel().reads_segment_records) {
+    fill_segment_records(guides, state, r_buffers);
+    g.segment_records = r_buffers.segment_records.data();
+  }
   if (blend::kernel().reads_columns) {
     fill_guide_columns(guides, state, motion, r_buffers);
     g.columns = r_buffers.columns.data();
