@@ -623,7 +623,7 @@ template <bool kRotation>
       };
       for (int k = 0; k < 4; ++k) {
         F16 b;
-        pick(hair::blend::kColumnX + k, e.a[k], &b);
+        pick(hair::blend::kColumnX + k, e.a[k], k < 3 ? &b : nullptr);
         if (k < 3) e.d[k] = b - e.a[k];
       }
       pick(hair::blend::kColumnInvDu, e.inv_du, nullptr);

@@ -456,6 +456,11 @@ void prefetch_guides(const Binding& binding, const Binding::Visit& v, const Guid
       prefetch_lines(block, block + rows * row);
       prefetch_lines(k.points + 4 * (end - 1), k.points + 4 * end);
       if (rotation) prefetch_lines(k.rotations + 4 * (end - 1), k.rotations + 4 * end);
+    } else if (k.segment_records != nullptr) {
+      // The segment records (a line per point), and the tip's record.
+      prefetch_lines(k.segment_records + blend::kSegmentRecordFloats * begin, k.segment_records + blend::kSegmentRecordFloats * end);
+      prefetch_lines(k.points + 4 * (end - 1), k.points + 4 * end);
+      if (rotation) prefetch_lines(k.rotations + 4 * (end - 1), k.rotations + 4 * end);
     } else {
       prefetch_lines(k.points + 4 * begin, k.points + 4 * end);
       if (rotation) prefetch_lines(k.rotations + 4 * begin, k.rotations + 4 * end);
