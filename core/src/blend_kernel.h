@@ -9,8 +9,8 @@
 ///
 /// Layout: block by block per curve. A block of lanes (consecutive points) takes, guide by
 /// guide, its segment (kept in the binding, or looked up in a per-guide table, one step), reads
-/// the segment's ends (position and rest u, rotation: 16-byte records, or with sixteen lanes a
-/// window of the guide's line-aligned rows) and adds them to sums held in registers; then the
+/// the segment's ends (position and rest u, rotation: 16-byte records; with eight lanes a 64-byte
+/// segment record per lane, with sixteen a window of the guide's line-aligned rows) and adds them to sums held in registers; then the
 /// block is displaced. Only the blended positions and the motion sums, which the transport
 /// reads later, go to a small structure-of-arrays workspace. The accumulation order over guides
 /// is the capture's order for every point.
@@ -520,8 +520,8 @@ template <typename F>
   return select(inside, hermite, beyond);
 }
 
-/// The two ends of each lane's guide segment [a, a + 1]: position and rest u (a, b), rotation
-/// (qa, qb, when read) and the segment's 1 / du.
+/// Each lane's guide segment [a, a + 1]: the start's position and rest u, the end's position
+/// minus the start's, the rotations of both ends (qa, qb, when read) and the segment's 1 / du.
 template <typename F>
 struct SegmentEnds {
   /// a: the start's x, y, z and rest u; d: the end's x, y, z minus the start's.
