@@ -559,11 +559,9 @@ template <bool kRotation, typename F>
 
 #if defined(__AVX2__)
 /// With eight lanes and segment records (Guides::segment_records): all of a segment's data is
-/// one 64-byte line per lane, read a quarter (4 floats) at a time into the halves of four
-/// registers and brought into lanes by 4 x 4 transposes within the halves, instead of four
-/// records per lane with a transpose each, eight scalar reads for 1 / du and the differences
-/// of the ends. (On Zen 3 the insertions from memory run beside the shuffles; two 8 x 8
-/// transposes of whole lines put every cross-half permutation on one pipe.)
+/// one 64-byte line per lane, read as two registers and brought into lanes by two 8 x 8
+/// transposes, instead of four records per lane with a transpose each, eight scalar reads for
+/// 1 / du and the differences of the ends.
 template <bool kRotation>
 [[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int /*gid*/, int start, int /*last*/, I8 a,
                                                      SegmentEnds<F8>& e, F8) {
@@ -575,30 +573,19 @@ template <bool kRotation>
   alignas(32) int index[8];
   store_int(index, a);
   const float* records = g.segment_records + kFloats * start;
-  const float* lane[8];
-  for (int l = 0; l < 8; ++l) lane[l] = records + kFloats * index[l];
-  // Four floats of every lane's record at a time: lanes l and l + 4 in the halves of one
-  // register (a load and an insertion from memory), then a 4 x 4 transpose within the halves.
-  const auto quarter = [&](int first, F8* out) {
-    __m256 r[4];
-    for (int l = 0; l < 4; ++l) {
-      r[l] = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(lane[l] + first)), _mm_load_ps(lane[l + 4] + first), 1);
-    }
-    const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
-    const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
-    out[0] = {_mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0))};
-    out[1] = {_mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2))};
-    out[2] = {_mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0))};
-    out[3] = {_mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2))};
-  };
-  quarter(0, e.a);
-  F8 second[4];
-  quarter(4, second);
-  for (int k = 0; k < 3; ++k) e.d[k] = second[k];
-  e.inv_du = second[3];
+  __m256 r[8];
+  for (int l = 0; l < 8; ++l) r[l] = _mm256_load_ps(records + kFloats * index[l]);
+  transpose8(r);
+  for (int k = 0; k < 4; ++k) e.a[k] = {r[k]};
+  for (int k = 0; k < 3; ++k) e.d[k] = {r[4 + k]};
+  e.inv_du = {r[7]};
   if constexpr (kRotation) {
-    quarter(8, e.qa);
-    quarter(12, e.qb);
+    for (int l = 0; l < 8; ++l) r[l] = _mm256_load_ps(records + kFloats * index[l] + 8);
+    transpose8(r);
+    for (int k = 0; k < 4; ++k) {
+      e.qa[k] = {r[k]};
+      e.qb[k] = {r[4 + k]};
+    }
   }
 }
 #endif
