@@ -61,9 +61,11 @@ struct Guides {
   const int* column_offsets = nullptr;
   bool motion_columns = false;
   /// When not null (Kernel::reads_segment_records), per guide point i its segment to the next
-  /// point as kSegmentRecordFloats floats on one 64-byte line: x, y, z and rest u of point i,
-  /// the differences x, y, z of point i + 1 minus point i, 1 / du of the segment, then the
-  /// rotations of points i and i + 1 (a guide's last point: differences 0, its rotation twice).
+  /// point as kSegmentRecordFloats floats on one 64-byte line, two halves of eight: the start
+  /// (x, y, z of point i, 2 (1 - q_i . q_{i+1}), rotation q_i), then what a fraction f of the
+  /// segment adds to it (point i + 1 minus point i, 0, q_{i+1} - q_i), each by the float
+  /// operation the kernel makes without the records (a guide's last point: differences 0, its
+  /// rotation twice). A segment at f is one fused multiply-add of the halves.
   const float* segment_records = nullptr;
   /// Rest length per guide, and its reciprocal (what a point's parameter is read with).
   const float* length = nullptr;
@@ -95,6 +97,11 @@ struct Curve {
   /// When not null, the kernel writes the segments it looks up there (same layout, the first
   /// n entries of each row at least; only for guides of at most kMaxTabledSegment + 2 points).
   unsigned char* segments_out = nullptr;
+  /// With `segments`, each point's fraction along its segment, clamped to [0, 1] (floats, the
+  /// same layout): the kernel reads them instead of computing them. fractions_out: where the
+  /// kernel writes the ones it computes, beside segments_out.
+  const float* fractions = nullptr;
+  float* fractions_out = nullptr;
 };
 
 /// Largest segment start a byte of Curve::segments holds.

@@ -557,35 +557,53 @@ template <bool kRotation, typename F>
   gather_segment_ends<kRotation>(g, start, a, e);
 }
 
+/// Whether the lane type reads the segment records (Guides::segment_records) with the
+/// fractions (Curve::fractions) through lerp_segment_records.
+template <typename F>
+constexpr bool kLerpsRecords = lanes_of<F> == 8;
+
+template <bool kRotation, typename F>
+void lerp_segment_records(const float*, const unsigned char*, const float*, F (&)[3], F (&)[4], F&) {
+  static_assert(!kLerpsRecords<F>, "a lane type that reads the records needs its own lerp_segment_records");
+}
+
 #if defined(__AVX2__)
-/// With eight lanes and segment records (Guides::segment_records): all of a segment's data is
-/// one 64-byte line per lane, read as two registers and brought into lanes by two 8 x 8
-/// transposes, instead of four records per lane with a transpose each, eight scalar reads for
-/// 1 / du and the differences of the ends.
+/// With eight lanes, segment records and fractions: each lane's segment at its fraction as one
+/// fused multiply-add of its record's halves, still a record per lane (position, 2 (1 - qa.qb),
+/// rotation), and a single 8 x 8 transpose brings the eight records into lanes — instead of
+/// transposing both halves first and interpolating in lanes. Per lane and value the same
+/// operation as there (start + f difference, rounded once), so the same bits.
 template <bool kRotation>
-[[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int /*gid*/, int start, int /*last*/, I8 a,
-                                                     SegmentEnds<F8>& e, F8) {
-  if (g.segment_records == nullptr) {
-    gather_segment_ends<kRotation>(g, start, a, e);
-    return;
-  }
+[[gnu::always_inline]] inline void lerp_segment_records(const float* records, const unsigned char* segment,
+                                                        const float* fraction, F8 (&p)[3], F8 (&q)[4], F8& ends2) {
   constexpr int kFloats = hair::blend::kSegmentRecordFloats;
-  alignas(32) int index[8];
-  store_int(index, a);
-  const float* records = g.segment_records + kFloats * start;
-  __m256 r[8];
-  for (int l = 0; l < 8; ++l) r[l] = _mm256_load_ps(records + kFloats * index[l]);
-  transpose8(r);
-  for (int k = 0; k < 4; ++k) e.a[k] = {r[k]};
-  for (int k = 0; k < 3; ++k) e.d[k] = {r[4 + k]};
-  e.inv_du = {r[7]};
   if constexpr (kRotation) {
-    for (int l = 0; l < 8; ++l) r[l] = _mm256_load_ps(records + kFloats * index[l] + 8);
-    transpose8(r);
-    for (int k = 0; k < 4; ++k) {
-      e.qa[k] = {r[k]};
-      e.qb[k] = {r[4 + k]};
+    __m256 r[8];
+    for (int l = 0; l < 8; ++l) {
+      const float* record = records + kFloats * segment[l];
+      r[l] = _mm256_fmadd_ps(_mm256_broadcast_ss(fraction + l), _mm256_load_ps(record + 8), _mm256_load_ps(record));
     }
+    transpose8(r);
+    for (int k = 0; k < 3; ++k) p[k] = {r[k]};
+    ends2 = {r[3]};
+    for (int k = 0; k < 4; ++k) q[k] = {r[4 + k]};
+  } else {
+    // Positions only: the records' first quarters, lanes l and l + 4 in the halves of a
+    // register, and a 4 x 4 transpose within the halves.
+    __m128 r[8];
+    for (int l = 0; l < 8; ++l) {
+      const float* record = records + kFloats * segment[l];
+      r[l] = _mm_fmadd_ps(_mm_broadcast_ss(fraction + l), _mm_load_ps(record + 8), _mm_load_ps(record));
+    }
+    __m256 t[4];
+    for (int l = 0; l < 4; ++l) t[l] = _mm256_insertf128_ps(_mm256_castps128_ps256(r[l]), r[l + 4], 1);
+    const __m256 lo01 = _mm256_unpacklo_ps(t[0], t[1]);
+    const __m256 hi01 = _mm256_unpackhi_ps(t[0], t[1]);
+    const __m256 lo23 = _mm256_unpacklo_ps(t[2], t[3]);
+    const __m256 hi23 = _mm256_unpackhi_ps(t[2], t[3]);
+    p[0] = {_mm256_shuffle_ps(lo01, lo23, _MM_SHUFFLE(1, 0, 1, 0))};
+    p[1] = {_mm256_shuffle_ps(lo01, lo23, _MM_SHUFFLE(3, 2, 3, 2))};
+    p[2] = {_mm256_shuffle_ps(hi01, hi23, _MM_SHUFFLE(1, 0, 1, 0))};
   }
 }
 #endif
@@ -715,7 +733,10 @@ void blend_motion_rows(const hair::blend::Guides&, int, int, int, const SegmentE
 ///
 /// Block by block: all of a block's guides are summed in registers, then the block is moved,
 /// so only what outlives the call (the blended positions, the motion) goes to the workspace.
-template <typename F, bool kRotation, bool kMotion>
+///
+/// kLerp: the segments, fractions and segment records are all given and the lane type reads the
+/// records (kLerpsRecords); a separate copy, so that neither path's registers crowd the other's.
+template <typename F, bool kRotation, bool kMotion, bool kLerp>
 void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work) {
   using I = IntOf<F>;
   using M = MaskOf<F>;
@@ -767,67 +788,90 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
       I a = splat_int(0, F{});
       F f = zero, tip_dx = zero, tip_dy = zero, tip_dz = zero;
       if (last > 0) {
-        // The segment: kept in the binding (the lookup is the same every frame), or from the
-        // guide's table, one step at most; a guide flagged to walk goes forward while the next
-        // point's u is still <= u (never onto the tip, which the u >= 1 lanes reach as tip lanes).
-        if (c.segments != nullptr) {
-          a = load_bytes(c.segments + i * stride + j, F{});
+        tip_lanes = lane_bits(!less(u, one));
+        // The segment and the fraction along it: kept in the binding (the same every frame), or
+        // looked up in the guide's table, one step at most; a guide flagged to walk goes forward
+        // while the next point's u is still <= u (never onto the tip, which the u >= 1 lanes
+        // reach as tip lanes).
+        const unsigned char* segment_row = c.segments != nullptr ? c.segments + i * stride + j : nullptr;
+        const float* fraction_row = segment_row != nullptr && c.fractions != nullptr ? c.fractions + i * stride + j : nullptr;
+        // 2 (1 - qa.qb) of each lane's segment.
+        F ends2 = zero;
+        if constexpr (kLerp) {
+          static_assert(kLerpsRecords<F>);
+          F p[3], q[4];
+          lerp_segment_records<kRotation>(g.segment_records + hair::blend::kSegmentRecordFloats * start, segment_row,
+                                          fraction_row, p, q, ends2);
+          f = load(fraction_row, F{});
+          px = p[0];
+          py = p[1];
+          pz = p[2];
+          if constexpr (kRotation) {
+            qx = q[0];
+            qy = q[1];
+            qz = q[2];
+            qw = q[3];
+          }
         } else {
-          const int* lut = g.lut + g.lut_offsets[gid];
-          const float* lut_next = g.lut_next + g.lut_offsets[gid];
-          const float bins = static_cast<float>(g.lut_offsets[gid + 1] - g.lut_offsets[gid]);
-          const I bin = truncate(min_lanes(u * splat(bins, F{}), splat(bins - 1.0f, F{})));
-          a = gather_int(lut, bin);
-          if (g.walk[gid] == 0) {
-            a = step_where(a, greater_equal(u, gather(lut_next, bin)));
+          if (segment_row != nullptr) {
+            a = load_bytes(segment_row, F{});
           } else {
-            const float* guide_u = g.u + start;
-            const I last_index = splat_int(last, F{});
-            for (;;) {
-              const I next = a + splat_int(1, F{});
-              const auto step = greater_equal(u, gather(guide_u, next)) & less_int(next, last_index);
-              if (lane_bits(step) == 0) break;
-              a = step_where(a, step);
+            const int* lut = g.lut + g.lut_offsets[gid];
+            const float* lut_next = g.lut_next + g.lut_offsets[gid];
+            const float bins = static_cast<float>(g.lut_offsets[gid + 1] - g.lut_offsets[gid]);
+            const I bin = truncate(min_lanes(u * splat(bins, F{}), splat(bins - 1.0f, F{})));
+            a = gather_int(lut, bin);
+            if (g.walk[gid] == 0) {
+              a = step_where(a, greater_equal(u, gather(lut_next, bin)));
+            } else {
+              const float* guide_u = g.u + start;
+              const I last_index = splat_int(last, F{});
+              for (;;) {
+                const I next = a + splat_int(1, F{});
+                const auto step = greater_equal(u, gather(guide_u, next)) & less_int(next, last_index);
+                if (lane_bits(step) == 0) break;
+                a = step_where(a, step);
+              }
             }
           }
+          read_segment_ends<kRotation>(g, gid, start, last, a, e, F{});
+          f = fraction_row != nullptr ? load(fraction_row, F{}) : min_lanes(max_lanes((u - e.a[3]) * e.inv_du, zero), one);
           if (c.segments_out != nullptr) {
             store_int(index, a);
             for (int l = 0; l < L; ++l) c.segments_out[i * stride + j + l] = static_cast<unsigned char>(index[l]);
+            if (c.fractions_out != nullptr) store(c.fractions_out + i * stride + j, f);
+          }
+          px = mul_add(f, e.d[0], e.a[0]);
+          py = mul_add(f, e.d[1], e.a[1]);
+          pz = mul_add(f, e.d[2], e.a[2]);
+          if constexpr (kRotation) {
+            const F ax = e.qa[0], ay = e.qa[1], az = e.qa[2], aw = e.qa[3];
+            const F bx = e.qb[0], by = e.qb[1], bz = e.qb[2], bw = e.qb[3];
+            ends2 = splat(2.0f, F{}) * (one - mul_add(aw, bw, mul_add(az, bz, mul_add(ay, by, ax * bx))));
+            qx = mul_add(f, bx - ax, ax);
+            qy = mul_add(f, by - ay, ay);
+            qz = mul_add(f, bz - az, az);
+            qw = mul_add(f, bw - aw, aw);
           }
         }
-        tip_lanes = lane_bits(!less(u, one));
-        read_segment_ends<kRotation>(g, gid, start, last, a, e, F{});
-        px = e.a[0];
-        py = e.a[1];
-        pz = e.a[2];
-        f = min_lanes(max_lanes((u - e.a[3]) * e.inv_du, zero), one);
-        px = mul_add(f, e.d[0], px);
-        py = mul_add(f, e.d[1], py);
-        pz = mul_add(f, e.d[2], pz);
         if constexpr (kRotation) {
-          qx = e.qa[0];
-          qy = e.qa[1];
-          qz = e.qa[2];
-          qw = e.qa[3];
-          const F bx = e.qb[0], by = e.qb[1], bz = e.qb[2], bw = e.qb[3];
-          // An interpolated rotation of unit ends has |q|^2 = 1 - x, x = 2 f (1 - f) (1 - qa.qb).
-          const F ends = mul_add(qw, bw, mul_add(qz, bz, mul_add(qy, by, qx * bx)));
-          qx = mul_add(f, bx - qx, qx);
-          qy = mul_add(f, by - qy, qy);
-          qz = mul_add(f, bz - qz, qz);
-          qw = mul_add(f, bw - qw, qw);
+          // An interpolated rotation of unit ends has |q|^2 = 1 - x, x = 2 f (1 - f) (1 - qa.qb);
           // 1 / sqrt(1 - x) by its series when x is small (error 5x^3/16 < 4e-8 for
           // x < 0.005), else the square root.
-          const F x = f * (one - f) * (splat(2.0f, F{}) * (one - ends));
+          const F x = f * (one - f) * ends2;
           const F series = mul_add(x, mul_add(splat(0.375f, F{}), x, splat(0.5f, F{})), one);
           const M small = less(x, splat(0.005f, F{}));
           // (Mostly every lane is small: the square root and division are then skipped.)
           qs = lane_bits(!small) == 0 ? series : select(small, series, one / sqrt_lanes(one - x));
         }
         if constexpr (kMotion && !kMotionRows<F>) {
-          // Motion records are 12 floats: a * 12 = a * 4 * 3.
-          const I a4 = (a + a) + (a + a);
-          store_int(index, (a4 + a4) + a4);
+          // Motion records are 12 floats.
+          if constexpr (kLerp) {
+            for (int l = 0; l < L; ++l) index[l] = kMotionFloats * segment_row[l];
+          } else {
+            const I a4 = (a + a) + (a + a);
+            store_int(index, (a4 + a4) + a4);
+          }
           store(lane_f, f);
         }
       }
@@ -1202,17 +1246,28 @@ void transport_variant(const float* work, int n, const float* out, bool swing, f
   }
 }
 
-template <typename F>
-void blend_displace_variant(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work, bool rotation, bool motion) {
+template <typename F, bool kLerp>
+void blend_displace_copy(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work, bool rotation, bool motion) {
   if (rotation) {
     if (motion) {
-      blend_displace_lanes<F, true, true>(g, c, work);
+      blend_displace_lanes<F, true, true, kLerp>(g, c, work);
     } else {
-      blend_displace_lanes<F, true, false>(g, c, work);
+      blend_displace_lanes<F, true, false, kLerp>(g, c, work);
     }
   } else if (motion) {
-    blend_displace_lanes<F, false, true>(g, c, work);
+    blend_displace_lanes<F, false, true, kLerp>(g, c, work);
   } else {
-    blend_displace_lanes<F, false, false>(g, c, work);
+    blend_displace_lanes<F, false, false, kLerp>(g, c, work);
   }
+}
+
+template <typename F>
+void blend_displace_variant(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work, bool rotation, bool motion) {
+  if constexpr (kLerpsRecords<F>) {
+    if (c.segments != nullptr && c.fractions != nullptr && g.segment_records != nullptr) {
+      blend_displace_copy<F, true>(g, c, work, rotation, motion);
+      return;
+    }
+  }
+  blend_displace_copy<F, false>(g, c, work, rotation, motion);
 }

@@ -275,8 +275,8 @@ struct KernelGuideBuffers {
   LineVector<float> segment_records;
 };
 
-/// The guide points as blend::Guides::segment_records (the differences by the same float
-/// subtraction the kernel makes without them: the same bits either way).
+/// The guide points as blend::Guides::segment_records: each value by the same float operations
+/// the kernel makes on the points and rotations without them, so the same bits either way.
 void fill_segment_records(const GuideRest& guides, const GuideState& state, KernelGuideBuffers& r_buffers) {
   constexpr int kFloats = blend::kSegmentRecordFloats;
   const int points_num = static_cast<int>(state.points4.size());
@@ -289,13 +289,19 @@ void fill_segment_records(const GuideRest& guides, const GuideState& state, Kern
         const int i = pts.start + j;
         const int next = j + 1 < pts.size ? i + 1 : i;
         const Eigen::Vector4f& p = state.points4[i];
+        const Eigen::Vector4f& qa = state.rotations[i].coeffs();
+        const Eigen::Vector4f& qb = state.rotations[next].coeffs();
         float* r = records + kFloats * std::size_t(i);
-        for (int k = 0; k < 4; ++k) r[k] = p[k];
-        for (int k = 0; k < 3; ++k) r[4 + k] = next != i ? state.points4[next][k] - p[k] : 0.0f;
-        r[7] = guides.inv_du[i];
+        const float ends = std::fma(qa[3], qb[3], std::fma(qa[2], qb[2], std::fma(qa[1], qb[1], qa[0] * qb[0])));
+        for (int k = 0; k < 3; ++k) {
+          r[k] = p[k];
+          r[8 + k] = next != i ? state.points4[next][k] - p[k] : 0.0f;
+        }
+        r[3] = 2.0f * (1.0f - ends);
+        r[11] = 0.0f;
         for (int k = 0; k < 4; ++k) {
-          r[8 + k] = state.rotations[i].coeffs()[k];
-          r[12 + k] = state.rotations[next].coeffs()[k];
+          r[4 + k] = qa[k];
+          r[12 + k] = qb[k] - qa[k];
         }
       }
     }
@@ -419,7 +425,10 @@ blend::Curve kernel_curve(const Binding& binding, const Binding::Visit& v, const
   k.k = v.guides;
   k.out = reinterpret_cast<float*>(out);
   k.blend = reinterpret_cast<float*>(blend);
-  if (!binding.segments.empty()) k.segments = binding.segments.data() + v.segments_first;
+  if (!binding.segments.empty()) {
+    k.segments = binding.segments.data() + v.segments_first;
+    k.fractions = binding.fractions.data() + v.segments_first;
+  }
   return k;
 }
 
@@ -474,8 +483,11 @@ void prefetch_guides(const Binding& binding, const Binding::Visit& v, const Guid
     }
   }
   if (!binding.segments.empty()) {
+    const std::size_t entries = std::size_t(v.guides) * blend::padded_points(v.points);
     const std::uint8_t* segments = binding.segments.data() + v.segments_first;
-    prefetch_lines(segments, segments + std::size_t(v.guides) * blend::padded_points(v.points));
+    prefetch_lines(segments, segments + entries);
+    const float* fractions = binding.fractions.data() + v.segments_first;
+    prefetch_lines(fractions, fractions + entries);
   }
 }
 
@@ -640,6 +652,7 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
   bool tabled = segments_next <= std::numeric_limits<int>::max();
   for (int g = 0; g < guides.guides_num(); ++g) tabled = tabled && guides.points(g).size <= blend::kMaxTabledSegment + 2;
   b.segments.assign(tabled ? static_cast<std::size_t>(segments_next) : 0, 0);
+  b.fractions.assign(b.segments.size(), 0.0f);
   b.arc_length.assign(points_num, 0.0f);
   b.offset.assign(points_num, Vec3f::Zero());
   b.curve_length.assign(curves_num, 0.0f);
@@ -675,8 +688,11 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
       // rest groom to the bit (out, not used here, gets positions + blend).
       blend::Curve k = kernel_curve(b, v, rest, s.before.data(), s.blend.data());
       k.segments = nullptr;
+      k.fractions = nullptr;
       std::uint8_t* segments = tabled ? b.segments.data() + v.segments_first : nullptr;
+      float* fractions = tabled ? b.fractions.data() + v.segments_first : nullptr;
       k.segments_out = segments;
+      k.fractions_out = fractions;
       blend::kernel().blend(kernel_rest, k, s.work.data(), false, false);
       for (int j = 0; j < v.points; ++j) offset_out[j] = rest[j] - s.blend[j];
       if (segments != nullptr && v.points > 0) {
@@ -685,6 +701,8 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
         for (int i = 0; i < v.guides; ++i) {
           std::uint8_t* r = segments + i * row;
           std::fill(r + v.points, r + row, r[v.points - 1]);
+          float* f = fractions + i * row;
+          std::fill(f + v.points, f + row, f[v.points - 1]);
         }
       }
     }
@@ -808,8 +826,11 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               // kPrefetchAhead curves before (each curve brings in its guides' windows too).
               const Binding::Visit& soon = binding.visits[visit + kPrefetchSoon];
               if (!binding.segments.empty()) {
+                const std::size_t entries = std::size_t(soon.guides) * blend::padded_points(soon.points);
                 const std::uint8_t* segments = binding.segments.data() + soon.segments_first;
-                prefetch_lines(segments, segments + std::size_t(soon.guides) * blend::padded_points(soon.points));
+                prefetch_lines(segments, segments + entries);
+                const float* fractions = binding.fractions.data() + soon.segments_first;
+                prefetch_lines(fractions, fractions + entries);
               }
               prefetch_lines(binding.offset.data() + soon.first, binding.offset.data() + soon.first + soon.points);
             }

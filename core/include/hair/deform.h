@@ -62,6 +62,9 @@ struct Binding {
   /// than 257 points (or the table would pass 2^31 bytes); the segments are then looked up every
   /// frame.
   LargeVector<std::uint8_t> segments;
+  /// Beside each entry of `segments`, the point's fraction along that segment (clamped to
+  /// [0, 1]; rest quantities too), as the kernel computes it.
+  LargeVector<float> fractions;
   /// Per curve: rest length L_c and blended guide length L_B = sum w_i L_i.
   std::vector<float> curve_length;
   std::vector<float> blended_length;
