@@ -28,6 +28,8 @@ enum Column { kColumnX, kColumnY, kColumnZ, kColumnU, kColumnInvDu, kColumnQx, k
 constexpr int kMotionColumns = 12;
 /// Floats per Guides::segment_records entry.
 constexpr int kSegmentRecordFloats = 16;
+/// Floats per Guides::motion_records entry.
+constexpr int kMotionRecordFloats = 24;
 /// Floats read past a guide's last point in a column window (Guides::columns).
 constexpr int kColumnPadding = 32;
 
@@ -42,6 +44,11 @@ struct Guides {
   const float* motion = nullptr;
   /// GuideMotion::tip_linear as floats (48 per guide), or null.
   const float* tip_linear = nullptr;
+  /// With segment_records and motion: per guide point i its motion segment as
+  /// kMotionRecordFloats floats, the packed motion m_i and the difference m_{i+1} - m_i (0 at
+  /// a guide's last point) in the order m[0..7], d[0..7], m[8..11], d[8..11], so that every
+  /// load of a record lies within a 64-byte line.
+  const float* motion_records = nullptr;
   /// Guide g's points are [offsets[g], offsets[g + 1]).
   const int* offsets = nullptr;
   /// Rest parameter u per guide point.

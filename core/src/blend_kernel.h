@@ -370,6 +370,11 @@ using IntOf = decltype(splat_int(0, F{}));
 template <typename F>
 using MaskOf = decltype(less(F{}, F{}));
 
+/// Whether the lane type reads the segment records (Guides::segment_records) with the
+/// fractions (Curve::fractions) through lerp_segment_records.
+template <typename F>
+constexpr bool kLerpsRecords = lanes_of<F> == 8;
+
 /// Floats per point of GuideMotion::packed (three 4-wide vectors).
 constexpr int kMotionFloats = 12;
 
@@ -399,7 +404,25 @@ inline void motion_carry(float* acc, const float* t, float dx, float dy, float d
   }
 }
 
+/// motion_lerp from a motion record (Guides::motion_records: the start and the difference
+/// already taken, by the same subtraction); for the lane types that read the records.
+template <typename F>
+void motion_lerp_record(float*, const float*, float, float, bool, F) {
+  static_assert(!kLerpsRecords<F>, "a lane type that reads the records needs its own motion_lerp_record");
+}
+
 #if defined(__AVX2__)
+inline void motion_lerp_record(float* acc, const float* record, float f, float w, bool first, F8) {
+  const __m256 f8 = _mm256_set1_ps(f), w8 = _mm256_set1_ps(w);
+  const __m128 f4 = _mm_set1_ps(f), w4 = _mm_set1_ps(w);
+  const __m256 m0 = _mm256_fmadd_ps(f8, _mm256_load_ps(record + 8), _mm256_load_ps(record));
+  const __m128 m1 = _mm_fmadd_ps(f4, _mm_load_ps(record + 20), _mm_load_ps(record + 16));
+  const __m256 s0 = first ? _mm256_setzero_ps() : _mm256_loadu_ps(acc);
+  const __m128 s1 = first ? _mm_setzero_ps() : _mm_loadu_ps(acc + 8);
+  _mm256_storeu_ps(acc, _mm256_fmadd_ps(w8, m0, s0));
+  _mm_storeu_ps(acc + 8, _mm_fmadd_ps(w4, m1, s1));
+}
+
 inline void motion_lerp(float* acc, const float* a, float f, float w, bool first, F8) {
   const __m256 f8 = _mm256_set1_ps(f), w8 = _mm256_set1_ps(w);
   const __m128 f4 = _mm_set1_ps(f), w4 = _mm_set1_ps(w);
@@ -556,11 +579,6 @@ template <bool kRotation, typename F>
 [[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int /*gid*/, int start, int /*last*/, IntOf<F> a, SegmentEnds<F>& e, F) {
   gather_segment_ends<kRotation>(g, start, a, e);
 }
-
-/// Whether the lane type reads the segment records (Guides::segment_records) with the
-/// fractions (Curve::fractions) through lerp_segment_records.
-template <typename F>
-constexpr bool kLerpsRecords = lanes_of<F> == 8;
 
 template <bool kRotation, typename F>
 void lerp_segment_records(const float*, const unsigned char*, const float*, F (&)[3], F (&)[4], F&) {
@@ -734,8 +752,8 @@ void blend_motion_rows(const hair::blend::Guides&, int, int, int, const SegmentE
 /// Block by block: all of a block's guides are summed in registers, then the block is moved,
 /// so only what outlives the call (the blended positions, the motion) goes to the workspace.
 ///
-/// kLerp: the segments, fractions and segment records are all given and the lane type reads the
-/// records (kLerpsRecords); a separate copy, so that neither path's registers crowd the other's.
+/// kLerp: the segments, fractions and segment records (and with kMotion the motion records) are
+/// all given and the lane type reads the records (kLerpsRecords); a separate copy, so that neither path's registers crowd the other's.
 template <typename F, bool kRotation, bool kMotion, bool kLerp>
 void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work) {
   using I = IntOf<F>;
@@ -867,7 +885,7 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         if constexpr (kMotion && !kMotionRows<F>) {
           // Motion records are 12 floats.
           if constexpr (kLerp) {
-            for (int l = 0; l < L; ++l) index[l] = kMotionFloats * segment_row[l];
+            for (int l = 0; l < L; ++l) index[l] = hair::blend::kMotionRecordFloats * segment_row[l];
           } else {
             const I a4 = (a + a) + (a + a);
             store_int(index, (a4 + a4) + a4);
@@ -937,17 +955,25 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
       if constexpr (kMotion && kMotionRows<F>) {
         blend_motion_rows(g, gid, start, last, e, a, f, tip_lanes, tip_dx, tip_dy, tip_dz, w, motion_acc);
       } else if constexpr (kMotion) {
-        const float* motion = g.motion + kMotionFloats * start;
         float* acc = motion_sums + kMotionFloats * j;
+        // Lane l's motion between its segment's ends: from the motion records with kLerp.
+        const auto lerp = [&](int l) {
+          if constexpr (kLerp) {
+            motion_lerp_record(acc + kMotionFloats * l, g.motion_records + hair::blend::kMotionRecordFloats * start + index[l],
+                               lane_f[l], w, first, F{});
+          } else {
+            motion_lerp(acc + kMotionFloats * l, g.motion + kMotionFloats * start + index[l], lane_f[l], w, first, F{});
+          }
+        };
         if (tip_lanes == 0) {
-          for (int l = 0; l < L; ++l) motion_lerp(acc + kMotionFloats * l, motion + index[l], lane_f[l], w, first, F{});
+          for (int l = 0; l < L; ++l) lerp(l);
         } else {
           const float* tl = g.tip_linear + 48 * gid;
           for (int l = 0; l < L; ++l) {
             if ((tip_lanes >> l & 1) != 0) {
               motion_carry(acc + kMotionFloats * l, tl, lane_dx[l], lane_dy[l], lane_dz[l], w, first, F{});
             } else {
-              motion_lerp(acc + kMotionFloats * l, motion + index[l], lane_f[l], w, first, F{});
+              lerp(l);
             }
           }
         }
@@ -1264,7 +1290,8 @@ void blend_displace_copy(const hair::blend::Guides& g, const hair::blend::Curve&
 template <typename F>
 void blend_displace_variant(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work, bool rotation, bool motion) {
   if constexpr (kLerpsRecords<F>) {
-    if (c.segments != nullptr && c.fractions != nullptr && g.segment_records != nullptr) {
+    if (c.segments != nullptr && c.fractions != nullptr && g.segment_records != nullptr &&
+        (!motion || g.motion_records != nullptr)) {
       blend_displace_copy<F, true>(g, c, work, rotation, motion);
       return;
     }

@@ -271,8 +271,9 @@ struct KernelGuideBuffers {
   /// (every row on a cache line).
   LineVector<float> columns;
   std::vector<int> column_offsets;
-  /// blend::Guides::segment_records, filled only for a kernel that reads them.
+  /// blend::Guides::segment_records and motion_records, filled only for a kernel that reads them.
   LineVector<float> segment_records;
+  LineVector<float> motion_records;
 };
 
 /// The guide points as blend::Guides::segment_records: each value by the same float operations
@@ -302,6 +303,32 @@ void fill_segment_records(const GuideRest& guides, const GuideState& state, Kern
         for (int k = 0; k < 4; ++k) {
           r[4 + k] = qa[k];
           r[12 + k] = qb[k] - qa[k];
+        }
+      }
+    }
+  });
+}
+
+/// The guides' motion as blend::Guides::motion_records (the differences by the same float
+/// subtraction the kernel makes without them).
+void fill_motion_records(const GuideRest& guides, const GuideMotion& motion, KernelGuideBuffers& r_buffers) {
+  constexpr int kFloats = blend::kMotionRecordFloats;
+  const int points_num = static_cast<int>(motion.packed.size());
+  r_buffers.motion_records.resize(kFloats * std::size_t(points_num));
+  float* records = r_buffers.motion_records.data();
+  parallel_for(guides.guides_num(), 16, [&](int begin, int end) {
+    for (int g = begin; g < end; ++g) {
+      const IndexRange pts = guides.points(g);
+      for (int j = 0; j < pts.size; ++j) {
+        const int i = pts.start + j;
+        const float* m = reinterpret_cast<const float*>(&motion.packed[i]);
+        const float* next = reinterpret_cast<const float*>(&motion.packed[j + 1 < pts.size ? i + 1 : i]);
+        float* r = records + kFloats * std::size_t(i);
+        for (int k = 0; k < 12; ++k) {
+          const float d = next != m ? next[k] - m[k] : 0.0f;
+          // m[0..7], d[0..7], m[8..11], d[8..11]
+          r[k < 8 ? k : k + 8] = m[k];
+          r[k < 8 ? k + 8 : k + 12] = d;
         }
       }
     }
@@ -402,6 +429,10 @@ blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, co
   if (blend::kernel().reads_segment_records) {
     fill_segment_records(guides, state, r_buffers);
     g.segment_records = r_buffers.segment_records.data();
+    if (motion != nullptr) {
+      fill_motion_records(guides, *motion, r_buffers);
+      g.motion_records = r_buffers.motion_records.data();
+    }
   }
   if (blend::kernel().reads_columns) {
     fill_guide_columns(guides, state, motion, r_buffers);
@@ -474,7 +505,9 @@ void prefetch_guides(const Binding& binding, const Binding::Visit& v, const Guid
       prefetch_lines(k.points + 4 * begin, k.points + 4 * end);
       if (rotation) prefetch_lines(k.rotations + 4 * begin, k.rotations + 4 * end);
     }
-    if (k.motion != nullptr && !k.motion_columns) {
+    if (k.motion_records != nullptr) {
+      prefetch_lines(k.motion_records + blend::kMotionRecordFloats * begin, k.motion_records + blend::kMotionRecordFloats * end);
+    } else if (k.motion != nullptr && !k.motion_columns) {
       prefetch_lines(k.motion + 12 * begin, k.motion + 12 * end);
     }
     if (binding.segments.empty()) {
