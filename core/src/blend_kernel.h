@@ -595,10 +595,15 @@ template <bool kRotation>
 [[gnu::always_inline]] inline void lerp_segment_records(const float* records, const unsigned char* segment,
                                                         const float* fraction, F8 (&p)[3], F8 (&q)[4], F8& ends2) {
   constexpr int kFloats = hair::blend::kSegmentRecordFloats;
+  // The eight segment bytes in one load: the positions-only copy has more loads than
+  // arithmetic.
+  std::uint64_t bytes;
+  __builtin_memcpy(&bytes, segment, sizeof bytes);
+  const auto record_of = [&](int l) { return records + kFloats * static_cast<int>(bytes >> (8 * l) & 0xFF); };
   if constexpr (kRotation) {
     __m256 r[8];
     for (int l = 0; l < 8; ++l) {
-      const float* record = records + kFloats * segment[l];
+      const float* record = record_of(l);
       r[l] = _mm256_fmadd_ps(_mm256_broadcast_ss(fraction + l), _mm256_load_ps(record + 8), _mm256_load_ps(record));
     }
     transpose8(r);
@@ -606,15 +611,18 @@ template <bool kRotation>
     ends2 = {r[3]};
     for (int k = 0; k < 4; ++k) q[k] = {r[4 + k]};
   } else {
-    // Positions only: the records' first quarters, lanes l and l + 4 in the halves of a
-    // register, and a 4 x 4 transpose within the halves.
-    __m128 r[8];
-    for (int l = 0; l < 8; ++l) {
-      const float* record = records + kFloats * segment[l];
-      r[l] = _mm_fmadd_ps(_mm_broadcast_ss(fraction + l), _mm_load_ps(record + 8), _mm_load_ps(record));
-    }
+    // Positions only: the records' first and third quarters, lanes l and l + 4 in the halves of
+    // one register (its fraction picked from the row in the register, not loaded again), then
+    // a 4 x 4 transpose within the halves.
+    const __m256 row = _mm256_loadu_ps(fraction);
     __m256 t[4];
-    for (int l = 0; l < 4; ++l) t[l] = _mm256_insertf128_ps(_mm256_castps128_ps256(r[l]), r[l + 4], 1);
+    const auto pair = [&](int l, int offset) {
+      return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(record_of(l) + offset)), _mm_load_ps(record_of(l + 4) + offset), 1);
+    };
+    t[0] = _mm256_fmadd_ps(_mm256_permute_ps(row, 0x00), pair(0, 8), pair(0, 0));
+    t[1] = _mm256_fmadd_ps(_mm256_permute_ps(row, 0x55), pair(1, 8), pair(1, 0));
+    t[2] = _mm256_fmadd_ps(_mm256_permute_ps(row, 0xAA), pair(2, 8), pair(2, 0));
+    t[3] = _mm256_fmadd_ps(_mm256_permute_ps(row, 0xFF), pair(3, 8), pair(3, 0));
     const __m256 lo01 = _mm256_unpacklo_ps(t[0], t[1]);
     const __m256 hi01 = _mm256_unpackhi_ps(t[0], t[1]);
     const __m256 lo23 = _mm256_unpacklo_ps(t[2], t[3]);
