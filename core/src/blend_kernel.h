@@ -761,7 +761,8 @@ void blend_motion_rows(const hair::blend::Guides&, int, int, int, const SegmentE
 /// so only what outlives the call (the blended positions, the motion) goes to the workspace.
 ///
 /// kLerp: the segments, fractions and segment records (and with kMotion the motion records) are
-/// all given and the lane type reads the records (kLerpsRecords); a separate copy, so that neither path's registers crowd the other's.
+/// all given and the lane type reads the records (kLerpsRecords). A copy of its own, so that
+/// neither path's registers crowd the other's.
 template <typename F, bool kRotation, bool kMotion, bool kLerp>
 void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work) {
   using I = IntOf<F>;
@@ -891,7 +892,7 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
           qs = lane_bits(!small) == 0 ? series : select(small, series, one / sqrt_lanes(one - x));
         }
         if constexpr (kMotion && !kMotionRows<F>) {
-          // Motion records are 12 floats.
+          // Each lane's motion: kMotionRecordFloats per motion record, 12 floats per packed point.
           if constexpr (kLerp) {
             for (int l = 0; l < L; ++l) index[l] = hair::blend::kMotionRecordFloats * segment_row[l];
           } else {

@@ -276,13 +276,19 @@ struct KernelGuideBuffers {
   LineVector<float> motion_records;
 };
 
-/// The guide points as blend::Guides::segment_records: each value by the same float operations
-/// the kernel makes on the points and rotations without them, so the same bits either way.
-void fill_segment_records(const GuideRest& guides, const GuideState& state, KernelGuideBuffers& r_buffers) {
+/// The guide points as blend::Guides::segment_records and, with motion, the guides' motion as
+/// motion_records, in one pass over the guide points: each value by the same float operations
+/// the kernel makes on the points, rotations and packed motion without them, so the same bits
+/// either way.
+void fill_records(const GuideRest& guides, const GuideState& state, const GuideMotion* motion,
+                  KernelGuideBuffers& r_buffers) {
   constexpr int kFloats = blend::kSegmentRecordFloats;
-  const int points_num = static_cast<int>(state.points4.size());
-  r_buffers.segment_records.resize(kFloats * std::size_t(points_num));
+  constexpr int kMotionFloats = blend::kMotionRecordFloats;
+  const std::size_t points_num = state.points4.size();
+  r_buffers.segment_records.resize(kFloats * points_num);
+  r_buffers.motion_records.resize(motion != nullptr ? kMotionFloats * points_num : 0);
   float* records = r_buffers.segment_records.data();
+  float* motion_records = r_buffers.motion_records.data();
   parallel_for(guides.guides_num(), 16, [&](int begin, int end) {
     for (int g = begin; g < end; ++g) {
       const IndexRange pts = guides.points(g);
@@ -304,31 +310,14 @@ void fill_segment_records(const GuideRest& guides, const GuideState& state, Kern
           r[4 + k] = qa[k];
           r[12 + k] = qb[k] - qa[k];
         }
-      }
-    }
-  });
-}
-
-/// The guides' motion as blend::Guides::motion_records (the differences by the same float
-/// subtraction the kernel makes without them).
-void fill_motion_records(const GuideRest& guides, const GuideMotion& motion, KernelGuideBuffers& r_buffers) {
-  constexpr int kFloats = blend::kMotionRecordFloats;
-  const int points_num = static_cast<int>(motion.packed.size());
-  r_buffers.motion_records.resize(kFloats * std::size_t(points_num));
-  float* records = r_buffers.motion_records.data();
-  parallel_for(guides.guides_num(), 16, [&](int begin, int end) {
-    for (int g = begin; g < end; ++g) {
-      const IndexRange pts = guides.points(g);
-      for (int j = 0; j < pts.size; ++j) {
-        const int i = pts.start + j;
-        const float* m = reinterpret_cast<const float*>(&motion.packed[i]);
-        const float* next = reinterpret_cast<const float*>(&motion.packed[j + 1 < pts.size ? i + 1 : i]);
-        float* r = records + kFloats * std::size_t(i);
+        if (motion == nullptr) continue;
+        const float* m = reinterpret_cast<const float*>(&motion->packed[i]);
+        const float* m_next = reinterpret_cast<const float*>(&motion->packed[next]);
+        float* mr = motion_records + kMotionFloats * std::size_t(i);
         for (int k = 0; k < 12; ++k) {
-          const float d = next != m ? next[k] - m[k] : 0.0f;
           // m[0..7], d[0..7], m[8..11], d[8..11]
-          r[k < 8 ? k : k + 8] = m[k];
-          r[k < 8 ? k + 8 : k + 12] = d;
+          mr[k < 8 ? k : k + 8] = m[k];
+          mr[k < 8 ? k + 8 : k + 12] = next != i ? m_next[k] - m[k] : 0.0f;
         }
       }
     }
@@ -427,12 +416,9 @@ blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, co
   static_assert(sizeof(Eigen::Vector2f) == 2 * sizeof(float));
   g.sigma_table = reinterpret_cast<const float*>(state.sigma_table.data());
   if (blend::kernel().reads_segment_records) {
-    fill_segment_records(guides, state, r_buffers);
+    fill_records(guides, state, motion, r_buffers);
     g.segment_records = r_buffers.segment_records.data();
-    if (motion != nullptr) {
-      fill_motion_records(guides, *motion, r_buffers);
-      g.motion_records = r_buffers.motion_records.data();
-    }
+    if (motion != nullptr) g.motion_records = r_buffers.motion_records.data();
   }
   if (blend::kernel().reads_columns) {
     fill_guide_columns(guides, state, motion, r_buffers);
