@@ -8,10 +8,11 @@
 /// reciprocals, and the files are compiled with -ffp-contract=off.
 ///
 /// Layout: block by block per curve. A block of lanes (consecutive points) takes, guide by
-/// guide, its segment (kept in the binding, or looked up in a per-guide table, one step), reads
-/// the segment's ends (position and rest u, rotation: 16-byte records; with eight lanes a 64-byte
-/// segment record per lane, with sixteen a window of the guide's line-aligned rows) and adds them to sums held in registers; then the
-/// block is displaced. Only the blended positions and the motion sums, which the transport
+/// guide, its segment and fraction (kept in the binding, or looked up in a per-guide table, one
+/// step), reads the segment's ends (position and rest u, rotation: 16-byte records; with sixteen
+/// lanes a window of the guide's line-aligned rows) or, with eight lanes, each lane's segment
+/// record already interpolated at its fraction, and adds them to sums held in registers; then
+/// the block is displaced. Only the blended positions and the motion sums, which the transport
 /// reads later, go to a small structure-of-arrays workspace. The accumulation order over guides
 /// is the capture's order for every point.
 ///
