@@ -22,5 +22,5 @@ target_include_directories(hair_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_compile_definitions(hair_io PRIVATE HAIR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hair_io
   PUBLIC hair::core
-  PRIVATE hair_warnings PkgConfig::BLOSC OpenEXR::OpenEXR nlohmann_json::nlohmann_json
+  PRIVATE hair_warnings TBB::tbb PkgConfig::BLOSC OpenEXR::OpenEXR nlohmann_json::nlohmann_json
           VTK::CommonCore VTK::CommonDataModel VTK::IOXML)

@@ -5,10 +5,12 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <mutex>
 #include <random>
 #include <unistd.h>
 
 #include "hair/io/error.h"
+#include "write_buffers.h"
 
 namespace hair::io {
 namespace fs = std::filesystem;
@@ -28,6 +30,45 @@ std::vector<std::uint8_t> read_file_bytes(const fs::path& path) {
     throw IoError(path, "read failed");
   }
   return bytes;
+}
+
+namespace {
+
+/// The buffers given back by PooledBytes, largest capacity last.
+struct BufferPool {
+  /// Enough for the buffers of one write (payload, packed file, compressed blocks) and a
+  /// second writer at the same time; more are freed when given back.
+  static constexpr std::size_t kKept = 6;
+  std::mutex mutex;
+  std::vector<std::vector<std::uint8_t>> buffers;
+};
+
+BufferPool& buffer_pool() {
+  static BufferPool pool;
+  return pool;
+}
+
+}  // namespace
+
+PooledBytes::PooledBytes() {
+  BufferPool& pool = buffer_pool();
+  const std::lock_guard<std::mutex> lock(pool.mutex);
+  if (!pool.buffers.empty()) {
+    bytes_ = std::move(pool.buffers.back());
+    pool.buffers.pop_back();
+  }
+}
+
+PooledBytes::~PooledBytes() {
+  if (bytes_.capacity() == 0) return;
+  BufferPool& pool = buffer_pool();
+  const std::lock_guard<std::mutex> lock(pool.mutex);
+  auto& kept = pool.buffers;
+  const auto at = std::lower_bound(kept.begin(), kept.end(), bytes_.capacity(),
+                                   [](const std::vector<std::uint8_t>& b, std::size_t c) { return b.capacity() < c; });
+  kept.insert(at, std::move(bytes_));
+  // The smallest go first when there are too many.
+  if (kept.size() > BufferPool::kKept) kept.erase(kept.begin());
 }
 
 namespace {

@@ -10,6 +10,7 @@
 #include "hair/io/houdini.h"
 #include "hjson.h"
 #include "scf.h"
+#include "write_buffers.h"
 
 namespace hair::io {
 namespace {
@@ -102,12 +103,15 @@ void Writer::values_block(std::span<const T> values, std::int64_t n, int k,
     constant[p] = same ? 1 : 0;
     any_constant = any_constant || same;
   }
+  // Only pages of equal tuples are shortened; otherwise the values are the page data as they are.
   std::vector<T> raw;
-  raw.reserve(values.size());
-  for (std::int64_t p = 0; p < pages; ++p) {
-    const std::int64_t e0 = p * kPageSize;
-    const std::int64_t m = constant[p] ? 1 : std::min(kPageSize, n - e0);
-    raw.insert(raw.end(), values.begin() + e0 * k, values.begin() + (e0 + m) * k);
+  if (any_constant) {
+    raw.reserve(values.size());
+    for (std::int64_t p = 0; p < pages; ++p) {
+      const std::int64_t e0 = p * kPageSize;
+      const std::int64_t m = constant[p] ? 1 : std::min(kPageSize, n - e0);
+      raw.insert(raw.end(), values.begin() + e0 * k, values.begin() + (e0 + m) * k);
+    }
   }
   pair_key("pagesize");
   out_.integer(kPageSize);
@@ -118,7 +122,7 @@ void Writer::values_block(std::span<const T> values, std::int64_t n, int k,
     out_.end_array();
   }
   pair_key("rawpagedata");
-  out_.uniform(std::span<const T>(raw));
+  out_.uniform(any_constant ? std::span<const T>(raw) : values.first(static_cast<std::size_t>(n * k)));
   out_.end_array();
 }
 
@@ -369,6 +373,17 @@ void Writer::write(const Geometry& g) {
 
 }  // namespace
 
+namespace {
+
+/// The binary encoding of `geometry` into `r_bytes` (emptied first).
+void encode_binary(const Geometry& geometry, std::vector<std::uint8_t>& r_bytes) {
+  r_bytes.clear();
+  hjson::BinaryEmitter emitter(r_bytes);
+  Writer(emitter, true).write(geometry);
+}
+
+}  // namespace
+
 std::vector<std::uint8_t> encode_houdini(const Geometry& geometry, HoudiniEncoding encoding,
                                          const std::filesystem::path& path) {
   validate_geometry(geometry, path);
@@ -383,15 +398,28 @@ std::vector<std::uint8_t> encode_houdini(const Geometry& geometry, HoudiniEncodi
     return {text.begin(), text.end()};
   }
   std::vector<std::uint8_t> bytes;
-  hjson::BinaryEmitter emitter(bytes);
-  Writer(emitter, true).write(geometry);
+  encode_binary(geometry, bytes);
   if (encoding == HoudiniEncoding::BinaryCompressed) return scf::compress(bytes);
   return bytes;
 }
 
 void write_houdini(const std::filesystem::path& path, const Geometry& geometry,
                    HoudiniEncoding encoding) {
-  write_file_atomic(path, encode_houdini(geometry, encoding, path));
+  if (encoding == HoudiniEncoding::Ascii) {
+    write_file_atomic(path, encode_houdini(geometry, encoding, path));
+    return;
+  }
+  // The same bytes as encode_houdini, in buffers kept from earlier writes.
+  validate_geometry(geometry, path);
+  PooledBytes payload;
+  encode_binary(geometry, payload.emptied());
+  if (encoding == HoudiniEncoding::Binary) {
+    write_file_atomic(path, payload.bytes());
+    return;
+  }
+  PooledBytes packed;
+  scf::compress(payload.bytes(), packed.emptied());
+  write_file_atomic(path, packed.bytes());
 }
 
 }  // namespace hair::io

@@ -1,7 +1,11 @@
 #include "scf.h"
+#include "write_buffers.h"
 
 #include <blosc.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 
@@ -96,29 +100,49 @@ std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes) {
   return out;
 }
 
+void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& r_out) {
+  // Every block is compressed on its own (as Houdini reads them), so the blocks go in parallel
+  // into slots of one scratch buffer and are then laid out one after another: the same bytes
+  // as one block after another on one thread.
+  const std::size_t blocks = std::max<std::size_t>(1, (payload.size() + kBlockSize - 1) / kBlockSize);
+  constexpr std::size_t kSlot = kBlockSize + BLOSC_MAX_OVERHEAD;
+  PooledBytes scratch;
+  std::uint8_t* const slots = scratch.at_least(blocks * kSlot);
+  std::vector<int> sizes(blocks, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b < r.end(); ++b) {
+      const std::size_t begin = b * kBlockSize;
+      const std::size_t n = std::min(kBlockSize, payload.size() - begin);
+      sizes[b] = blosc_compress_ctx(9, BLOSC_SHUFFLE, 4, n, payload.data() + begin, slots + b * kSlot, kSlot,
+                                    "lz4", 0, 1);
+    }
+  });
+  if (std::any_of(sizes.begin(), sizes.end(), [](int c) { return c <= 0; })) {
+    throw std::runtime_error("blosc compression failed");
+  }
+  std::size_t packed = 0;
+  for (const int c : sizes) packed += static_cast<std::size_t>(c);
+  r_out.clear();
+  r_out.reserve(12 + packed + 8 * (blocks + 2) + 4);
+  for (const char c : kHeader) r_out.push_back(static_cast<std::uint8_t>(c));
+  append_be64(r_out, 0);  // no metadata
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const std::uint8_t* slot = slots + b * kSlot;
+    r_out.insert(r_out.end(), slot, slot + sizes[b]);
+  }
+  // The index: the compressed sizes of every block but the last, the block size, the last
+  // block's size, the index's own length.
+  const std::size_t index_begin = r_out.size();
+  for (std::size_t b = 0; b + 1 < blocks; ++b) append_be64(r_out, static_cast<std::uint64_t>(sizes[b]));
+  append_be64(r_out, kBlockSize);
+  append_be64(r_out, payload.size() - (blocks - 1) * kBlockSize);
+  append_be64(r_out, r_out.size() - index_begin);
+  for (const char c : kFooter) r_out.push_back(static_cast<std::uint8_t>(c));
+}
+
 std::vector<std::uint8_t> compress(std::span<const std::uint8_t> payload) {
-  std::vector<std::uint8_t> out(kHeader, kHeader + 4);
-  append_be64(out, 0);  // no metadata
-  std::vector<std::uint64_t> compressed_sizes;  // of every block but the last
-  std::size_t last_size = 0;
-  std::vector<std::uint8_t> buffer(kBlockSize + BLOSC_MAX_OVERHEAD);
-  std::size_t begin = 0;
-  do {
-    const std::size_t n = std::min(kBlockSize, payload.size() - begin);
-    const int c = blosc_compress_ctx(9, BLOSC_SHUFFLE, 4, n, payload.data() + begin, buffer.data(),
-                                     buffer.size(), "lz4", 0, 1);
-    if (c <= 0) throw std::runtime_error("blosc compression failed");
-    out.insert(out.end(), buffer.begin(), buffer.begin() + c);
-    last_size = n;
-    begin += n;
-    if (begin < payload.size()) compressed_sizes.push_back(static_cast<std::uint64_t>(c));
-  } while (begin < payload.size());
-  const std::size_t index_begin = out.size();
-  for (const std::uint64_t c : compressed_sizes) append_be64(out, c);
-  append_be64(out, kBlockSize);
-  append_be64(out, last_size);
-  append_be64(out, out.size() - index_begin);
-  out.insert(out.end(), kFooter, kFooter + 4);
+  std::vector<std::uint8_t> out;
+  compress(payload, out);
   return out;
 }
 

@@ -177,6 +177,9 @@ void write_vtp(const std::filesystem::path& path, const Geometry& g, double time
     writer->SetFileName(tmp.c_str());
     writer->SetInputData(poly);
     writer->SetDataModeToAppended();
+    // Raw appended bytes, not base64 (VTK's default): a quarter smaller, and base64 went
+    // through the stream three bytes at a time (most of a frame's .vtp writing time).
+    writer->EncodeAppendedDataOff();
     writer->SetCompressorTypeToLZ4();  // several times faster than zlib; VTK and ParaView read it
     writer->SetHeaderTypeToUInt64();
     if (writer->Write() != 1) throw IoError(path, "VTK could not write the file");

@@ -1,8 +1,12 @@
 #include "hair/io/houdini.h"
 
+#include <blosc.h>
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
+#include <cstring>
 #include <fstream>
+#include <random>
 
 #include "hair/io/file_util.h"
 #include "hair/io/formats.h"
@@ -244,6 +248,95 @@ TEST(Houdini, ScContainerSplitsIntoMegabyteBlocks) {
   std::uint64_t index_len = 0;
   for (int i = 0; i < 8; ++i) index_len = (index_len << 8) | packed[packed.size() - 12 + i];
   EXPECT_EQ(index_len, 4u * 8u);
+}
+
+namespace {
+
+void append_be64(std::vector<std::uint8_t>& out, std::uint64_t v) {
+  for (int i = 7; i >= 0; --i) out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+}
+
+/// The .sc container as Houdini lays it out, one block after another: the reference the
+/// parallel compressor must match byte for byte.
+std::vector<std::uint8_t> serial_scf(std::span<const std::uint8_t> payload) {
+  constexpr std::size_t kBlock = 1 << 20;
+  std::vector<std::uint8_t> out = {'s', 'c', 'f', '1'};
+  append_be64(out, 0);
+  std::vector<std::uint64_t> sizes;
+  std::vector<std::uint8_t> buffer(kBlock + BLOSC_MAX_OVERHEAD);
+  std::size_t begin = 0, last = 0;
+  do {
+    const std::size_t n = std::min(kBlock, payload.size() - begin);
+    const int c = blosc_compress_ctx(9, BLOSC_SHUFFLE, 4, n, payload.data() + begin, buffer.data(), buffer.size(), "lz4", 0, 1);
+    EXPECT_GT(c, 0);
+    out.insert(out.end(), buffer.begin(), buffer.begin() + c);
+    last = n;
+    begin += n;
+    if (begin < payload.size()) sizes.push_back(static_cast<std::uint64_t>(c));
+  } while (begin < payload.size());
+  const std::size_t index_begin = out.size();
+  for (const std::uint64_t c : sizes) append_be64(out, c);
+  append_be64(out, kBlock);
+  append_be64(out, last);
+  append_be64(out, out.size() - index_begin);
+  for (const char c : {'1', 'f', 'c', 's'}) out.push_back(static_cast<std::uint8_t>(c));
+  return out;
+}
+
+/// A payload of `bytes` with float runs (which compress) and noise (which does not).
+std::vector<std::uint8_t> mixed_payload(std::size_t bytes, unsigned seed) {
+  std::vector<std::uint8_t> payload(bytes);
+  std::mt19937 rng(seed);
+  for (std::size_t i = 0; i < bytes; i += 4) {
+    const float f = (i / 4096) % 3 == 0 ? static_cast<float>(rng()) : 0.001f * static_cast<float>(i % 977);
+    std::memcpy(payload.data() + i, &f, std::min<std::size_t>(4, bytes - i));
+  }
+  return payload;
+}
+
+}  // namespace
+
+TEST(Houdini, ScBlocksCompressInParallelToTheSerialLayout) {
+  // Blocks compressed on every thread, on one thread, and one after another with blosc
+  // directly: the same bytes. Sizes: empty, under one block, exactly two, a ragged tail.
+  for (const std::size_t bytes : {std::size_t{0}, std::size_t{1000}, std::size_t{2} << 20, (std::size_t{5} << 20) + 12345}) {
+    SCOPED_TRACE(bytes);
+    const std::vector<std::uint8_t> payload = mixed_payload(bytes, 7);
+    const std::vector<std::uint8_t> parallel = scf::compress(payload);
+    std::vector<std::uint8_t> one_thread;
+    {
+      const tbb::global_control serial(tbb::global_control::max_allowed_parallelism, 1);
+      one_thread = scf::compress(payload);
+    }
+    EXPECT_EQ(parallel, one_thread);
+    EXPECT_EQ(parallel, serial_scf(payload));
+    EXPECT_EQ(scf::decompress(parallel), payload);
+  }
+  // An output buffer that held a longer result is emptied first.
+  std::vector<std::uint8_t> reused(3 << 20, 0xAB);
+  const std::vector<std::uint8_t> small = mixed_payload(70000, 3);
+  scf::compress(small, reused);
+  EXPECT_EQ(reused, serial_scf(small));
+}
+
+TEST(Houdini, WritesTheEncodedBytesWhenBuffersAreReused) {
+  // Written files equal encode_houdini's bytes, for a large geometry, then a small one (into
+  // the buffers the large one left behind), then the large one again.
+  test::TempDir dir;
+  std::vector<int> counts(20000, 30);
+  CurveSet big(counts);
+  std::mt19937 rng(11);
+  for (Vec3f& p : big.positions_for_write()) p = Vec3f(float(rng() % 1000), float(rng() % 1000), float(rng() % 1000)) * 1e-3f;
+  const Geometry large = from_curves(big);
+  const Geometry small = read_text(kHairGeo);
+  int i = 0;
+  for (const HoudiniEncoding enc : {HoudiniEncoding::BinaryCompressed, HoudiniEncoding::Binary}) {
+    for (const Geometry* g : {&large, &small, &large}) {
+      const fs::path path = dir / ("out" + std::to_string(i++) + (enc == HoudiniEncoding::Binary ? ".bgeo" : ".bgeo.sc"));
+      write_houdini(path, *g, enc);
+      EXPECT_EQ(read_file_bytes(path), encode_houdini(*g, enc)) << path;
+    }
+  }
 }
 
 TEST(Houdini, WriteIsAtomic) {
