@@ -31,7 +31,8 @@ add_executable(io_tests
   io/usd_test.cc
 )
 target_include_directories(io_tests PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
-target_link_libraries(io_tests PRIVATE hair::io hair_test_support GTest::gtest_main TBB::tbb PkgConfig::BLOSC)
+target_link_libraries(io_tests PRIVATE hair::io hair_test_support GTest::gtest_main TBB::tbb PkgConfig::BLOSC
+                      VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "io")
 
 add_executable(corrupt_tests io/corrupt_test.cc)

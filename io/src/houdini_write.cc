@@ -418,7 +418,7 @@ void write_houdini(const std::filesystem::path& path, const Geometry& geometry,
     return;
   }
   PooledBytes packed;
-  scf::compress(payload.bytes(), packed.emptied());
+  scf::compress(payload.bytes(), packed.bytes());
   write_file_atomic(path, packed.bytes());
 }
 

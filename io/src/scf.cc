@@ -1,5 +1,4 @@
 #include "scf.h"
-#include "write_buffers.h"
 
 #include <blosc.h>
 #include <tbb/blocked_range.h>
@@ -102,34 +101,38 @@ std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes) {
 
 void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& r_out) {
   // Every block is compressed on its own (as Houdini reads them), so the blocks go in parallel
-  // into slots of one scratch buffer and are then laid out one after another: the same bytes
-  // as one block after another on one thread.
-  const std::size_t blocks = std::max<std::size_t>(1, (payload.size() + kBlockSize - 1) / kBlockSize);
+  // into slots of `r_out` as large as a block can grow, and are then moved down one after
+  // another: the same bytes as one block after another on one thread.
+  constexpr std::size_t kStart = 12;  // header and metadata length
   constexpr std::size_t kSlot = kBlockSize + BLOSC_MAX_OVERHEAD;
-  PooledBytes scratch;
-  std::uint8_t* const slots = scratch.at_least(blocks * kSlot);
+  const std::size_t blocks = std::max<std::size_t>(1, (payload.size() + kBlockSize - 1) / kBlockSize);
+  const std::size_t index_size = 8 * (blocks + 2) + 4;
+  // (Grown by resize only past what the buffer already holds, so that a reused buffer is not
+  // zeroed again.)
+  const std::size_t need = kStart + blocks * kSlot + index_size;
+  if (r_out.size() < need) r_out.resize(need);
+  std::uint8_t* const data = r_out.data();
   std::vector<int> sizes(blocks, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t b = r.begin(); b < r.end(); ++b) {
       const std::size_t begin = b * kBlockSize;
       const std::size_t n = std::min(kBlockSize, payload.size() - begin);
-      sizes[b] = blosc_compress_ctx(9, BLOSC_SHUFFLE, 4, n, payload.data() + begin, slots + b * kSlot, kSlot,
+      sizes[b] = blosc_compress_ctx(9, BLOSC_SHUFFLE, 4, n, payload.data() + begin, data + kStart + b * kSlot, kSlot,
                                     "lz4", 0, 1);
     }
   });
   if (std::any_of(sizes.begin(), sizes.end(), [](int c) { return c <= 0; })) {
     throw std::runtime_error("blosc compression failed");
   }
-  std::size_t packed = 0;
-  for (const int c : sizes) packed += static_cast<std::size_t>(c);
-  r_out.clear();
-  r_out.reserve(12 + packed + 8 * (blocks + 2) + 4);
-  for (const char c : kHeader) r_out.push_back(static_cast<std::uint8_t>(c));
-  append_be64(r_out, 0);  // no metadata
+  std::memcpy(data, kHeader, 4);
+  std::memset(data + 4, 0, 8);  // no metadata
+  // Each block moves down to where the previous one ends (never above its slot).
+  std::size_t at = kStart;
   for (std::size_t b = 0; b < blocks; ++b) {
-    const std::uint8_t* slot = slots + b * kSlot;
-    r_out.insert(r_out.end(), slot, slot + sizes[b]);
+    std::memmove(data + at, data + kStart + b * kSlot, static_cast<std::size_t>(sizes[b]));
+    at += static_cast<std::size_t>(sizes[b]);
   }
+  r_out.resize(at);
   // The index: the compressed sizes of every block but the last, the block size, the last
   // block's size, the index's own length.
   const std::size_t index_begin = r_out.size();

@@ -20,7 +20,7 @@ std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes);
 /// byte shuffle with type size 4, followed by the block index and footer. The blocks are
 /// compressed in parallel (TBB); the bytes do not depend on the thread count.
 std::vector<std::uint8_t> compress(std::span<const std::uint8_t> payload);
-/// The same into `r_out` (emptied first; its capacity is reused).
+/// The same into `r_out` (its contents replaced; its capacity is reused).
 void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& r_out);
 
 }  // namespace hair::io::scf

@@ -24,8 +24,16 @@
 namespace hair::io {
 namespace {
 
+/// Whether `order` lists 0, 1, 2, ... (elements written as they are stored).
+bool is_identity(std::span<const std::int64_t> order) {
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    if (order[i] != static_cast<std::int64_t>(i)) return false;
+  }
+  return true;
+}
+
 template <class VtkArray, class T>
-vtkSmartPointer<vtkAbstractArray> numeric_array(const Attribute& a, std::span<const std::int64_t> order) {
+vtkSmartPointer<vtkAbstractArray> numeric_array(const Attribute& a, std::span<const std::int64_t> order, bool identity) {
   auto array = vtkSmartPointer<VtkArray>::New();
   array->SetName(a.name().c_str());
   const auto values = a.values<T>();
@@ -33,8 +41,13 @@ vtkSmartPointer<vtkAbstractArray> numeric_array(const Attribute& a, std::span<co
     const int k = a.tuple_size();
     array->SetNumberOfComponents(k);
     array->SetNumberOfTuples(static_cast<vtkIdType>(order.size()));
-    for (std::size_t i = 0; i < order.size(); ++i) {
-      for (int c = 0; c < k; ++c) array->SetTypedComponent(vtkIdType(i), c, values[order[i] * k + c]);
+    auto* const out = array->GetPointer(0);
+    if (identity) {
+      std::copy(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(order.size()) * k, out);
+    } else {
+      for (std::size_t i = 0; i < order.size(); ++i) {
+        for (int c = 0; c < k; ++c) out[i * k + c] = values[order[i] * k + c];
+      }
     }
     return array;
   }
@@ -60,13 +73,14 @@ vtkSmartPointer<vtkAbstractArray> numeric_array(const Attribute& a, std::span<co
 /// Converts one attribute; returns the array(s) to add (two for array attributes).
 std::vector<vtkSmartPointer<vtkAbstractArray>> to_vtk(const Attribute& a,
                                                       std::span<const std::int64_t> order) {
+  const bool identity = is_identity(order);
   std::vector<vtkSmartPointer<vtkAbstractArray>> out;
   switch (a.type()) {
-    case AttrType::Float32: out.push_back(numeric_array<vtkFloatArray, float>(a, order)); break;
-    case AttrType::Float64: out.push_back(numeric_array<vtkDoubleArray, double>(a, order)); break;
-    case AttrType::Int32: out.push_back(numeric_array<vtkIntArray, std::int32_t>(a, order)); break;
+    case AttrType::Float32: out.push_back(numeric_array<vtkFloatArray, float>(a, order, identity)); break;
+    case AttrType::Float64: out.push_back(numeric_array<vtkDoubleArray, double>(a, order, identity)); break;
+    case AttrType::Int32: out.push_back(numeric_array<vtkIntArray, std::int32_t>(a, order, identity)); break;
     case AttrType::Int64:
-      out.push_back(numeric_array<vtkTypeInt64Array, std::int64_t>(a, order));
+      out.push_back(numeric_array<vtkTypeInt64Array, std::int64_t>(a, order, identity));
       break;
     case AttrType::String: {
       auto array = vtkSmartPointer<vtkStringArray>::New();
@@ -114,27 +128,46 @@ void write_vtp(const std::filesystem::path& path, const Geometry& g, double time
   validate_geometry(g, path);
   const std::vector<Vec3f> positions = positions_of(g, path);
   vtkNew<vtkPolyData> poly;
-  vtkNew<vtkPoints> points;
-  points->SetDataTypeToFloat();
-  points->SetNumberOfPoints(static_cast<vtkIdType>(positions.size()));
-  for (std::size_t i = 0; i < positions.size(); ++i) {
-    points->SetPoint(vtkIdType(i), positions[i].x(), positions[i].y(), positions[i].z());
+  vtkNew<vtkFloatArray> coordinates;
+  coordinates->SetNumberOfComponents(3);
+  coordinates->SetNumberOfTuples(static_cast<vtkIdType>(positions.size()));
+  float* xyz = coordinates->GetPointer(0);
+  for (const Vec3f& p : positions) {
+    *xyz++ = p.x();
+    *xyz++ = p.y();
+    *xyz++ = p.z();
   }
+  vtkNew<vtkPoints> points;
+  points->SetData(coordinates);
   poly->SetPoints(points);
-  // VTK orders cells as lines, then polygons: cell data follows that order.
+  // VTK orders cells as lines, then polygons: cell data follows that order. Each kind's
+  // offsets and connectivity are filled whole (64-bit, VTK 9's storage).
   vtkNew<vtkCellArray> lines;
   vtkNew<vtkCellArray> polys;
   std::vector<std::int64_t> cell_order;
   for (const bool closed : {false, true}) {
+    std::int64_t cells_num = 0, corners = 0;
     for (int prim = 0; prim < g.prims_num(); ++prim) {
       if ((g.prim_closed[prim] != 0) != closed) continue;
-      vtkCellArray* cells = closed ? polys.Get() : lines.Get();
-      cells->InsertNextCell(g.prim_offsets[prim + 1] - g.prim_offsets[prim]);
-      for (int v = g.prim_offsets[prim]; v < g.prim_offsets[prim + 1]; ++v) {
-        cells->InsertCellPoint(g.vertex_points[v]);
-      }
+      ++cells_num;
+      corners += g.prim_offsets[prim + 1] - g.prim_offsets[prim];
+    }
+    vtkNew<vtkTypeInt64Array> offsets;
+    vtkNew<vtkTypeInt64Array> connectivity;
+    offsets->SetNumberOfValues(static_cast<vtkIdType>(cells_num + 1));
+    connectivity->SetNumberOfValues(static_cast<vtkIdType>(corners));
+    auto* offset = offsets->GetPointer(0);
+    auto* corner = connectivity->GetPointer(0);
+    std::int64_t at = 0;
+    *offset++ = 0;
+    for (int prim = 0; prim < g.prims_num(); ++prim) {
+      if ((g.prim_closed[prim] != 0) != closed) continue;
+      for (int v = g.prim_offsets[prim]; v < g.prim_offsets[prim + 1]; ++v) *corner++ = g.vertex_points[v];
+      at += g.prim_offsets[prim + 1] - g.prim_offsets[prim];
+      *offset++ = at;
       cell_order.push_back(prim);
     }
+    (closed ? polys : lines)->SetData(offsets, connectivity);
   }
   poly->SetLines(lines);
   poly->SetPolys(polys);

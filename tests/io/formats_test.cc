@@ -1,6 +1,12 @@
 #include "hair/io/formats.h"
 
 #include <gtest/gtest.h>
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkIdList.h>
+#include <vtkNew.h>
+#include <vtkPolyData.h>
+#include <vtkXMLPolyDataReader.h>
 
 #include <cstring>
 #include <fstream>
@@ -160,6 +166,52 @@ TEST(Formats, TressFXTruncationIsAnError) {
   } catch (const IoError& e) {
     EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
   }
+}
+
+TEST(Formats, VtpPutsLinesBeforePolygonsWithTheirCellData) {
+  // A triangle, a polyline, a quad: VTK stores the line first, then both polygons, and the
+  // primitive attributes must follow that order.
+  Geometry g;
+  g.vertex_points = {0, 1, 2, 3, 4, 5, 6, 7, 8};
+  g.prim_offsets = {0, 3, 5, 9};
+  g.prim_closed = {1, 0, 1};
+  g.points = AttributeSet(9);
+  g.vertices = AttributeSet(9);
+  Attribute& p = g.points.add("P", AttrType::Float32, 3);
+  std::vector<float> xyz(27);
+  for (int i = 0; i < 27; ++i) xyz[i] = 0.5f * float(i);
+  p.set_values<float>(xyz);
+  g.prims = AttributeSet(3);
+  g.prims.add("id", AttrType::Int32, 1).set_values<std::int32_t>({10, 11, 12});
+  test::TempDir dir;
+  write_vtp(dir / "mixed.vtp", g, 0.5, nullptr);
+
+  vtkNew<vtkXMLPolyDataReader> reader;
+  reader->SetFileName((dir / "mixed.vtp").c_str());
+  reader->Update();
+  vtkPolyData* poly = reader->GetOutput();
+  ASSERT_EQ(poly->GetNumberOfPoints(), 9);
+  ASSERT_EQ(poly->GetNumberOfLines(), 1);
+  ASSERT_EQ(poly->GetNumberOfPolys(), 2);
+  const auto cell = [](vtkCellArray* cells, vtkIdType i) {
+    vtkNew<vtkIdList> ids;
+    cells->GetCellAtId(i, ids);
+    std::vector<vtkIdType> out;
+    for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k) out.push_back(ids->GetId(k));
+    return out;
+  };
+  EXPECT_EQ(cell(poly->GetLines(), 0), (std::vector<vtkIdType>{3, 4}));
+  EXPECT_EQ(cell(poly->GetPolys(), 0), (std::vector<vtkIdType>{0, 1, 2}));
+  EXPECT_EQ(cell(poly->GetPolys(), 1), (std::vector<vtkIdType>{5, 6, 7, 8}));
+  vtkDataArray* id = poly->GetCellData()->GetArray("id");
+  ASSERT_NE(id, nullptr);
+  EXPECT_EQ(id->GetTuple1(0), 11);
+  EXPECT_EQ(id->GetTuple1(1), 10);
+  EXPECT_EQ(id->GetTuple1(2), 12);
+  double point[3];
+  poly->GetPoint(7, point);
+  EXPECT_EQ(point[0], 10.5);
+  EXPECT_EQ(point[2], 11.5);
 }
 
 }  // namespace

@@ -43,15 +43,20 @@ def compare(name, geo_path, vtp_path):
     check(poly.GetNumberOfPolys() == polys, f"{name}: polygon count")
     points = vtk_to_numpy(poly.GetPoints().GetData())
     check(np.array_equal(points, geo["point"]["P"].astype(np.float32)), f"{name}: positions differ")
-    # Line connectivity: the open primitives in order.
-    if lines:
-        conn = vtk_to_numpy(poly.GetLines().GetConnectivityArray())
-        expected, at = [], 0
+    # Connectivity and offsets: the open primitives in order as lines, the closed as polygons.
+    for kind, cells, want_closed, num in (("line", poly.GetLines(), False, lines), ("polygon", poly.GetPolys(), True, polys)):
+        if not num:
+            continue
+        conn = vtk_to_numpy(cells.GetConnectivityArray())
+        offsets = vtk_to_numpy(cells.GetOffsetsArray())
+        expected, expected_offsets, at = [], [0], 0
         for count, closed in zip(geo["counts"], geo["closed"]):
-            if not closed:
+            if bool(closed) == want_closed:
                 expected += geo["vertex_points"][at:at + count]
+                expected_offsets.append(len(expected))
             at += count
-        check(np.array_equal(conn, np.array(expected)), f"{name}: line connectivity differs")
+        check(np.array_equal(conn, np.array(expected)), f"{name}: {kind} connectivity differs")
+        check(np.array_equal(offsets, np.array(expected_offsets)), f"{name}: {kind} offsets differ")
     order = [i for i, c in enumerate(geo["closed"]) if not c] + [i for i, c in enumerate(geo["closed"]) if c]
     for domain, data, element_order in (("point", poly.GetPointData(), list(range(geo["points"]))),
                                         ("prim", poly.GetCellData(), order)):
