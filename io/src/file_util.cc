@@ -36,9 +36,12 @@ namespace {
 
 /// The buffers given back by PooledBytes, largest capacity last.
 struct BufferPool {
-  /// Enough for the buffers of one write (payload, packed file, compressed blocks) and a
-  /// second writer at the same time; more are freed when given back.
-  static constexpr std::size_t kKept = 6;
+  /// Enough for the buffers of one write (payload and packed file) and a second writer at the
+  /// same time; more are freed when given back, the smallest first.
+  static constexpr std::size_t kKept = 4;
+  /// At most this many bytes stay allocated between writes (the largest buffers are kept
+  /// within it): a bound for grooms whose files run to gigabytes.
+  static constexpr std::size_t kKeptBytes = std::size_t{2} << 30;
   std::mutex mutex;
   std::vector<std::vector<std::uint8_t>> buffers;
 };
@@ -67,8 +70,14 @@ PooledBytes::~PooledBytes() {
   const auto at = std::lower_bound(kept.begin(), kept.end(), bytes_.capacity(),
                                    [](const std::vector<std::uint8_t>& b, std::size_t c) { return b.capacity() < c; });
   kept.insert(at, std::move(bytes_));
-  // The smallest go first when there are too many.
-  if (kept.size() > BufferPool::kKept) kept.erase(kept.begin());
+  std::size_t total = 0;
+  for (const auto& b : kept) total += b.capacity();
+  while (!kept.empty() && (kept.size() > BufferPool::kKept || total > BufferPool::kKeptBytes)) {
+    // The smallest go first, unless the largest alone exceeds the byte bound.
+    const auto drop = kept.back().capacity() > BufferPool::kKeptBytes ? kept.end() - 1 : kept.begin();
+    total -= drop->capacity();
+    kept.erase(drop);
+  }
 }
 
 namespace {
