@@ -2,8 +2,11 @@
 
 #include <unistd.h>
 
+#include <tbb/task_group.h>
+
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <future>
 #include <set>
 #include <nlohmann/json.hpp>
@@ -395,16 +398,35 @@ void run_deform(const DeformJob& job) {
     }
     writing = std::async(std::launch::async, [&, frame, time, preview, &result = result]() {
       const auto start = Clock::now();
-      std::vector<std::string> w;
       // One conversion per frame, shared by every output format.
       const io::Geometry deformed = io::from_curves(result.deformed);
-      for (const auto& output : outputs) output->write(deformed, frame, time, w);
-      if (uncaptured_output) {
-        const CurveSet& uncaptured = result.velocity == VelocityMode::None ? setup.uncaptured_output : uncaptured_at_rest;
-        uncaptured_output->write(io::from_curves(uncaptured), frame, time, w);
+      // The files of a frame are written side by side (each sink is its own; most of a
+      // writer's time is one thread's: VTK's compression, the copy into the page cache), each
+      // with its own warnings, gathered in the order of the outputs.
+      std::vector<std::function<void(std::vector<std::string>&)>> writes;
+      for (const auto& output : outputs) {
+        writes.emplace_back([&, sink = output.get()](std::vector<std::string>& w) { sink->write(deformed, frame, time, w); });
       }
-      if (debug_output) debug_output->write(io::from_curves(result.debug), frame, time, w);
-      if (preview) io::write_exr(path_for(job.render, frame), preview_exr(*preview, frame, job.params.fps));
+      if (uncaptured_output) {
+        writes.emplace_back([&](std::vector<std::string>& w) {
+          const CurveSet& uncaptured = result.velocity == VelocityMode::None ? setup.uncaptured_output : uncaptured_at_rest;
+          uncaptured_output->write(io::from_curves(uncaptured), frame, time, w);
+        });
+      }
+      if (debug_output) {
+        writes.emplace_back([&](std::vector<std::string>& w) { debug_output->write(io::from_curves(result.debug), frame, time, w); });
+      }
+      if (preview) {
+        writes.emplace_back([&](std::vector<std::string>&) {
+          io::write_exr(path_for(job.render, frame), preview_exr(*preview, frame, job.params.fps));
+        });
+      }
+      std::vector<std::vector<std::string>> warnings_of(writes.size());
+      tbb::task_group group;
+      for (std::size_t k = 0; k < writes.size(); ++k) group.run([&, k] { writes[k](warnings_of[k]); });
+      group.wait();
+      std::vector<std::string> w;
+      for (auto& each : warnings_of) w.insert(w.end(), each.begin(), each.end());
       return Written{seconds_since(start), std::move(w)};
     });
     points_done += groom.points_num();

@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <sstream>
 
 #include "hair/io/file_util.h"
@@ -126,6 +127,10 @@ std::vector<vtkSmartPointer<vtkAbstractArray>> to_vtk(const Attribute& a,
 void write_vtp(const std::filesystem::path& path, const Geometry& g, double time,
                Warnings* r_warnings) {
   validate_geometry(g, path);
+  // One VTK pipeline at a time: outputs of a frame are written side by side, and VTK does not
+  // promise that two writers on different threads share nothing.
+  static std::mutex vtk_mutex;
+  const std::lock_guard<std::mutex> lock(vtk_mutex);
   const std::vector<Vec3f> positions = positions_of(g, path);
   vtkNew<vtkPolyData> poly;
   vtkNew<vtkFloatArray> coordinates;
