@@ -71,10 +71,10 @@ vtkSmartPointer<vtkAbstractArray> numeric_array(const Attribute& a, std::span<co
   return array;
 }
 
-/// Converts one attribute; returns the array(s) to add (two for array attributes).
+/// Converts one attribute, its elements in `order` (`identity`: is_identity(order)); returns
+/// the array(s) to add (two for array attributes).
 std::vector<vtkSmartPointer<vtkAbstractArray>> to_vtk(const Attribute& a,
-                                                      std::span<const std::int64_t> order) {
-  const bool identity = is_identity(order);
+                                                      std::span<const std::int64_t> order, bool identity) {
   std::vector<vtkSmartPointer<vtkAbstractArray>> out;
   switch (a.type()) {
     case AttrType::Float32: out.push_back(numeric_array<vtkFloatArray, float>(a, order, identity)); break;
@@ -176,18 +176,19 @@ void write_vtp(const std::filesystem::path& path, const Geometry& g, double time
   }
   poly->SetLines(lines);
   poly->SetPolys(polys);
+  const bool cells_in_order = is_identity(cell_order);
 
   std::vector<std::int64_t> point_order(g.points_num());
   for (std::int64_t i = 0; i < g.points_num(); ++i) point_order[i] = i;
   for (const Attribute& a : g.points.all()) {
     if (a.name() == "P") continue;
-    for (auto& array : to_vtk(a, point_order)) poly->GetPointData()->AddArray(array);
+    for (auto& array : to_vtk(a, point_order, true)) poly->GetPointData()->AddArray(array);
   }
   if (!g.vertices.empty()) {
     if (g.has_identity_topology()) {
       for (const Attribute& a : g.vertices.all()) {
         if (poly->GetPointData()->HasArray(a.name().c_str())) continue;
-        for (auto& array : to_vtk(a, point_order)) poly->GetPointData()->AddArray(array);
+        for (auto& array : to_vtk(a, point_order, true)) poly->GetPointData()->AddArray(array);
       }
     } else if (r_warnings != nullptr) {
       r_warnings->push_back(path.string() +
@@ -196,11 +197,11 @@ void write_vtp(const std::filesystem::path& path, const Geometry& g, double time
     }
   }
   for (const Attribute& a : g.prims.all()) {
-    for (auto& array : to_vtk(a, cell_order)) poly->GetCellData()->AddArray(array);
+    for (auto& array : to_vtk(a, cell_order, cells_in_order)) poly->GetCellData()->AddArray(array);
   }
   const std::int64_t one = 0;
   for (const Attribute& a : g.detail.all()) {
-    for (auto& array : to_vtk(a, std::span<const std::int64_t>(&one, 1))) {
+    for (auto& array : to_vtk(a, std::span<const std::int64_t>(&one, 1), true)) {
       poly->GetFieldData()->AddArray(array);
     }
   }
