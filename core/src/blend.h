@@ -117,7 +117,7 @@ constexpr int kMaxTabledSegment = 255;
 /// Points per row of a curve's workspace and stage: n rounded up to 16, the widest lanes.
 constexpr int padded_points(int n) { return (n + 15) / 16 * 16; }
 /// Floats of workspace a curve of n points needs (kernel sums, structure of arrays).
-constexpr int workspace_floats(int n) { return 16 * padded_points(n); }
+constexpr int workspace_floats(int n) { return 24 * padded_points(n); }
 /// Floats of a follow-the-leader stage for a curve of n points: rows x, y, z and rest arc
 /// length, padded_points(n) floats each. Row entries past n are read but never used.
 constexpr int chain_stage_floats(int n) { return 4 * padded_points(n); }

@@ -13,8 +13,10 @@
 /// lanes a window of the guide's line-aligned rows) or, with eight lanes, each lane's segment
 /// record already interpolated at its fraction, and adds them to sums held in registers; then
 /// the block is displaced. Only the blended positions and the motion sums, which the transport
-/// reads later, go to a small structure-of-arrays workspace. The accumulation order over guides
-/// is the capture's order for every point.
+/// reads later, go to a small structure-of-arrays workspace. With eight lanes and records the
+/// rotation blend turns the loops round (blend_displace_by_guide): guide by guide, every block,
+/// the sums in workspace rows. The accumulation order over guides is the capture's order for
+/// every point in all of them.
 ///
 /// Only for inclusion by those files, inside an anonymous namespace: no name here may reach
 /// the linker, since the copies are compiled for different instruction sets.
@@ -380,9 +382,12 @@ constexpr bool kLerpsRecords = lanes_of<F> == 8;
 constexpr int kMotionFloats = 12;
 
 /// The rows of a curve's workspace, `stride` floats apart: the blended position, the rest arc
-/// lengths (when there is no stage) and, from kMotion0 on, the blended motion: 12 rows with
-/// kMotionRows, else 12 floats per point in the order of GuideMotion::packed (v, a, w, alpha).
-enum Sum { kSumX, kSumY, kSumZ, kArc, kMotion0, kSums = kMotion0 + 12 };
+/// lengths (when there is no stage), from kMotion0 on the blended motion (12 rows with
+/// kMotionRows, else 12 floats per point in the order of GuideMotion::packed: v, a, w, alpha),
+/// and from kRotation0 on the rotation sums (x, y, z, w) and the reference rotation the guides
+/// are sign-aligned with, for the blend that sums guide by guide (blend_displace_by_guide).
+enum Sum { kSumX, kSumY, kSumZ, kArc, kMotion0, kRotation0 = kMotion0 + 12, kReference0 = kRotation0 + 4,
+           kSums = kReference0 + 4 };
 static_assert(kSums * hair::blend::padded_points(1) == hair::blend::workspace_floats(1), "the workspace holds the rows");
 
 // The motion of one point and guide, 12 floats at a time (a point's record is too wide for the
@@ -761,9 +766,10 @@ void blend_motion_rows(const hair::blend::Guides&, int, int, int, const SegmentE
 /// Block by block: all of a block's guides are summed in registers, then the block is moved,
 /// so only what outlives the call (the blended positions, the motion) goes to the workspace.
 ///
-/// kLerp: the segments, fractions and segment records (and with kMotion the motion records) are
-/// all given and the lane type reads the records (kLerpsRecords). A copy of its own, so that
-/// neither path's registers crowd the other's.
+/// kLerp (positions only): the segments, fractions and segment records (and with kMotion the
+/// motion records) are all given and the lane type reads the records (kLerpsRecords). A copy
+/// of its own, so that neither path's registers crowd the other's. The rotation blend from
+/// records is blend_displace_by_guide.
 template <typename F, bool kRotation, bool kMotion, bool kLerp>
 void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work) {
   using I = IntOf<F>;
@@ -826,20 +832,14 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         // 2 (1 - qa.qb) of each lane's segment.
         F ends2 = zero;
         if constexpr (kLerp) {
-          static_assert(kLerpsRecords<F>);
+          static_assert(kLerpsRecords<F> && !kRotation, "the rotation blend from records is blend_displace_by_guide");
           F p[3], q[4];
-          lerp_segment_records<kRotation>(g.segment_records + hair::blend::kSegmentRecordFloats * start, segment_row,
-                                          fraction_row, p, q, ends2);
+          lerp_segment_records<false>(g.segment_records + hair::blend::kSegmentRecordFloats * start, segment_row,
+                                      fraction_row, p, q, ends2);
           f = load(fraction_row, F{});
           px = p[0];
           py = p[1];
           pz = p[2];
-          if constexpr (kRotation) {
-            qx = q[0];
-            qy = q[1];
-            qz = q[2];
-            qw = q[3];
-          }
         } else {
           if (segment_row != nullptr) {
             a = load_bytes(segment_row, F{});
@@ -1012,6 +1012,175 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
       dy = mul_add(rw, ty, oy) + mul_sub(rz, tx, rx * tz);
       dz = mul_add(rw, tz, oz) + mul_sub(rx, ty, ry * tx);
     }
+    if (c.stage != nullptr) {
+      store(c.stage + j, sx + dx);
+      store(c.stage + stride + j, sy + dy);
+      store(c.stage + 2 * stride + j, sz + dz);
+    } else {
+      store_xyz(c.out, j, count, sx + dx, sy + dy, sz + dz);
+    }
+    if (c.blend != nullptr) store_xyz(c.blend, j, count, sx, sy, sz);
+  }
+}
+
+/// blend_displace_lanes<F, true, kMotion, true> summed guide by guide: for each of the curve's
+/// guides in the capture's order, every block of the curve, with the sums in rows of the
+/// workspace (kSumX, kRotation0, and the first guide's rotation in kReference0); then the
+/// blocks are displaced. Per point the same operations in the same order, so the same bits, but
+/// a guide's setup (its points, weight, tip, extension) is made once per curve instead of once
+/// per block, and a block wholly at or past the guide's tip reads no segment. The sums would not
+/// fit in registers across the guides either way (eight lanes: 11 sums and the rotation's
+/// values of one guide exceed 16 registers).
+template <typename F, bool kMotion>
+void blend_displace_by_guide(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work) {
+  static_assert(kLerpsRecords<F> && !kMotionRows<F>);
+  using M = MaskOf<F>;
+  constexpr int L = lanes_of<F>;
+  constexpr int kAllLanes = (1 << L) - 1;
+  const F zero = splat(0.0f, F{});
+  const F one = splat(1.0f, F{});
+  const int n = c.n;
+  const int stride = hair::blend::padded_points(n);
+  const int end = (n + L - 1) / L * L;
+  float* const sums = work + kSumX * stride;
+  float* const rotation_sums = work + kRotation0 * stride;
+  float* const reference = work + kReference0 * stride;
+  float* const motion_sums = work + kMotion0 * stride;
+  const auto row = [&](float* rows, int k, int j) { return rows + k * stride + j; };
+  // A curve without guides has zero sums.
+  if (c.k == 0) {
+    for (int j = 0; j < 3 * stride; ++j) sums[j] = 0.0f;
+    for (int j = 0; j < 4 * stride; ++j) rotation_sums[j] = 0.0f;
+    if (kMotion) {
+      for (int j = 0; j < kMotionFloats * stride; ++j) motion_sums[j] = 0.0f;
+    }
+  }
+  float* const arc_row = c.stage != nullptr ? c.stage + 3 * stride : work + kArc * stride;
+  for (int j = 0; j < end; ++j) arc_row[j] = c.arc[j < n ? j : n - 1];
+
+  alignas(64) float lane_f[L], lane_dx[L], lane_dy[L], lane_dz[L];
+  for (int i = 0; i < c.k; ++i) {
+    const int gid = c.ids[i];
+    const int start = g.offsets[gid];
+    const int last = g.offsets[gid + 1] - start - 1;
+    const float w = c.weights[i];
+    const F weight = splat(w, F{});
+    const F inv_length = splat(g.inv_length[gid], F{});
+    const float* records = g.segment_records + hair::blend::kSegmentRecordFloats * start;
+    const float* motion_records = kMotion ? g.motion_records + hair::blend::kMotionRecordFloats * start : nullptr;
+    const unsigned char* segments = c.segments + i * stride;
+    const float* fractions = c.fractions + i * stride;
+    const float* t = g.points + 4 * (start + last);
+    const float* tq = g.rotations + 4 * (start + last);
+    const hair::blend::Extension& extension = g.extensions[gid];
+    const bool first = i == 0;
+    for (int j = 0; j < end; j += L) {
+      const F u = load(arc_row + j, F{}) * inv_length;
+      F px = zero, py = zero, pz = zero, qx = zero, qy = zero, qz = zero, qw = zero, qs = one;
+      const int tip_lanes = last > 0 ? lane_bits(!less(u, one)) : kAllLanes;
+      if (tip_lanes != kAllLanes) {
+        F p[3], q[4], ends2;
+        lerp_segment_records<true>(records, segments + j, fractions + j, p, q, ends2);
+        const F f = load(fractions + j, F{});
+        px = p[0];
+        py = p[1];
+        pz = p[2];
+        qx = q[0];
+        qy = q[1];
+        qz = q[2];
+        qw = q[3];
+        // As in blend_displace_lanes: 1 / |q| by its series when x is small.
+        const F x = f * (one - f) * ends2;
+        const F series = mul_add(x, mul_add(splat(0.375f, F{}), x, splat(0.5f, F{})), one);
+        const M small = less(x, splat(0.005f, F{}));
+        qs = lane_bits(!small) == 0 ? series : select(small, series, one / sqrt_lanes(one - x));
+        if constexpr (kMotion) store(lane_f, f);
+      }
+      if (tip_lanes != 0) {
+        // At and past the tip: the tip's rotation, the tip or its extension, the tip's motion
+        // carried rigidly (as in blend_displace_lanes).
+        const M tip = last > 0 ? !less(u, one) : greater_equal(u, u);
+        const F tx = splat(t[0], F{});
+        const F ty = splat(t[1], F{});
+        const F tz = splat(t[2], F{});
+        F ex = tx, ey = ty, ez = tz;
+        const M past = less(one, u);
+        if (lane_bits(past) != 0) {
+          const F sigma = extension_sigma(extension, g.sigma_table, (u - one) * splat(extension.length, F{}));
+          const F sigma2 = sigma * sigma;
+          ex = mul_add(splat(extension.c[0], F{}), sigma2, mul_add(splat(extension.b[0], F{}), sigma, tx));
+          ey = mul_add(splat(extension.c[1], F{}), sigma2, mul_add(splat(extension.b[1], F{}), sigma, ty));
+          ez = mul_add(splat(extension.c[2], F{}), sigma2, mul_add(splat(extension.b[2], F{}), sigma, tz));
+        }
+        px = select(tip, select(past, ex, tx), px);
+        py = select(tip, select(past, ey, ty), py);
+        pz = select(tip, select(past, ez, tz), pz);
+        qx = select(tip, splat(tq[0], F{}), qx);
+        qy = select(tip, splat(tq[1], F{}), qy);
+        qz = select(tip, splat(tq[2], F{}), qz);
+        qw = select(tip, splat(tq[3], F{}), qw);
+        qs = select(tip, one, qs);
+        if constexpr (kMotion) {
+          store(lane_dx, px - tx);
+          store(lane_dy, py - ty);
+          store(lane_dz, pz - tz);
+        }
+      }
+      // The sums: the first guide's products added to zeros (as the registers start), later
+      // guides' to the rows, sign-aligned with the first guide's rotation.
+      F wq = weight * qs;
+      const F p_values[3] = {px, py, pz};
+      const F q_values[4] = {qx, qy, qz, qw};
+      if (first) {
+        for (int k = 0; k < 3; ++k) store(row(sums, k, j), mul_add(weight, p_values[k], zero));
+        for (int k = 0; k < 4; ++k) {
+          store(row(reference, k, j), q_values[k]);
+          store(row(rotation_sums, k, j), mul_add(wq, q_values[k], zero));
+        }
+      } else {
+        for (int k = 0; k < 3; ++k) store(row(sums, k, j), mul_add(weight, p_values[k], load(row(sums, k, j), F{})));
+        const F dot = mul_add(qw, load(row(reference, 3, j), F{}),
+                              mul_add(qz, load(row(reference, 2, j), F{}),
+                                      mul_add(qy, load(row(reference, 1, j), F{}), qx * load(row(reference, 0, j), F{}))));
+        wq = select(less(dot, zero), negate(wq), wq);
+        for (int k = 0; k < 4; ++k) {
+          store(row(rotation_sums, k, j), mul_add(wq, q_values[k], load(row(rotation_sums, k, j), F{})));
+        }
+      }
+      if constexpr (kMotion) {
+        // Each lane's motion, 12 floats per point: from its motion record, or carried from the tip.
+        float* acc = motion_sums + kMotionFloats * j;
+        const float* tl = g.tip_linear + 48 * gid;
+        for (int l = 0; l < L; ++l) {
+          if ((tip_lanes >> l & 1) != 0) {
+            motion_carry(acc + kMotionFloats * l, tl, lane_dx[l], lane_dy[l], lane_dz[l], w, first, F{});
+          } else {
+            motion_lerp_record(acc + kMotionFloats * l, motion_records + hair::blend::kMotionRecordFloats * segments[j + l],
+                               lane_f[l], w, first, F{});
+          }
+        }
+      }
+    }
+  }
+  // The displacement, block by block: out = blend + the offset rotated by q / |q|.
+  for (int j = 0; j < end; j += L) {
+    const F sx = load(row(sums, 0, j), F{});
+    const F sy = load(row(sums, 1, j), F{});
+    const F sz = load(row(sums, 2, j), F{});
+    const F rx = load(row(rotation_sums, 0, j), F{});
+    const F ry = load(row(rotation_sums, 1, j), F{});
+    const F rz = load(row(rotation_sums, 2, j), F{});
+    const F rw = load(row(rotation_sums, 3, j), F{});
+    const int count = n - j < L ? n - j : L;
+    F ox, oy, oz;
+    load_xyz(c.offset, j, count, ox, oy, oz);
+    const F scale = splat(2.0f, F{}) / mul_add(rw, rw, mul_add(rz, rz, mul_add(ry, ry, rx * rx)));
+    const F tx = scale * mul_sub(ry, oz, rz * oy);
+    const F ty = scale * mul_sub(rz, ox, rx * oz);
+    const F tz = scale * mul_sub(rx, oy, ry * ox);
+    const F dx = mul_add(rw, tx, ox) + mul_sub(ry, tz, rz * ty);
+    const F dy = mul_add(rw, ty, oy) + mul_sub(rz, tx, rx * tz);
+    const F dz = mul_add(rw, tz, oz) + mul_sub(rx, ty, ry * tx);
     if (c.stage != nullptr) {
       store(c.stage + j, sx + dx);
       store(c.stage + stride + j, sy + dy);
@@ -1285,10 +1454,16 @@ void transport_variant(const float* work, int n, const float* out, bool swing, f
 template <typename F, bool kLerp>
 void blend_displace_copy(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work, bool rotation, bool motion) {
   if (rotation) {
-    if (motion) {
-      blend_displace_lanes<F, true, true, kLerp>(g, c, work);
+    if constexpr (kLerp) {
+      if (motion) {
+        blend_displace_by_guide<F, true>(g, c, work);
+      } else {
+        blend_displace_by_guide<F, false>(g, c, work);
+      }
+    } else if (motion) {
+      blend_displace_lanes<F, true, true, false>(g, c, work);
     } else {
-      blend_displace_lanes<F, true, false, kLerp>(g, c, work);
+      blend_displace_lanes<F, true, false, false>(g, c, work);
     }
   } else if (motion) {
     blend_displace_lanes<F, false, true, kLerp>(g, c, work);
