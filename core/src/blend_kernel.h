@@ -1151,13 +1151,19 @@ void blend_displace_by_guide(const hair::blend::Guides& g, const hair::blend::Cu
         // Each lane's motion, 12 floats per point: from its motion record, or carried from the tip.
         float* acc = motion_sums + kMotionFloats * j;
         const float* tl = g.tip_linear + 48 * gid;
-        for (int l = 0; l < L; ++l) {
-          if ((tip_lanes >> l & 1) != 0) {
-            motion_carry(acc + kMotionFloats * l, tl, lane_dx[l], lane_dy[l], lane_dz[l], w, first, F{});
-          } else {
-            motion_lerp_record(acc + kMotionFloats * l, motion_records + hair::blend::kMotionRecordFloats * segments[j + l],
-                               lane_f[l], w, first, F{});
-          }
+        const auto lerp = [&](int l) {
+          motion_lerp_record(acc + kMotionFloats * l, motion_records + hair::blend::kMotionRecordFloats * segments[j + l],
+                             lane_f[l], w, first, F{});
+        };
+        const auto carry = [&](int l) {
+          motion_carry(acc + kMotionFloats * l, tl, lane_dx[l], lane_dy[l], lane_dz[l], w, first, F{});
+        };
+        if (tip_lanes == 0) {
+          for (int l = 0; l < L; ++l) lerp(l);
+        } else if (tip_lanes == kAllLanes) {
+          for (int l = 0; l < L; ++l) carry(l);
+        } else {
+          for (int l = 0; l < L; ++l) (tip_lanes >> l & 1) != 0 ? carry(l) : lerp(l);
         }
       }
     }
