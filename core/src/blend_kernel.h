@@ -759,6 +759,81 @@ void blend_motion_rows(const hair::blend::Guides&, int, int, int, const SegmentE
 }
 #endif
 
+/// 1 / |q| for each lane's rotation interpolated at fraction f between unit ends with
+/// ends2 = 2 (1 - qa.qb): |q|^2 = 1 - x, x = f (1 - f) ends2; 1 / sqrt(1 - x) by its series when x
+/// is small (error 5x^3/16 < 4e-8 for x < 0.005), else the square root.
+template <typename F>
+[[gnu::always_inline]] inline F interpolated_inverse_norm(F f, F ends2) {
+  const F one = splat(1.0f, F{});
+  const F x = f * (one - f) * ends2;
+  const F series = mul_add(x, mul_add(splat(0.375f, F{}), x, splat(0.5f, F{})), one);
+  const MaskOf<F> small = less(x, splat(0.005f, F{}));
+  // (Mostly every lane is small: the square root and division are then skipped.)
+  return lane_bits(!small) == 0 ? series : select(small, series, one / sqrt_lanes(one - x));
+}
+
+/// At and past the tip (u >= 1, the lanes of `tip`) of guide `gid`, whose last point is `t` and
+/// last rotation `tq`: the tip's rotation (scale 1), and the tip or, past it, its extension
+/// (SPEC §3). The tip's position goes to tx, ty, tz (the motion is carried rigidly from it).
+template <typename F>
+[[gnu::always_inline]] inline void read_at_tip(const hair::blend::Guides& g, int gid, const float* t, const float* tq, F u,
+                                               MaskOf<F> tip, F& px, F& py, F& pz, F& qx, F& qy, F& qz, F& qw, F& qs,
+                                               F& tx, F& ty, F& tz) {
+  const F one = splat(1.0f, F{});
+  tx = splat(t[0], F{});
+  ty = splat(t[1], F{});
+  tz = splat(t[2], F{});
+  F ex = tx, ey = ty, ez = tz;
+  const MaskOf<F> past = less(one, u);
+  if (lane_bits(past) != 0) {
+    const hair::blend::Extension& x = g.extensions[gid];
+    const F sigma = extension_sigma(x, g.sigma_table, (u - one) * splat(x.length, F{}));
+    const F sigma2 = sigma * sigma;
+    ex = mul_add(splat(x.c[0], F{}), sigma2, mul_add(splat(x.b[0], F{}), sigma, tx));
+    ey = mul_add(splat(x.c[1], F{}), sigma2, mul_add(splat(x.b[1], F{}), sigma, ty));
+    ez = mul_add(splat(x.c[2], F{}), sigma2, mul_add(splat(x.b[2], F{}), sigma, tz));
+  }
+  px = select(tip, select(past, ex, tx), px);
+  py = select(tip, select(past, ey, ty), py);
+  pz = select(tip, select(past, ez, tz), pz);
+  qx = select(tip, splat(tq[0], F{}), qx);
+  qy = select(tip, splat(tq[1], F{}), qy);
+  qz = select(tip, splat(tq[2], F{}), qz);
+  qw = select(tip, splat(tq[3], F{}), qw);
+  qs = select(tip, one, qs);
+}
+
+/// Moves the block of lanes at point j: out = blend s + offset, the offset rotated by r / |r|
+/// when kRotation (o + (2 / |r|^2) (w (v x o) + v x (v x o)), v the vector part), into the
+/// curve's stage or its output; the blend itself to c.blend when wanted.
+template <bool kRotation, typename F>
+[[gnu::always_inline]] inline void displace_block(const hair::blend::Curve& c, int j, F sx, F sy, F sz, F rx, F ry, F rz,
+                                                  F rw) {
+  constexpr int L = lanes_of<F>;
+  const int stride = hair::blend::padded_points(c.n);
+  const int count = c.n - j < L ? c.n - j : L;
+  F ox, oy, oz;
+  load_xyz(c.offset, j, count, ox, oy, oz);
+  F dx = ox, dy = oy, dz = oz;
+  if constexpr (kRotation) {
+    const F scale = splat(2.0f, F{}) / mul_add(rw, rw, mul_add(rz, rz, mul_add(ry, ry, rx * rx)));
+    const F tx = scale * mul_sub(ry, oz, rz * oy);
+    const F ty = scale * mul_sub(rz, ox, rx * oz);
+    const F tz = scale * mul_sub(rx, oy, ry * ox);
+    dx = mul_add(rw, tx, ox) + mul_sub(ry, tz, rz * ty);
+    dy = mul_add(rw, ty, oy) + mul_sub(rz, tx, rx * tz);
+    dz = mul_add(rw, tz, oz) + mul_sub(rx, ty, ry * tx);
+  }
+  if (c.stage != nullptr) {
+    store(c.stage + j, sx + dx);
+    store(c.stage + stride + j, sy + dy);
+    store(c.stage + 2 * stride + j, sz + dz);
+  } else {
+    store_xyz(c.out, j, count, sx + dx, sy + dy, sz + dz);
+  }
+  if (c.blend != nullptr) store_xyz(c.blend, j, count, sx, sy, sz);
+}
+
 /// Blends the curve's guides at its points and moves the points: out = blend + offset, the
 /// offset rotated by the normalised blended rotation when kRotation. With kMotion also the
 /// blended packed motion (velocity, acceleration, angular velocity and acceleration).
@@ -882,16 +957,7 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
             qw = mul_add(f, bw - aw, aw);
           }
         }
-        if constexpr (kRotation) {
-          // An interpolated rotation of unit ends has |q|^2 = 1 - x, x = 2 f (1 - f) (1 - qa.qb);
-          // 1 / sqrt(1 - x) by its series when x is small (error 5x^3/16 < 4e-8 for
-          // x < 0.005), else the square root.
-          const F x = f * (one - f) * ends2;
-          const F series = mul_add(x, mul_add(splat(0.375f, F{}), x, splat(0.5f, F{})), one);
-          const M small = less(x, splat(0.005f, F{}));
-          // (Mostly every lane is small: the square root and division are then skipped.)
-          qs = lane_bits(!small) == 0 ? series : select(small, series, one / sqrt_lanes(one - x));
-        }
+        if constexpr (kRotation) qs = interpolated_inverse_norm(f, ends2);
         if constexpr (kMotion && !kMotionRows<F>) {
           // Each lane's motion: kMotionRecordFloats per motion record, 12 floats per packed point.
           if constexpr (kLerp) {
@@ -907,29 +973,8 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         // At and past the tip (u >= 1): the tip's rotation, the tip or its extension (SPEC §3),
         // and the tip's motion carried rigidly to the point.
         const M tip = last > 0 ? !less(u, one) : greater_equal(u, u);
-        const float* t = points + 4 * last;
-        const float* tq = rotations + 4 * last;
-        const F tx = splat(t[0], F{});
-        const F ty = splat(t[1], F{});
-        const F tz = splat(t[2], F{});
-        F ex = tx, ey = ty, ez = tz;
-        const M past = less(one, u);
-        if (lane_bits(past) != 0) {
-          const hair::blend::Extension& x = g.extensions[gid];
-          const F sigma = extension_sigma(x, g.sigma_table, (u - one) * splat(x.length, F{}));
-          const F sigma2 = sigma * sigma;
-          ex = mul_add(splat(x.c[0], F{}), sigma2, mul_add(splat(x.b[0], F{}), sigma, tx));
-          ey = mul_add(splat(x.c[1], F{}), sigma2, mul_add(splat(x.b[1], F{}), sigma, ty));
-          ez = mul_add(splat(x.c[2], F{}), sigma2, mul_add(splat(x.b[2], F{}), sigma, tz));
-        }
-        px = select(tip, select(past, ex, tx), px);
-        py = select(tip, select(past, ey, ty), py);
-        pz = select(tip, select(past, ez, tz), pz);
-        qx = select(tip, splat(tq[0], F{}), qx);
-        qy = select(tip, splat(tq[1], F{}), qy);
-        qz = select(tip, splat(tq[2], F{}), qz);
-        qw = select(tip, splat(tq[3], F{}), qw);
-        qs = select(tip, one, qs);
+        F tx, ty, tz;
+        read_at_tip(g, gid, points + 4 * last, rotations + 4 * last, u, tip, px, py, pz, qx, qy, qz, qw, qs, tx, ty, tz);
         if constexpr (kMotion) {
           tip_dx = px - tx;
           tip_dy = py - ty;
@@ -997,29 +1042,8 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
     store(blend_rows + stride + j, sy);
     store(blend_rows + 2 * stride + j, sz);
 
-    // The displacement: out = blend + offset (rotated by q / |q| in the swing modes:
-    // o + (2 / |q|^2) (w (v x o) + v x (v x o)) with v the vector part).
-    const int count = n - j < L ? n - j : L;
-    F ox, oy, oz;
-    load_xyz(c.offset, j, count, ox, oy, oz);
-    F dx = ox, dy = oy, dz = oz;
-    if constexpr (kRotation) {
-      const F scale = splat(2.0f, F{}) / mul_add(rw, rw, mul_add(rz, rz, mul_add(ry, ry, rx * rx)));
-      const F tx = scale * mul_sub(ry, oz, rz * oy);
-      const F ty = scale * mul_sub(rz, ox, rx * oz);
-      const F tz = scale * mul_sub(rx, oy, ry * ox);
-      dx = mul_add(rw, tx, ox) + mul_sub(ry, tz, rz * ty);
-      dy = mul_add(rw, ty, oy) + mul_sub(rz, tx, rx * tz);
-      dz = mul_add(rw, tz, oz) + mul_sub(rx, ty, ry * tx);
-    }
-    if (c.stage != nullptr) {
-      store(c.stage + j, sx + dx);
-      store(c.stage + stride + j, sy + dy);
-      store(c.stage + 2 * stride + j, sz + dz);
-    } else {
-      store_xyz(c.out, j, count, sx + dx, sy + dy, sz + dz);
-    }
-    if (c.blend != nullptr) store_xyz(c.blend, j, count, sx, sy, sz);
+    // The displacement: out = blend + offset (rotated by r / |r| in the swing modes).
+    displace_block<kRotation>(c, j, sx, sy, sz, rx, ry, rz, rw);
   }
 }
 
@@ -1072,7 +1096,6 @@ void blend_displace_by_guide(const hair::blend::Guides& g, const hair::blend::Cu
     const float* fractions = c.fractions + i * stride;
     const float* t = g.points + 4 * (start + last);
     const float* tq = g.rotations + 4 * (start + last);
-    const hair::blend::Extension& extension = g.extensions[gid];
     const bool first = i == 0;
     for (int j = 0; j < end; j += L) {
       const F u = load(arc_row + j, F{}) * inv_length;
@@ -1089,37 +1112,15 @@ void blend_displace_by_guide(const hair::blend::Guides& g, const hair::blend::Cu
         qy = q[1];
         qz = q[2];
         qw = q[3];
-        // As in blend_displace_lanes: 1 / |q| by its series when x is small.
-        const F x = f * (one - f) * ends2;
-        const F series = mul_add(x, mul_add(splat(0.375f, F{}), x, splat(0.5f, F{})), one);
-        const M small = less(x, splat(0.005f, F{}));
-        qs = lane_bits(!small) == 0 ? series : select(small, series, one / sqrt_lanes(one - x));
+        qs = interpolated_inverse_norm(f, ends2);
         if constexpr (kMotion) store(lane_f, f);
       }
       if (tip_lanes != 0) {
         // At and past the tip: the tip's rotation, the tip or its extension, the tip's motion
         // carried rigidly (as in blend_displace_lanes).
         const M tip = last > 0 ? !less(u, one) : greater_equal(u, u);
-        const F tx = splat(t[0], F{});
-        const F ty = splat(t[1], F{});
-        const F tz = splat(t[2], F{});
-        F ex = tx, ey = ty, ez = tz;
-        const M past = less(one, u);
-        if (lane_bits(past) != 0) {
-          const F sigma = extension_sigma(extension, g.sigma_table, (u - one) * splat(extension.length, F{}));
-          const F sigma2 = sigma * sigma;
-          ex = mul_add(splat(extension.c[0], F{}), sigma2, mul_add(splat(extension.b[0], F{}), sigma, tx));
-          ey = mul_add(splat(extension.c[1], F{}), sigma2, mul_add(splat(extension.b[1], F{}), sigma, ty));
-          ez = mul_add(splat(extension.c[2], F{}), sigma2, mul_add(splat(extension.b[2], F{}), sigma, tz));
-        }
-        px = select(tip, select(past, ex, tx), px);
-        py = select(tip, select(past, ey, ty), py);
-        pz = select(tip, select(past, ez, tz), pz);
-        qx = select(tip, splat(tq[0], F{}), qx);
-        qy = select(tip, splat(tq[1], F{}), qy);
-        qz = select(tip, splat(tq[2], F{}), qz);
-        qw = select(tip, splat(tq[3], F{}), qw);
-        qs = select(tip, one, qs);
+        F tx, ty, tz;
+        read_at_tip(g, gid, t, tq, u, tip, px, py, pz, qx, qy, qz, qw, qs, tx, ty, tz);
         if constexpr (kMotion) {
           store(lane_dx, px - tx);
           store(lane_dy, py - ty);
@@ -1168,33 +1169,11 @@ void blend_displace_by_guide(const hair::blend::Guides& g, const hair::blend::Cu
       }
     }
   }
-  // The displacement, block by block: out = blend + the offset rotated by q / |q|.
+  // The displacement, block by block.
   for (int j = 0; j < end; j += L) {
-    const F sx = load(row(sums, 0, j), F{});
-    const F sy = load(row(sums, 1, j), F{});
-    const F sz = load(row(sums, 2, j), F{});
-    const F rx = load(row(rotation_sums, 0, j), F{});
-    const F ry = load(row(rotation_sums, 1, j), F{});
-    const F rz = load(row(rotation_sums, 2, j), F{});
-    const F rw = load(row(rotation_sums, 3, j), F{});
-    const int count = n - j < L ? n - j : L;
-    F ox, oy, oz;
-    load_xyz(c.offset, j, count, ox, oy, oz);
-    const F scale = splat(2.0f, F{}) / mul_add(rw, rw, mul_add(rz, rz, mul_add(ry, ry, rx * rx)));
-    const F tx = scale * mul_sub(ry, oz, rz * oy);
-    const F ty = scale * mul_sub(rz, ox, rx * oz);
-    const F tz = scale * mul_sub(rx, oy, ry * ox);
-    const F dx = mul_add(rw, tx, ox) + mul_sub(ry, tz, rz * ty);
-    const F dy = mul_add(rw, ty, oy) + mul_sub(rz, tx, rx * tz);
-    const F dz = mul_add(rw, tz, oz) + mul_sub(rx, ty, ry * tx);
-    if (c.stage != nullptr) {
-      store(c.stage + j, sx + dx);
-      store(c.stage + stride + j, sy + dy);
-      store(c.stage + 2 * stride + j, sz + dz);
-    } else {
-      store_xyz(c.out, j, count, sx + dx, sy + dy, sz + dz);
-    }
-    if (c.blend != nullptr) store_xyz(c.blend, j, count, sx, sy, sz);
+    displace_block<true>(c, j, load(row(sums, 0, j), F{}), load(row(sums, 1, j), F{}), load(row(sums, 2, j), F{}),
+                         load(row(rotation_sums, 0, j), F{}), load(row(rotation_sums, 1, j), F{}),
+                         load(row(rotation_sums, 2, j), F{}), load(row(rotation_sums, 3, j), F{}));
   }
 }
 
