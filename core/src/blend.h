@@ -74,6 +74,11 @@ struct Guides {
   /// operation the kernel makes without the records (a guide's last point: differences 0, its
   /// rotation twice). A segment at f is one fused multiply-add of the halves.
   const float* segment_records = nullptr;
+  /// With segment_records, or null: per guide +1 or -1 when every rotation of the guide, times
+  /// that sign, lies within 41.4 degrees of a rotation common to the frame, else 0. For two guides
+  /// with signs, the sign alignment of SPEC §3 is then the product of their signs at every point
+  /// (a proven shortcut, the same bits: deform.cc, fill_rotation_signs).
+  const float* rotation_sign = nullptr;
   /// Rest length per guide, and its reciprocal (what a point's parameter is read with).
   const float* length = nullptr;
   const float* inv_length = nullptr;

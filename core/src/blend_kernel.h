@@ -759,6 +759,15 @@ void blend_motion_rows(const hair::blend::Guides&, int, int, int, const SegmentE
 }
 #endif
 
+/// The curve's arc lengths as a row of `end` floats (the entries past its last point repeat it).
+template <typename F>
+[[gnu::always_inline]] inline void fill_arc_row(const hair::blend::Curve& c, int end, float* row) {
+  constexpr int L = lanes_of<F>;
+  int j = 0;
+  for (; j + L <= c.n; j += L) store(row + j, load(c.arc + j, F{}));
+  for (; j < end; ++j) row[j] = c.arc[j < c.n ? j : c.n - 1];
+}
+
 /// 1 / |q| for each lane's rotation interpolated at fraction f between unit ends with
 /// ends2 = 2 (1 - qa.qb): |q|^2 = 1 - x, x = f (1 - f) ends2; 1 / sqrt(1 - x) by its series when x
 /// is small (error 5x^3/16 < 4e-8 for x < 0.005), else the square root.
@@ -865,7 +874,7 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
   }
   // The arc lengths: a row of the workspace, or of the stage when the chain reads them next.
   float* const arc_row = c.stage != nullptr ? c.stage + 3 * stride : work + kArc * stride;
-  for (int j = 0; j < end; ++j) arc_row[j] = c.arc[j < n ? j : n - 1];
+  fill_arc_row<F>(c, end, arc_row);
 
   alignas(64) int index[L];
   for (int j = 0; j < end; j += L) {
@@ -1055,7 +1064,12 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
 /// per block, and a block wholly at or past the guide's tip reads no segment. The sums would not
 /// fit in registers across the guides either way (eight lanes: 11 sums and the rotation's
 /// values of one guide exceed 16 registers).
-template <typename F, bool kMotion>
+///
+/// kSigns: every guide of the curve has a rotation sign (Guides::rotation_sign), so the sign
+/// alignment is the product of the guide's sign and the first's, folded into the guide's weight
+/// (a negated product is the same float as the product with a negated factor): no reference row,
+/// no dot product per point.
+template <typename F, bool kMotion, bool kSigns>
 void blend_displace_by_guide(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work) {
   static_assert(kLerpsRecords<F> && !kMotionRows<F>);
   using M = MaskOf<F>;
@@ -1080,7 +1094,7 @@ void blend_displace_by_guide(const hair::blend::Guides& g, const hair::blend::Cu
     }
   }
   float* const arc_row = c.stage != nullptr ? c.stage + 3 * stride : work + kArc * stride;
-  for (int j = 0; j < end; ++j) arc_row[j] = c.arc[j < n ? j : n - 1];
+  fill_arc_row<F>(c, end, arc_row);
 
   alignas(64) float lane_f[L], lane_dx[L], lane_dy[L], lane_dz[L];
   for (int i = 0; i < c.k; ++i) {
@@ -1089,6 +1103,8 @@ void blend_displace_by_guide(const hair::blend::Guides& g, const hair::blend::Cu
     const int last = g.offsets[gid + 1] - start - 1;
     const float w = c.weights[i];
     const F weight = splat(w, F{});
+    // With kSigns, the rotation's weight with the guide's alignment to the first guide.
+    const F rotation_weight = kSigns ? splat(g.rotation_sign[gid] * g.rotation_sign[c.ids[0]] * w, F{}) : weight;
     const F inv_length = splat(g.inv_length[gid], F{});
     const float* records = g.segment_records + hair::blend::kSegmentRecordFloats * start;
     const float* motion_records = kMotion ? g.motion_records + hair::blend::kMotionRecordFloats * start : nullptr;
@@ -1129,14 +1145,19 @@ void blend_displace_by_guide(const hair::blend::Guides& g, const hair::blend::Cu
       }
       // The sums: the first guide's products added to zeros (as the registers start), later
       // guides' to the rows, sign-aligned with the first guide's rotation.
-      F wq = weight * qs;
+      F wq = rotation_weight * qs;
       const F p_values[3] = {px, py, pz};
       const F q_values[4] = {qx, qy, qz, qw};
       if (first) {
         for (int k = 0; k < 3; ++k) store(row(sums, k, j), mul_add(weight, p_values[k], zero));
         for (int k = 0; k < 4; ++k) {
-          store(row(reference, k, j), q_values[k]);
+          if constexpr (!kSigns) store(row(reference, k, j), q_values[k]);
           store(row(rotation_sums, k, j), mul_add(wq, q_values[k], zero));
+        }
+      } else if constexpr (kSigns) {
+        for (int k = 0; k < 3; ++k) store(row(sums, k, j), mul_add(weight, p_values[k], load(row(sums, k, j), F{})));
+        for (int k = 0; k < 4; ++k) {
+          store(row(rotation_sums, k, j), mul_add(wq, q_values[k], load(row(rotation_sums, k, j), F{})));
         }
       } else {
         for (int k = 0; k < 3; ++k) store(row(sums, k, j), mul_add(weight, p_values[k], load(row(sums, k, j), F{})));
@@ -1440,10 +1461,19 @@ template <typename F, bool kLerp>
 void blend_displace_copy(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work, bool rotation, bool motion) {
   if (rotation) {
     if constexpr (kLerp) {
+      // Whether every guide of the curve has a rotation sign (Guides::rotation_sign).
+      bool signs = g.rotation_sign != nullptr;
+      for (int i = 0; i < c.k && signs; ++i) signs = g.rotation_sign[c.ids[i]] != 0.0f;
       if (motion) {
-        blend_displace_by_guide<F, true>(g, c, work);
+        if (signs) {
+          blend_displace_by_guide<F, true, true>(g, c, work);
+        } else {
+          blend_displace_by_guide<F, true, false>(g, c, work);
+        }
+      } else if (signs) {
+        blend_displace_by_guide<F, false, true>(g, c, work);
       } else {
-        blend_displace_by_guide<F, false>(g, c, work);
+        blend_displace_by_guide<F, false, false>(g, c, work);
       }
     } else if (motion) {
       blend_displace_lanes<F, true, true, false>(g, c, work);

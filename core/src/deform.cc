@@ -274,7 +274,44 @@ struct KernelGuideBuffers {
   /// blend::Guides::segment_records and motion_records, filled only for a kernel that reads them.
   LineVector<float> segment_records;
   LineVector<float> motion_records;
+  /// blend::Guides::rotation_sign.
+  std::vector<float> rotation_sign;
 };
+
+/// blend::Guides::rotation_sign: each guide's sign against the frame's common rotation m (the
+/// sum of the guides' root rotations, each signed towards the first's), when all its rotations,
+/// so signed, lie within acos(0.75) = 41.4 degrees of m (a rotation angle of 82.8 degrees); else
+/// 0. Two interpolated rotations of such guides (chords between their points, so as close to m)
+/// are then less than 82.8 degrees apart and their dot product has the sign of the product of
+/// the guides' signs, by a margin (at least 0.125 of their lengths, each at least 0.75) far above
+/// the rounding of the kernel's dot product: the kernel's sign alignment is known per guide.
+void fill_rotation_signs(const GuideRest& guides, const GuideState& state, std::vector<float>& r_sign) {
+  const int guides_num = guides.guides_num();
+  r_sign.assign(guides_num, 0.0f);
+  if (state.rotations.empty()) return;
+  const auto rotation = [&](int k) { return state.rotations[k].coeffs(); };
+  // (Every guide's points start at its offset; the first point of all is a root.)
+  const Eigen::Vector4f first = rotation(0);
+  Eigen::Vector4f m = Eigen::Vector4f::Zero();
+  for (int g = 0; g < guides_num; ++g) {
+    if (guides.offsets[g + 1] == guides.offsets[g]) continue;
+    const Eigen::Vector4f root = rotation(guides.offsets[g]);
+    m += root.dot(first) < 0.0f ? -root : root;
+  }
+  const float norm = m.norm();
+  if (!(norm > 0.0f)) return;
+  m /= norm;
+  // (Rounding here only moves the cap's edge by about 1e-7; the margin the kernel needs is 0.07.)
+  constexpr float kCap = 0.75f;
+  for (int g = 0; g < guides_num; ++g) {
+    const int begin = guides.offsets[g], end = guides.offsets[g + 1];
+    if (begin == end) continue;
+    const float sign = rotation(begin).dot(m) < 0.0f ? -1.0f : 1.0f;
+    bool inside = true;
+    for (int k = begin; k < end && inside; ++k) inside = sign * rotation(k).dot(m) >= kCap;
+    if (inside) r_sign[g] = sign;
+  }
+}
 
 /// The guide points as blend::Guides::segment_records and, with motion, the guides' motion as
 /// motion_records, in one pass over the guide points: each value by the same float operations
@@ -419,6 +456,8 @@ blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, co
     fill_records(guides, state, motion, r_buffers);
     g.segment_records = r_buffers.segment_records.data();
     if (motion != nullptr) g.motion_records = r_buffers.motion_records.data();
+    fill_rotation_signs(guides, state, r_buffers.rotation_sign);
+    g.rotation_sign = r_buffers.rotation_sign.data();
   }
   if (blend::kernel().reads_columns) {
     fill_guide_columns(guides, state, motion, r_buffers);

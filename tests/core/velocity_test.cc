@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <functional>
 #include <numbers>
 
 #include "hair/deform.h"
@@ -279,6 +280,65 @@ TEST(Deform, EveryBlendKernelGivesTheSameBitsForDenseAndSparseGuides) {
     const CurveSet guides = test::patch_guides(5, guide_points, 3.0f, 11);
     const CurveSet groom = test::patch_groom(5, 300, 20, 3.5f, 12);
     expect_same_bits_in_every_kernel(groom, guides, spun(guides, Vec3f(2, 2, 0), 1.5f, 0.3f, true), kernels);
+  }
+}
+
+
+/// `guides` with an `orient` point attribute: guide g turned by angle(g) about z (x, y, z, w),
+/// the quaternion negated for the guides of `negated` (the same rotations).
+CurveSet with_orient(const CurveSet& guides, const std::function<float(int)>& angle,
+                     const std::function<bool(int)>& negated) {
+  CurveSet out = guides;
+  std::vector<float> q;
+  for (int g = 0; g < guides.curves_num(); ++g) {
+    const float half = 0.5f * angle(g), sign = negated(g) ? -1.0f : 1.0f;
+    for (int j = 0; j < guides.points(g).size; ++j) {
+      q.insert(q.end(), {0.0f, 0.0f, sign * std::sin(half), sign * std::cos(half)});
+    }
+  }
+  out.point_attributes().add("orient", AttrType::Float32, 4).set_values(std::move(q));
+  return out;
+}
+
+// The kernel that reads segment records knows each guide's sign alignment per frame when the
+// guides' rotations lie close together (within 41 degrees of a common one, as quaternions), and
+// aligns point by point otherwise. Either way the result must not depend on the sign of each
+// guide's quaternions (q and -q are one rotation), bit for bit, and every kernel must agree.
+TEST(Deform, TheSignOfEachGuidesRotationsDoesNotChangeTheBits) {
+  const CurveSet guides = test::patch_guides(5, 12, 3.0f, 21);
+  const CurveSet groom = test::patch_groom(5, 300, 12, 3.5f, 22);
+  const CurveSet moved = spun(guides, Vec3f(2, 2, 0), 1.5f, 0.3f, true);
+  const auto none = [](int) { return false; };
+  const auto odd = [](int g) { return g % 2 == 1; };
+  const auto first = [](int g) { return g == 0; };
+  // Close together (0.1 to 0.6 rad), then spread over half a turn (0 to pi: some guides far
+  // from any common rotation).
+  const std::function<float(int)> spreads[] = {[](int g) { return 0.1f + 0.02f * g; },
+                                               [&](int g) { return 3.1415927f * g / (guides.curves_num() - 1); }};
+  const auto same = [](std::span<const Vec3f> a, std::span<const Vec3f> b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3f)) == 0;
+  };
+  std::vector<const char*> kernels = wide_kernels();
+  kernels.insert(kernels.begin(), "generic");
+  for (const auto& spread : spreads) {
+    const CurveSet rest = with_orient(guides, [](int) { return 0.0f; }, none);
+    const CurveSet anim = with_orient(moved, spread, none);
+    for (const DeformMode mode : {DeformMode::SwingPinned, DeformMode::SwingSlide}) {
+      Params p;
+      p.mode = mode;
+      ASSERT_TRUE(use_blend_kernel("generic"));
+      const VelocityRun reference = run(groom, rest, anim, p);
+      for (const char* kernel : kernels) {
+        ASSERT_TRUE(use_blend_kernel(kernel));
+        for (const auto& negated : {std::function<bool(int)>(none), std::function<bool(int)>(odd),
+                                    std::function<bool(int)>(first)}) {
+          const VelocityRun r = run(groom, rest, with_orient(moved, spread, negated), p);
+          EXPECT_TRUE(same(reference.positions, r.positions)) << kernel << " mode " << int(mode);
+          EXPECT_TRUE(same(reference.velocity, r.velocity)) << kernel << " mode " << int(mode);
+        }
+      }
+      use_blend_kernel("auto");
+    }
   }
 }
 
