@@ -9,25 +9,52 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
-option(HAIR_BUILD_TESTS "Build the GoogleTest suites and register them with ctest" ON)
+# Components. hair::core and hair::io always build and need only Eigen, TBB, nanoflann, blosc
+# and nlohmann-json; everything else is optional (docs/DESIGN.md, "Build").
+option(HAIR_WITH_VTK "hair::io writes .vtp (VTK); needed by the viewer" ON)
+option(HAIR_WITH_OPENEXR "hair::io writes .exr previews (OpenEXR)" ON)
+option(HAIR_BUILD_VIEWER "Build hair::viewer and hairdeform-view (VTK)" ON)
+option(HAIR_BUILD_APPS "Build the hairdeform command and the demo scenes (CLI11)" ON)
+option(HAIR_BUILD_TESTS "Build the GoogleTest suites and register every check with ctest" ON)
 option(HAIR_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(HAIR_SANITIZE "Build with AddressSanitizer and UBSan (for the corrupt-input label)" OFF)
 option(HAIR_WERROR "Treat warnings as errors" OFF)
-set(HAIR_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
-    "Folder with the shared third-party data (data/ and fixtures/), referenced by tests")
+set(HAIR_DATA_DIR "${PROJECT_SOURCE_DIR}/data" CACHE PATH
+    "Folder with the third-party data (data/ of the checkout) the tests and real-data scenes read")
+
+if(HAIR_BUILD_VIEWER AND NOT HAIR_WITH_VTK)
+  message(FATAL_ERROR "HAIR_BUILD_VIEWER needs HAIR_WITH_VTK")
+endif()
+if(HAIR_BUILD_TESTS AND NOT (HAIR_BUILD_APPS AND HAIR_BUILD_VIEWER AND HAIR_WITH_OPENEXR))
+  message(FATAL_ERROR "HAIR_BUILD_TESTS checks every component: it needs HAIR_BUILD_APPS, "
+                      "HAIR_BUILD_VIEWER and HAIR_WITH_OPENEXR (or turn the tests off)")
+endif()
+if(HAIR_BUILD_BENCH AND NOT HAIR_BUILD_APPS)
+  message(FATAL_ERROR "HAIR_BUILD_BENCH uses the demo scene of the apps: it needs HAIR_BUILD_APPS")
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(OpenEXR 3 REQUIRED)
-# Debian's VTK links InteractionStyle against its MPI module: MPI::MPI_C must exist first.
-find_package(MPI REQUIRED COMPONENTS C)
-find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImage RenderingCore
-             RenderingOpenGL2 RenderingFreeType RenderingLabel InteractionStyle InteractionWidgets)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)
+if(HAIR_WITH_OPENEXR)
+  find_package(OpenEXR 3 REQUIRED)
+endif()
+if(HAIR_WITH_VTK)
+  # Debian's VTK links InteractionStyle against its MPI module: MPI::MPI_C must exist first.
+  find_package(MPI REQUIRED COMPONENTS C)
+  set(hair_vtk_components CommonCore CommonDataModel IOXML)
+  if(HAIR_BUILD_VIEWER)
+    list(APPEND hair_vtk_components IOImage RenderingCore RenderingOpenGL2 RenderingFreeType
+         RenderingLabel InteractionStyle InteractionWidgets)
+  endif()
+  find_package(VTK 9.1 REQUIRED COMPONENTS ${hair_vtk_components})
+endif()
+if(HAIR_BUILD_APPS)
+  find_package(CLI11 REQUIRED)
+endif()
 
 add_library(hair_warnings INTERFACE)
 target_compile_options(hair_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
@@ -40,16 +67,40 @@ if(HAIR_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+include(GNUInstallDirs)
 add_subdirectory(core)
 add_subdirectory(io)
-add_subdirectory(viewer)
-add_subdirectory(apps)
-
+if(HAIR_BUILD_VIEWER)
+  add_subdirectory(viewer)
+endif()
+if(HAIR_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
 if(HAIR_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
-
 if(HAIR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# Install: the libraries, their public headers and a package configuration, so that another
+# CMake project can find_package(hairdeform) and link hair::core and hair::io.
+include(CMakePackageConfigHelpers)
+install(TARGETS hair_core hair_io EXPORT hairdeformTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY core/include/ io/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(hair_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/hairdeform)
+install(EXPORT hairdeformTargets NAMESPACE hair:: DESTINATION ${hair_cmake_dir})
+configure_package_config_file(cmake/hairdeformConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/hairdeformConfig.cmake INSTALL_DESTINATION ${hair_cmake_dir})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hairdeformConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hairdeformConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/hairdeformConfigVersion.cmake DESTINATION ${hair_cmake_dir})
+if(HAIR_BUILD_APPS)
+  install(TARGETS hairdeform RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+if(HAIR_BUILD_VIEWER)
+  install(TARGETS hairdeform-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

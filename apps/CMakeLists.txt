@@ -7,7 +7,7 @@ add_executable(hairdeform
   hairdeform/pipeline.cc
   hairdeform/real_scenes.cc
 )
-target_compile_definitions(hairdeform PRIVATE HAIR_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(hairdeform PRIVATE HAIR_VERSION="${PROJECT_VERSION}" HAIR_DATA_DIR="${HAIR_DATA_DIR}")
 target_link_libraries(hairdeform PRIVATE hair::core hair::io hair::scene hair::viewer hair_warnings CLI11::CLI11 TBB::tbb
                                          nlohmann_json::nlohmann_json)
 

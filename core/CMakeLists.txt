@@ -18,8 +18,11 @@ set(HAIR_CORE_SOURCES
   CACHE INTERNAL "hair::core sources (also compiled into the sanitizer test build)")
 add_library(hair_core ${HAIR_CORE_SOURCES})
 add_library(hair::core ALIAS hair_core)
-target_include_directories(hair_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hair_core PUBLIC Eigen3::Eigen PRIVATE hair_warnings TBB::tbb nanoflann::nanoflann)
+set_target_properties(hair_core PROPERTIES EXPORT_NAME core)
+target_include_directories(hair_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(hair_core PUBLIC Eigen3::Eigen
+                      PRIVATE $<BUILD_INTERFACE:hair_warnings> TBB::tbb nanoflann::nanoflann)
 
 # The blend kernel is compiled three times (blend_kernel.h): for any CPU and, on x86-64, for
 # AVX2 and for AVX-512, picked at run time. All give the same bits (results must not depend on

@@ -1,9 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(hair_test_support STATIC test_support/shared_data.cc)
+add_library(hair_test_support STATIC test_support/test_data.cc)
 target_include_directories(hair_test_support PUBLIC test_support)
-target_compile_definitions(hair_test_support PUBLIC HAIR_SHARED_DIR="${HAIR_SHARED_DIR}")
+target_compile_definitions(hair_test_support PUBLIC HAIR_DATA_DIR="${HAIR_DATA_DIR}")
 target_link_libraries(hair_test_support PUBLIC hair::io GTest::gtest)
 
 # One test program per module; `io` tests may use io's private headers, and core's its own.
@@ -43,6 +43,9 @@ gtest_discover_tests(corrupt_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "corru
 add_executable(hjson_dump test_support/hjson_dump.cc)
 target_include_directories(hjson_dump PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
 target_link_libraries(hjson_dump PRIVATE hair::io)
+add_executable(scf_pack test_support/scf_pack.cc)
+target_include_directories(scf_pack PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
+target_link_libraries(scf_pack PRIVATE hair::io)
 
 # The corrupt-input tests again under AddressSanitizer + UBSan, with core and io compiled with
 # the sanitizers too (label "asan").
@@ -50,11 +53,10 @@ option(HAIR_ASAN_TESTS "Also build the corrupt-input tests with AddressSanitizer
 if(HAIR_ASAN_TESTS AND NOT HAIR_SANITIZE)
   set(hair_asan_flags -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   hair_kernel_source_flags()
-  add_library(hair_asan_lib STATIC ${HAIR_CORE_SOURCES} ${HAIR_IO_SOURCES} test_support/shared_data.cc)
+  add_library(hair_asan_lib STATIC ${HAIR_CORE_SOURCES} ${HAIR_IO_SOURCES} test_support/test_data.cc)
   target_include_directories(hair_asan_lib PUBLIC ${PROJECT_SOURCE_DIR}/core/include
                              ${PROJECT_SOURCE_DIR}/io/include ${PROJECT_SOURCE_DIR}/io/src test_support)
-  target_compile_definitions(hair_asan_lib PUBLIC HAIR_VERSION="${PROJECT_VERSION}"
-                             HAIR_SHARED_DIR="${HAIR_SHARED_DIR}")
+  target_compile_definitions(hair_asan_lib PUBLIC ${HAIR_IO_DEFINITIONS} HAIR_DATA_DIR="${HAIR_DATA_DIR}")
   target_compile_options(hair_asan_lib PUBLIC ${hair_asan_flags})
   target_link_options(hair_asan_lib PUBLIC ${hair_asan_flags})
   target_link_libraries(hair_asan_lib PUBLIC Eigen3::Eigen GTest::gtest PkgConfig::BLOSC
@@ -69,11 +71,11 @@ endif()
 find_program(HAIR_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 add_test(NAME cli.end_to_end
          COMMAND ${HAIR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_test.py
-                 $<TARGET_FILE:hairdeform> ${HAIR_SHARED_DIR})
+                 $<TARGET_FILE:hairdeform> ${HAIR_DATA_DIR})
 set_tests_properties(cli.end_to_end PROPERTIES LABELS "cli")
 add_test(NAME python.vtk_reads_vtp_and_pvd
          COMMAND ${HAIR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_vtp.py
-                 $<TARGET_FILE:hairdeform> ${HAIR_SHARED_DIR} ${CMAKE_CURRENT_BINARY_DIR}/vtp_check)
+                 $<TARGET_FILE:hairdeform> ${HAIR_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/vtp_check)
 set_tests_properties(python.vtk_reads_vtp_and_pvd PROPERTIES LABELS "client")
 
 find_program(HAIR_XVFB_RUN xvfb-run)
@@ -97,7 +99,7 @@ if(NOT EXISTS ${HAIR_VENV_PYTHON})
 endif()
 add_test(NAME python.usd_core_reads_usda
          COMMAND ${HAIR_VENV_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_usd.py
-                 $<TARGET_FILE:hairdeform> ${HAIR_SHARED_DIR} ${CMAKE_CURRENT_BINARY_DIR}/usd_check)
+                 $<TARGET_FILE:hairdeform> ${HAIR_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/usd_check)
 set_tests_properties(python.usd_core_reads_usda PROPERTIES LABELS "client" TIMEOUT 300)
 if(HAIR_XVFB_RUN)
   add_test(NAME python.openexr_reads_previews
@@ -105,3 +107,10 @@ if(HAIR_XVFB_RUN)
                    $<TARGET_FILE:hairdeform> ${CMAKE_CURRENT_BINARY_DIR}/exr_check)
   set_tests_properties(python.openexr_reads_previews PROPERTIES LABELS "client" TIMEOUT 300)
 endif()
+
+# hair::core + hair::io alone, installed and used by another CMake project (find_package).
+add_test(NAME install.consumer
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_check -DGENERATOR=${CMAKE_GENERATOR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(install.consumer PROPERTIES LABELS "install" TIMEOUT 1200)

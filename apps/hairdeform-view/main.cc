@@ -52,9 +52,7 @@ class Session {
     groom_ = io::read_curves(in.groom);
     guides_rest_ = io::read_curves(in.guides_rest);
     if (!in.skin_rest.empty()) skin_rest_ = io::read_mesh(in.skin_rest);
-    if (!in.params_file.empty()) io::apply_params_file(in.params_file, params_);
-    for (const std::string& s : in.set) io::apply_param_override(s, params_);
-    if (const std::string e = validate(params_); !e.empty()) throw std::invalid_argument(e);
+    params_ = io::load_params(in.params_file, in.set);
     if (params_.debug != DebugMode::None) debug_mode_ = params_.debug;
     params_.debug = DebugMode::None;  // the viewer builds the debug geometry itself
     ws_.skip_velocity = true;  // nothing here draws motion vectors
@@ -322,7 +320,7 @@ class Session {
   }
 
   std::vector<Vec3f> skin_at(int frame) {
-    if (io::format_suffix(in_.skin_anim) == ".pc2") {
+    if (io::is_point_cache(in_.skin_anim)) {
       if (!skin_cache_) skin_cache_ = io::read_pc2(in_.skin_anim);
       const int sample = std::clamp(static_cast<int>(std::lround((float(frame) - skin_cache_->start_frame) /
                                                                  skin_cache_->sample_rate)),

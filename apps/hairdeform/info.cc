@@ -24,6 +24,7 @@ std::string format_name(const std::filesystem::path& path) {
   if (s == ".tfxmesh") return "AMD TressFX mesh";
   if (s == ".hair") return "cyHair";
   if (s == ".pc2") return "PC2 point cache";
+  if (s == ".pc2.sc") return "PC2 point cache (blosc container)";
   if (s == ".usda") return "USD ASCII layer (BasisCurves)";
   return s;
 }
@@ -144,7 +145,7 @@ std::string to_text(const ordered_json& j) {
 std::string describe_file(const std::filesystem::path& path, bool as_json,
                           io::Warnings& r_warnings) {
   ordered_json j;
-  if (io::format_suffix(path) == ".pc2") {
+  if (io::is_point_cache(path)) {
     const io::PointCache cache = io::read_pc2(path);
     j["file"] = path.string();
     j["format"] = format_name(path);

@@ -139,12 +139,7 @@ void parse_size(const std::string& text, int& r_width, int& r_height) {
 }
 
 int run_params(const std::string& params_file, const std::vector<std::string>& overrides) {
-  hair::Params params;
-  if (!params_file.empty()) hair::io::apply_params_file(params_file, params);
-  for (const std::string& o : overrides) hair::io::apply_param_override(o, params);
-  if (const std::string error = hair::validate(params); !error.empty()) {
-    throw std::invalid_argument(error);
-  }
+  const hair::Params params = hair::io::load_params(params_file, overrides);
   const std::string json = hair::io::params_to_json(params);
   std::fwrite(json.data(), 1, json.size(), stdout);
   for (const std::string& w : hair::param_warnings(params)) {
@@ -159,6 +154,9 @@ int main(int argc, char** argv) {
   CLI::App app{"hairdeform " HAIR_VERSION
                ": deforms a dense hair groom from animated guide curves"};
   app.require_subcommand(1);
+  // Options of the program (--threads) are also accepted after the subcommand, as SPEC §11
+  // writes them: `hairdeform deform ... --threads 1`.
+  app.fallthrough();
   app.set_version_flag("--version", "hairdeform " HAIR_VERSION);
 
   std::string info_file;
@@ -208,15 +206,9 @@ int main(int argc, char** argv) {
     cmd->add_option("--params", o.file, "JSON parameter file (hairdeform params prints all keys)");
     cmd->add_option("--set", o.set, "Override one parameter: key=value (repeatable)")->take_all();
   };
-  const auto make_params = [](const ParamOptions& o) {
-    hair::Params p;
-    if (!o.file.empty()) hair::io::apply_params_file(o.file, p);
-    for (const std::string& s : o.set) hair::io::apply_param_override(s, p);
-    if (const std::string error = hair::validate(p); !error.empty()) throw std::invalid_argument(error);
-    return p;
-  };
+  const auto make_params = [](const ParamOptions& o) { return hair::io::load_params(o.file, o.set); };
   int threads = 0;
-  app.add_option("--threads", threads, "Worker threads (default: all cores; 1 = serial)")
+  app.add_option("--threads", threads, "Threads for everything that computes, reads and writes (default: all cores; 1 = one thread)")
       ->check(CLI::NonNegativeNumber);
 
   hair::app::DeformJob job;
@@ -274,10 +266,10 @@ int main(int argc, char** argv) {
   std::string demo_scene = "default";
   std::string demo_data;
   demo->add_option("--scene", demo_scene,
-                   "default (built-in, no input files), bear or ponytail (real TressFX grooms from the shared data)")
+                   "default (built-in, no input files), bear or ponytail (real TressFX grooms from data/)")
       ->check(CLI::IsMember({"default", "bear", "ponytail"}))
       ->default_val("default");
-  demo->add_option("--data", demo_data, "Shared data folder for --scene (default: $HAIRDEFORM_DATA or ../shared/data)");
+  demo->add_option("--data", demo_data, "Data folder for --scene (default: $HAIRDEFORM_DATA, else data/ of the checkout)");
 
   try {
     app.parse(argc, argv);
@@ -286,8 +278,9 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
 
-  std::optional<tbb::global_control> thread_limit;
-  if (threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, threads);
+  // The limit holds until the process ends (never destroyed): lifting it at the end of main
+  // would wake TBB's workers just to let them exit.
+  if (threads > 0) new tbb::global_control(tbb::global_control::max_allowed_parallelism, threads);
   const bool progress = isatty(STDERR_FILENO) != 0;
   try {
     if (*deform) {

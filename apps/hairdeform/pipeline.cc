@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <tbb/global_control.h>
 #include <tbb/task_group.h>
 
 #include <chrono>
@@ -50,7 +51,7 @@ void print_warnings(const std::vector<std::string>& warnings, const std::string&
 class SkinSource {
  public:
   SkinSource(const std::string& pattern, const Mesh* rest) : pattern_(pattern), rest_(rest) {
-    if (!pattern.empty() && io::format_suffix(pattern) == ".pc2") cache_ = io::read_pc2(pattern);
+    if (!pattern.empty() && io::is_point_cache(pattern)) cache_ = io::read_pc2(pattern);
     if (cache_ && rest_ != nullptr && cache_->points_num != rest_->points_num()) {
       throw io::IoError(pattern, "the cache has " + std::to_string(cache_->points_num) +
                                      " points, the rest skin " + std::to_string(rest_->points_num()));
@@ -302,7 +303,12 @@ void run_deform(const DeformJob& job) {
 
   FrameResult results[2];
   FrameWorkspace workspace;
-  std::future<FrameInput> next = std::async(std::launch::async, load, job.frames.front());
+  // Reading the next frame and writing the last one overlap with compute, each on a thread of
+  // its own; with one thread allowed (--threads 1) they run in turn on this thread instead.
+  const std::launch policy =
+      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism) == 1 ? std::launch::deferred
+                                                                                            : std::launch::async;
+  std::future<FrameInput> next = std::async(policy, load, job.frames.front());
   // A write's duration and the warnings of its writers (reported once each, not every frame).
   struct Written {
     double seconds = 0.0;
@@ -344,7 +350,7 @@ void run_deform(const DeformJob& job) {
       finish_write();
       throw;
     }
-    if (i + 1 < job.frames.size()) next = std::async(std::launch::async, load, job.frames[i + 1]);
+    if (i + 1 < job.frames.size()) next = std::async(policy, load, job.frames[i + 1]);
     FrameResult& result = results[i % 2];
     // The buffer about to be filled was last used by the write two frames back: done by now.
     try {
@@ -355,7 +361,7 @@ void run_deform(const DeformJob& job) {
       });
     } catch (...) {
       finish_write();
-      if (next.valid()) next.wait();
+      if (next.valid() && policy == std::launch::async) next.wait();
       throw;
     }
     finish_write();
@@ -396,7 +402,7 @@ void run_deform(const DeformJob& job) {
       preview = std::make_shared<viewer::PreviewImage>(renderer->render(
           result.deformed, vector_attribute(result.deformed, "v"), vector_attribute(result.deformed, "accel"), job.params.fps));
     }
-    writing = std::async(std::launch::async, [&, frame, time, preview, &result = result]() {
+    writing = std::async(policy, [&, frame, time, preview, &result = result]() {
       const auto start = Clock::now();
       // One conversion per frame, shared by every output format.
       const io::Geometry deformed = io::from_curves(result.deformed);

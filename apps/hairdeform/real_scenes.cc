@@ -60,7 +60,7 @@ RealScene bear_scene(const fs::path& data) {
   // (eyes, claws) are not skin.
   const fs::path obj = dir / "bear_bindpose_from_sdkmesh.obj";
   const Mesh whole = io::read_mesh(obj);
-  s.skin_anim_file = (dir / "bear_body_walk_41f.pc2").string();
+  s.skin_anim_file = (dir / "bear_body_walk_41f.pc2.sc").string();
   const io::PointCache cache = io::read_pc2(s.skin_anim_file);
   const int body = cache.points_num;
   if (whole.points_num() < body) {
@@ -189,14 +189,17 @@ Deviation summarise(std::vector<double> absolute, std::vector<double> relative) 
 
 fs::path default_data_dir(const char* argv0) {
   if (const char* env = std::getenv("HAIRDEFORM_DATA")) return env;
-  std::vector<fs::path> candidates = {fs::current_path() / ".." / "shared" / "data"};
+  // data/ of the checkout the program was built from, then data/ beside any folder above the
+  // executable (a build or install tree inside a checkout), then data/ in the working folder.
+  std::vector<fs::path> candidates = {fs::path(HAIR_DATA_DIR)};
   std::error_code ec;
   const fs::path exe = fs::canonical(argv0 != nullptr ? fs::path(argv0) : fs::path("/proc/self/exe"), ec);
   for (fs::path p = exe.parent_path(); !ec && !p.empty() && p != p.root_path(); p = p.parent_path()) {
-    candidates.push_back(p / ".." / "shared" / "data");
+    candidates.push_back(p / "data");
   }
+  candidates.push_back(fs::current_path() / "data");
   for (const fs::path& c : candidates) {
-    if (fs::is_directory(c / "tressfx_bear")) return fs::weakly_canonical(c);
+    if (fs::is_directory(c / "tressfx_bear", ec)) return fs::weakly_canonical(c);
   }
   return candidates.front();
 }

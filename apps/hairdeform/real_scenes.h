@@ -1,5 +1,5 @@
 // `hairdeform demo --scene bear|ponytail`: the deformer on real third-party grooms from
-// ../shared/data. Guides are chosen from the fur and moved with the skin; the full fur is
+// data/ (data/README.md). Guides are chosen from the fur and moved with the skin; the full fur is
 // deformed from them and compared with moving every strand rigidly with its own skin triangle.
 #pragma once
 
@@ -14,8 +14,8 @@ namespace hair::app {
 void run_real_scene(const std::string& name, const std::filesystem::path& data_dir,
                     const std::string& out_dir, int guides, bool progress);
 
-/// The shared data folder: $HAIRDEFORM_DATA, else ../shared/data beside the working folder or
-/// beside the executable's checkout.
+/// The data folder: $HAIRDEFORM_DATA, else data/ of the checkout the program was built from, else
+/// data/ in a folder above the executable or in the working folder.
 std::filesystem::path default_data_dir(const char* argv0);
 
 }  // namespace hair::app

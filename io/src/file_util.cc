@@ -141,7 +141,7 @@ std::string format_suffix(const fs::path& path) {
   std::string name = path.filename().string();
   std::transform(name.begin(), name.end(), name.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  for (const char* dbl : {".bgeo.sc", ".geo.sc", ".bgeo.gz", ".geo.gz"}) {
+  for (const char* dbl : {".bgeo.sc", ".geo.sc", ".bgeo.gz", ".geo.gz", ".pc2.sc"}) {
     const std::string d = dbl;
     if (name.size() > d.size() && name.compare(name.size() - d.size(), d.size(), d) == 0) return d;
   }

@@ -1,5 +1,6 @@
 #include "hair/io/formats.h"
 
+#include "hair/io/exr.h"
 #include "hair/io/file_util.h"
 #include "hair/io/houdini.h"
 #include "hair/io/usd.h"
@@ -11,6 +12,18 @@ bool is_houdini(const std::string& s) { return s == ".geo" || s == ".bgeo" || s 
 
 }  // namespace
 
+#if !HAIR_IO_WITH_VTK
+void write_vtp(const std::filesystem::path& path, const Geometry&, double, Warnings*) {
+  throw IoError(path, "cannot write .vtp: this hair::io was built without VTK (HAIR_WITH_VTK=OFF)");
+}
+#endif
+
+#if !HAIR_IO_WITH_OPENEXR
+void write_exr(const std::filesystem::path& path, const ExrImage&) {
+  throw IoError(path, "cannot write .exr: this hair::io was built without OpenEXR (HAIR_WITH_OPENEXR=OFF)");
+}
+#endif
+
 bool can_read_geometry(const std::filesystem::path& path) {
   const std::string s = format_suffix(path);
   return is_houdini(s) || s == ".obj" || s == ".tfx" || s == ".hair" || s == ".tfxmesh" || s == ".usda";
@@ -18,11 +31,13 @@ bool can_read_geometry(const std::filesystem::path& path) {
 
 bool can_write_geometry(const std::filesystem::path& path) {
   const std::string s = format_suffix(path);
-  return is_houdini(s) || s == ".obj" || s == ".vtp" || s == ".usda";
+  return is_houdini(s) || s == ".obj" || (s == ".vtp" && HAIR_IO_WITH_VTK) || s == ".usda";
 }
 
 std::string readable_suffixes() { return ".geo .bgeo .bgeo.sc .obj .usda .tfx .hair .tfxmesh"; }
-std::string writable_suffixes() { return ".geo .bgeo .bgeo.sc .obj .vtp .usda"; }
+std::string writable_suffixes() {
+  return HAIR_IO_WITH_VTK ? ".geo .bgeo .bgeo.sc .obj .vtp .usda" : ".geo .bgeo .bgeo.sc .obj .usda";
+}
 
 Geometry read_geometry(const std::filesystem::path& path, Warnings* r_warnings) {
   const std::string s = format_suffix(path);
@@ -32,7 +47,7 @@ Geometry read_geometry(const std::filesystem::path& path, Warnings* r_warnings) 
   if (s == ".hair") return read_cyhair(path);
   if (s == ".tfxmesh") return read_tfxmesh(path, r_warnings);
   if (s == ".usda") return read_usda(path, std::nullopt, r_warnings);
-  if (s == ".pc2") throw IoError(path, "a .pc2 point cache holds positions only; it is read as skin animation (--skin-anim)");
+  if (is_point_cache(path)) throw IoError(path, "a .pc2 point cache holds positions only; it is read as skin animation (--skin-anim)");
   throw IoError(path, "unknown geometry format '" + s + "' (readable: " + readable_suffixes() + ")");
 }
 

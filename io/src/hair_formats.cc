@@ -1,10 +1,11 @@
 // Read-only hair and cache formats: TressFX .tfx (3 and 4), cyHair .hair, PC2 point caches.
-// Layouts in ../shared/data/README.md; every field is bounds-checked before it is read.
+// Layouts in docs/DESIGN.md, "File layouts"; every field is bounds-checked before it is read.
 #include <cmath>
 
 #include "binary_cursor.h"
 #include "hair/io/file_util.h"
 #include "hair/io/formats.h"
+#include "scf.h"
 
 namespace hair::io {
 namespace {
@@ -215,7 +216,20 @@ PointCache read_pc2_bytes(std::span<const std::uint8_t> bytes, const std::filesy
 }
 
 PointCache read_pc2(const std::filesystem::path& path) {
-  return read_pc2_bytes(read_file_bytes(path), path);
+  std::vector<std::uint8_t> bytes = read_file_bytes(path);
+  if (format_suffix(path) == ".pc2.sc") {
+    try {
+      bytes = scf::decompress(bytes);
+    } catch (const std::runtime_error& e) {
+      throw IoError(path, std::string("blosc container: ") + e.what());
+    }
+  }
+  return read_pc2_bytes(bytes, path);
+}
+
+bool is_point_cache(const std::filesystem::path& path) {
+  const std::string s = format_suffix(path);
+  return s == ".pc2" || s == ".pc2.sc";
 }
 
 }  // namespace hair::io

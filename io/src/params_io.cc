@@ -24,7 +24,8 @@ void apply_params_json(std::string_view json_text, const std::filesystem::path& 
   ordered_json doc;
   try {
     doc = ordered_json::parse(json_text);
-  } catch (const ordered_json::parse_error& e) {
+  } catch (const ordered_json::exception& e) {
+    // (parse errors and numbers out of double's range, e.g. 1e309)
     throw IoError(source, std::string("invalid JSON: ") + e.what());
   }
   if (!doc.is_object()) throw IoError(source, "parameters must be one JSON object");
@@ -41,15 +42,17 @@ void apply_params_json(std::string_view json_text, const std::filesystem::path& 
     } else if (value.is_array()) {
       std::vector<std::int64_t> list;
       for (const auto& item : value) {
-        if (!item.is_number_integer()) throw IoError(source, "parameter '" + key + "' must list integers");
+        if (!item.is_number_integer()) {
+          throw ParamError(source.string() + ": parameter '" + key + "' must list integers");
+        }
         list.push_back(item.get<std::int64_t>());
       }
       v = std::move(list);
     } else {
-      throw IoError(source, "parameter '" + key + "' has an unsupported JSON type");
+      throw ParamError(source.string() + ": parameter '" + key + "' has an unsupported JSON type");
     }
     if (const std::string error = set_param(params, key, v); !error.empty()) {
-      throw IoError(source, error);
+      throw ParamError(source.string() + ": " + error);
     }
   }
 }
@@ -71,9 +74,10 @@ bool parse_whole(std::string_view s, T& r) {
 }  // namespace
 
 void apply_param_override(std::string_view assignment, Params& params) {
+  const std::string where = "--set " + std::string(assignment) + ": ";
   const std::size_t eq = assignment.find('=');
   if (eq == std::string_view::npos || eq == 0) {
-    throw std::invalid_argument("--set expects key=value, got '" + std::string(assignment) + "'");
+    throw ParamError("--set expects key=value, got '" + std::string(assignment) + "'");
   }
   const std::string key(assignment.substr(0, eq));
   const std::string_view text = assignment.substr(eq + 1);
@@ -85,23 +89,23 @@ void apply_param_override(std::string_view assignment, Params& params) {
       known = true;
     }
   }
-  if (!known) throw std::invalid_argument(set_param(params, key, ParamValue(std::string(text))));
+  if (!known) throw ParamError(where + set_param(params, key, ParamValue(std::string(text))));
   ParamValue value;
   switch (kind) {
     case ParamKind::Bool:
       if (text == "true" || text == "1") value = true;
       else if (text == "false" || text == "0") value = false;
-      else throw std::invalid_argument("parameter '" + key + "' expects true or false, got '" + std::string(text) + "'");
+      else throw ParamError(where + "parameter '" + key + "' expects true or false, got '" + std::string(text) + "'");
       break;
     case ParamKind::Int: {
       std::int64_t i = 0;
-      if (!parse_whole(text, i)) throw std::invalid_argument("parameter '" + key + "' expects an integer, got '" + std::string(text) + "'");
+      if (!parse_whole(text, i)) throw ParamError(where + "parameter '" + key + "' expects an integer, got '" + std::string(text) + "'");
       value = i;
       break;
     }
     case ParamKind::Real: {
       double d = 0.0;
-      if (!parse_whole(text, d)) throw std::invalid_argument("parameter '" + key + "' expects a number, got '" + std::string(text) + "'");
+      if (!parse_whole(text, d)) throw ParamError(where + "parameter '" + key + "' expects a number, got '" + std::string(text) + "'");
       value = d;
       break;
     }
@@ -113,7 +117,7 @@ void apply_param_override(std::string_view assignment, Params& params) {
         const std::size_t comma = rest.find(',');
         const std::string_view item = rest.substr(0, comma);
         std::int64_t i = 0;
-        if (!parse_whole(item, i)) throw std::invalid_argument("parameter '" + key + "' expects comma-separated integers, got '" + std::string(text) + "'");
+        if (!parse_whole(item, i)) throw ParamError(where + "parameter '" + key + "' expects comma-separated integers, got '" + std::string(text) + "'");
         list.push_back(i);
         if (comma == std::string_view::npos) break;
         rest.remove_prefix(comma + 1);
@@ -123,8 +127,24 @@ void apply_param_override(std::string_view assignment, Params& params) {
     }
   }
   if (const std::string error = set_param(params, key, value); !error.empty()) {
-    throw std::invalid_argument(error);
+    throw ParamError(where + error);
   }
+}
+
+Params load_params(const std::filesystem::path& file, std::span<const std::string> overrides) {
+  // The defaults are in range, so after each step only what that step set can be out of range.
+  Params params;
+  if (!file.empty()) {
+    apply_params_file(file, params);
+    if (const std::string error = validate(params); !error.empty()) throw ParamError(file.string() + ": " + error);
+  }
+  for (const std::string& assignment : overrides) {
+    apply_param_override(assignment, params);
+    if (const std::string error = validate(params); !error.empty()) {
+      throw ParamError("--set " + assignment + ": " + error);
+    }
+  }
+  return params;
 }
 
 }  // namespace hair::io

@@ -99,7 +99,8 @@ std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes) {
   return out;
 }
 
-void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& r_out) {
+void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& r_out, Codec codec) {
+  const char* const codec_name = codec == Codec::Zstd ? "zstd" : "lz4";
   // Every block is compressed on its own (as Houdini reads them), so the blocks go in parallel
   // into slots of `r_out` as large as a block can grow, and are then moved down one after
   // another: the same bytes as one block after another on one thread.
@@ -118,7 +119,7 @@ void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& 
       const std::size_t begin = b * kBlockSize;
       const std::size_t n = std::min(kBlockSize, payload.size() - begin);
       sizes[b] = blosc_compress_ctx(9, BLOSC_SHUFFLE, 4, n, payload.data() + begin, data + kStart + b * kSlot, kSlot,
-                                    "lz4", 0, 1);
+                                    codec_name, 0, 1);
     }
   });
   if (std::any_of(sizes.begin(), sizes.end(), [](int c) { return c <= 0; })) {
@@ -143,9 +144,9 @@ void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& 
   for (const char c : kFooter) r_out.push_back(static_cast<std::uint8_t>(c));
 }
 
-std::vector<std::uint8_t> compress(std::span<const std::uint8_t> payload) {
+std::vector<std::uint8_t> compress(std::span<const std::uint8_t> payload, Codec codec) {
   std::vector<std::uint8_t> out;
-  compress(payload, out);
+  compress(payload, out, codec);
   return out;
 }
 

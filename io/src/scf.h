@@ -16,11 +16,16 @@ bool is_scf(std::span<const std::uint8_t> bytes);
 /// truncated container.
 std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes);
 
-/// Compresses `payload` the way Houdini writes .sc files: 1 MiB blocks, blosc with LZ4,
-/// byte shuffle with type size 4, followed by the block index and footer. The blocks are
-/// compressed in parallel (TBB); the bytes do not depend on the thread count.
-std::vector<std::uint8_t> compress(std::span<const std::uint8_t> payload);
+/// The blosc codec of the blocks. Houdini writes LZ4; zstd packs float data about 8 % smaller
+/// and is used for the repository's large data files. `decompress` reads either.
+enum class Codec { Lz4, Zstd };
+
+/// Compresses `payload` the way Houdini writes .sc files: 1 MiB blocks, blosc (LZ4 unless
+/// asked otherwise), byte shuffle with type size 4, followed by the block index and footer.
+/// The blocks are compressed in parallel (TBB); the bytes do not depend on the thread count.
+std::vector<std::uint8_t> compress(std::span<const std::uint8_t> payload, Codec codec = Codec::Lz4);
 /// The same into `r_out` (its contents replaced; its capacity is reused).
-void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& r_out);
+void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& r_out,
+              Codec codec = Codec::Lz4);
 
 }  // namespace hair::io::scf

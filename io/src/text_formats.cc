@@ -1,4 +1,5 @@
-// Text formats: Wavefront OBJ (read/write) and TressFX .tfxmesh (read). Errors name the line.
+// Text formats: Wavefront OBJ (read/write), TressFX .tfxmesh (read) and ParaView .pvd
+// collections (write). Errors name the line.
 #include <charconv>
 #include <cmath>
 #include <sstream>
@@ -259,6 +260,30 @@ Geometry read_tfxmesh(const std::filesystem::path& path, Warnings* r_warnings) {
   g.points.add("bone_indices", AttrType::Int32, 4).set_values(std::move(joints));
   g.points.add("bone_weights", AttrType::Float32, 4).set_values(std::move(weights));
   return g;
+}
+
+void write_pvd(const std::filesystem::path& path, std::span<const PvdEntry> entries) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "<?xml version=\"1.0\"?>\n"
+         "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+         "  <Collection>\n";
+  for (const PvdEntry& e : entries) {
+    std::string file;
+    for (const char c : e.file) {
+      switch (c) {
+        case '&': file += "&amp;"; break;
+        case '<': file += "&lt;"; break;
+        case '>': file += "&gt;"; break;
+        case '"': file += "&quot;"; break;
+        default: file += c;
+      }
+    }
+    out << "    <DataSet timestep=\"" << e.time << "\" group=\"\" part=\"0\" file=\"" << file
+        << "\"/>\n";
+  }
+  out << "  </Collection>\n</VTKFile>\n";
+  write_file_atomic(path, out.str());
 }
 
 }  // namespace hair::io

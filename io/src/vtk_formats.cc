@@ -17,7 +17,6 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
-#include <sstream>
 
 #include "hair/io/file_util.h"
 #include "hair/io/formats.h"
@@ -223,30 +222,6 @@ void write_vtp(const std::filesystem::path& path, const Geometry& g, double time
     writer->SetHeaderTypeToUInt64();
     if (writer->Write() != 1) throw IoError(path, "VTK could not write the file");
   });
-}
-
-void write_pvd(const std::filesystem::path& path, std::span<const PvdEntry> entries) {
-  std::ostringstream out;
-  out.precision(17);
-  out << "<?xml version=\"1.0\"?>\n"
-         "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-         "  <Collection>\n";
-  for (const PvdEntry& e : entries) {
-    std::string file;
-    for (const char c : e.file) {
-      switch (c) {
-        case '&': file += "&amp;"; break;
-        case '<': file += "&lt;"; break;
-        case '>': file += "&gt;"; break;
-        case '"': file += "&quot;"; break;
-        default: file += c;
-      }
-    }
-    out << "    <DataSet timestep=\"" << e.time << "\" group=\"\" part=\"0\" file=\"" << file
-        << "\"/>\n";
-  }
-  out << "  </Collection>\n</VTKFile>\n";
-  write_file_atomic(path, out.str());
 }
 
 }  // namespace hair::io

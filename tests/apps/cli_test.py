@@ -2,7 +2,7 @@
 """End-to-end checks of the hairdeform command line: output, exit status, and that errors are
 one clear line naming the file and leave no file behind.
 
-Usage: cli_test.py HAIRDEFORM SHARED_DIR
+Usage: cli_test.py HAIRDEFORM DATA_DIR
 """
 import json
 import os
@@ -10,10 +10,11 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 import unittest
 
 HAIRDEFORM = ""
-SHARED = ""
+DATA = ""
 
 
 def run(*args, cwd=None):
@@ -21,9 +22,9 @@ def run(*args, cwd=None):
 
 
 def fixture(name):
-    path = os.path.join(SHARED, "fixtures/houdini", name)
+    path = os.path.join(DATA, "houdini", name)
     if not os.path.exists(path):
-        raise AssertionError(f"SHARED TEST DATA MISSING: {path}")
+        raise AssertionError(f"TEST DATA MISSING: {path}")
     return path
 
 
@@ -48,7 +49,7 @@ class Info(unittest.TestCase):
         self.assertEqual(len(info["groups"]), 2)
 
     def test_point_cache(self):
-        path = os.path.join(SHARED, "data/tressfx_bear/bear_body_walk_41f.pc2")
+        path = os.path.join(DATA, "tressfx_bear/bear_body_walk_41f.pc2.sc")
         info = json.loads(run("info", "--json", path).stdout)
         self.assertEqual(info["samples"], 41)
         self.assertEqual(info["points"], 21481)
@@ -167,14 +168,40 @@ class Deform(unittest.TestCase):
             self.assertLess(f["max_segment_error"], 1e-3)
 
     def test_identical_for_any_thread_count(self):
+        # --threads goes before the subcommand or after it (SPEC §11 writes it after).
         outs = []
-        for threads in ("1", "2"):
-            out = os.path.join(self.dir, "threads" + threads)
-            r = run("--threads", threads, *self.args(out, "2"))
+        for name, where, threads in (("before1", "before", "1"), ("after1", "after", "1"), ("after2", "after", "2")):
+            out = os.path.join(self.dir, "threads_" + name)
+            args = ["--threads", threads, *self.args(out, "2")] if where == "before" else \
+                [*self.args(out, "2"), "--threads", threads]
+            r = run(*args)
             self.assertEqual(r.returncode, 0, r.stderr)
             with open(os.path.join(out, "groom.0002.bgeo.sc"), "rb") as f:
                 outs.append(f.read())
         self.assertEqual(outs[0], outs[1])
+        self.assertEqual(outs[0], outs[2])
+
+    def peak_threads(self, *args):
+        """Runs hairdeform and returns the most threads its process had at once (sampled)."""
+        p = subprocess.Popen([HAIRDEFORM, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        peak = 0
+        while p.poll() is None:
+            try:
+                peak = max(peak, len(os.listdir(f"/proc/{p.pid}/task")))
+            except FileNotFoundError:
+                break
+            time.sleep(0.0005)
+        _, err = p.communicate()
+        self.assertEqual(p.returncode, 0, err)
+        return peak
+
+    def test_one_thread_means_one_thread(self):
+        # With --threads 1 reading, cooking and writing take turns on the main thread. The same
+        # sampling sees the reader and writer threads of a run without the limit.
+        out = os.path.join(self.dir, "one_thread")
+        self.assertEqual(self.peak_threads(*self.args(out, "1-3"), "--out", os.path.join(out, "g.$F4.vtp"),
+                                           "--threads", "1"), 1)
+        self.assertGreater(self.peak_threads(*self.args(out + "_many", "1-3"), "--threads", "2"), 1)
 
     def test_identical_for_every_blend_kernel(self):
         # HAIR_SIMD picks the compiled blend; the report names the one that ran, and the bytes
@@ -268,22 +295,27 @@ class Deform(unittest.TestCase):
 class RealScenes(unittest.TestCase):
     """demo --scene: the real TressFX grooms, deformed from guides chosen from the fur."""
 
-    def run_scene(self, name, *extra):
-        data = os.path.join(SHARED, "data")
-        if not os.path.isdir(os.path.join(data, "tressfx_" + name)):
-            raise AssertionError(f"SHARED TEST DATA MISSING: {data}/tressfx_{name}")
+    def run_scene(self, name, *extra, default_data=False):
+        """Runs `demo --scene name`: with --data DATA, or (default_data) with neither --data nor
+        $HAIRDEFORM_DATA, from a folder outside the checkout, so the program must find data/ of
+        its checkout itself."""
+        if not os.path.isdir(os.path.join(DATA, "tressfx_" + name)):
+            raise AssertionError(f"TEST DATA MISSING: {DATA}/tressfx_{name}")
         work = tempfile.mkdtemp(prefix="scene_")
         # A real scene's output is most of a gigabyte: removed when the test ends, pass or fail.
         self.addCleanup(shutil.rmtree, work, ignore_errors=True)
         out = os.path.join(work, name)
-        r = subprocess.run([HAIRDEFORM, "demo", "--scene", name, "--data", data, "--out", out, *extra],
-                           capture_output=True, text=True, timeout=600)
+        env = dict(os.environ)
+        env.pop("HAIRDEFORM_DATA", None)
+        data_args = [] if default_data else ["--data", DATA]
+        r = subprocess.run([HAIRDEFORM, "demo", "--scene", name, *data_args, "--out", out, *extra],
+                           capture_output=True, text=True, timeout=600, cwd=work, env=env)
         self.assertEqual(r.returncode, 0, r.stderr)
         with open(os.path.join(out, "deviation.json")) as f:
             return out, json.load(f), r.stdout
 
     def test_ponytail_rigid_head_motion_keeps_the_shape_in_swing_modes(self):
-        out, study, stdout = self.run_scene("ponytail")
+        out, study, stdout = self.run_scene("ponytail", default_data=True)
         self.assertEqual((study["strands"], study["frames"]), (4933, 48))
         self.assertIn("swing_slide", stdout)
         modes = study["modes"]
@@ -342,6 +374,28 @@ class Params(unittest.TestCase):
             self.assertIn("p.json", r.stderr)
             self.assertIn("'max_guidez'", r.stderr)
 
+    def test_a_bad_parameter_exits_2_from_a_file_or_from_set(self):
+        # SPEC §9: the same bad parameter, the same status, and the message names its source.
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "p.json")
+            for key, value, text in (("max_guides", 0, "0"), ("tightening", 2, "2"), ("mode", "swing", "swing"),
+                                     ("bogus", 1, "1"), ("use_twist", 3, "3")):
+                with open(path, "w") as f:
+                    json.dump({key: value}, f)
+                from_file = run("params", "--params", path)
+                from_set = run("params", "--set", f"{key}={text}")
+                self.assertEqual((from_file.returncode, from_set.returncode), (2, 2), key)
+                self.assertIn("p.json", from_file.stderr, key)
+                self.assertIn(f"'{key}'", from_file.stderr, key)
+                self.assertIn(f"--set {key}={text}", from_set.stderr, key)
+                self.assertEqual(len(from_file.stderr.strip().splitlines()), 1, from_file.stderr)
+            # A file that is not a JSON object is bad input, not a bad parameter.
+            with open(path, "w") as f:
+                f.write('{"radius": 1e309}')
+            r = run("params", "--params", path)
+            self.assertEqual(r.returncode, 1, r.stderr)
+            self.assertIn("p.json", r.stderr)
+
     def test_usage_errors_exit_2(self):
         self.assertEqual(run("info").returncode, 2)
         self.assertEqual(run("no-such-command").returncode, 2)
@@ -358,5 +412,5 @@ class Params(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    HAIRDEFORM, SHARED = sys.argv[1], sys.argv[2]
+    HAIRDEFORM, DATA = sys.argv[1], sys.argv[2]
     unittest.main(argv=[sys.argv[0], "-v"])

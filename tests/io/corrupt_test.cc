@@ -9,7 +9,7 @@
 #include "hair/io/formats.h"
 #include "hair/io/houdini.h"
 #include "scf.h"
-#include "shared_data.h"
+#include "test_data.h"
 
 namespace hair::io {
 namespace {
@@ -61,7 +61,7 @@ TEST(Corrupt, HoudiniFixturesFailCleanly) {
                          "path_deform.1.bgeo.sc", "uv_unitize.1.bgeo.sc", "wfc.1.bgeo.sc"};
   std::uint32_t seed = 1;
   for (const char* f : files) {
-    const auto bytes = read_file_bytes(test::shared_path(std::string("fixtures/houdini/") + f));
+    const auto bytes = read_file_bytes(test::data_path(std::string("houdini/") + f));
     hammer(f, bytes, houdini_reader(f), seed++);
     // The decompressed binary JSON and its ASCII form too: there a flip hits the document itself.
     const auto binary = scf::decompress(bytes);
@@ -72,11 +72,11 @@ TEST(Corrupt, HoudiniFixturesFailCleanly) {
 }
 
 TEST(Corrupt, HairFormatsFailCleanly) {
-  const auto tfx = read_file_bytes(test::shared_path("data/tressfx_ponytail/tail.tfx"));
+  const auto tfx = read_file_bytes(test::data_path("tressfx_ponytail/tail.tfx"));
   hammer("tail.tfx", tfx, [](std::span<const std::uint8_t> b) { read_tressfx_bytes(b, "tail.tfx"); }, 101);
-  const auto tfx4 = read_file_bytes(test::shared_path("data/sintel/GEO-sintel_hair_emit.001-sintel_hair.tfx"));
+  const auto tfx4 = read_file_bytes(test::data_path("sintel/GEO-sintel_hair_emit.001-sintel_hair.tfx"));
   hammer("sintel.tfx", tfx4, [](std::span<const std::uint8_t> b) { read_tressfx_bytes(b, "sintel.tfx"); }, 102);
-  auto pc2 = read_file_bytes(test::shared_path("data/tressfx_bear/bear_body_walk_41f.pc2"));
+  auto pc2 = scf::decompress(read_file_bytes(test::data_path("tressfx_bear/bear_body_walk_41f.pc2.sc")));
   pc2.resize(32 + 21481 * 12 * 2);  // keep it small: the header still claims 41 samples
   hammer("walk.pc2", pc2, [](std::span<const std::uint8_t> b) { read_pc2_bytes(b, "walk.pc2"); }, 103);
 }

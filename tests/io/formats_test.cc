@@ -12,7 +12,7 @@
 #include <fstream>
 
 #include "hair/io/file_util.h"
-#include "shared_data.h"
+#include "test_data.h"
 
 namespace hair::io {
 namespace {
@@ -44,36 +44,36 @@ TEST(Formats, SharedTressFXFilesHaveTheDocumentedCounts) {
                         {"sintel/GEO-sintel_hair_emit.001-sintel_hair.tfx", 228, 32}};
   for (const Case& c : cases) {
     SCOPED_TRACE(c.file);
-    const CurveSet curves = read_curves(test::shared_path(std::string("data/") + c.file));
+    const CurveSet curves = read_curves(test::data_path(c.file));
     EXPECT_EQ(curves.curves_num(), c.strands);
     EXPECT_EQ(curves.points_num(), c.strands * c.points_per_strand);
     for (const Vec3f& p : curves.positions()) ASSERT_TRUE(p.allFinite());
   }
-  const CurveSet ratboy = read_curves(test::shared_path("data/tressfx_ratboy/Ratboy_mohawk.tfx"));
+  const CurveSet ratboy = read_curves(test::data_path("tressfx_ratboy/Ratboy_mohawk.tfx"));
   EXPECT_TRUE(ratboy.curve_attributes().contains("uv"));
   EXPECT_TRUE(ratboy.point_attributes().contains("inverse_mass"));
 }
 
 TEST(Formats, SharedMeshesAndCacheHaveTheDocumentedCounts) {
-  const Mesh ratboy = read_mesh(test::shared_path("data/tressfx_ratboy/Ratboy_body.tfxmesh"));
+  const Mesh ratboy = read_mesh(test::data_path("tressfx_ratboy/Ratboy_body.tfxmesh"));
   EXPECT_EQ(ratboy.points_num(), 12909);
   EXPECT_EQ(ratboy.faces_num(), 25814);
   EXPECT_TRUE(ratboy.point_attributes().contains("N"));
-  const Mesh head = read_mesh(test::shared_path("data/tressfx_ponytail/ponytail_head_and_bands.obj"));
+  const Mesh head = read_mesh(test::data_path("tressfx_ponytail/ponytail_head_and_bands.obj"));
   EXPECT_EQ(head.points_num(), 6135);
   EXPECT_EQ(head.faces_num(), 10720);
-  const Mesh bear = read_mesh(test::shared_path("data/tressfx_bear/bear_bindpose_from_sdkmesh.obj"));
+  const Mesh bear = read_mesh(test::data_path("tressfx_bear/bear_bindpose_from_sdkmesh.obj"));
   EXPECT_GE(bear.points_num(), 21481);
-  const PointCache walk = read_pc2(test::shared_path("data/tressfx_bear/bear_body_walk_41f.pc2"));
+  const PointCache walk = read_pc2(test::data_path("tressfx_bear/bear_body_walk_41f.pc2.sc"));
   EXPECT_EQ(walk.samples_num, 41);
   EXPECT_EQ(walk.sample_rate, 1.0f);  // PC2 stores frames between samples; the 30 fps is not in the file
   EXPECT_EQ(walk.points_num, 21481);   // the body: the first 21,481 of the OBJ's vertices
   EXPECT_EQ(bear.points_num(), 31175);
-  const Mesh mh = read_mesh(test::shared_path("data/makehuman_head/head_from_body_y_gt_7.obj"));
+  const Mesh mh = read_mesh(test::data_path("makehuman_head/head_from_body_y_gt_7.obj"));
   EXPECT_GT(mh.faces_num(), 0);
-  const Mesh sintel = read_mesh(test::shared_path("data/sintel/sintel.obj"));
+  const Mesh sintel = read_mesh(test::data_path("sintel/sintel.obj"));
   EXPECT_GT(sintel.faces_num(), 0);
-  const Mesh cap = read_mesh(test::shared_path("data/makehuman_head/helper_hair_scalp_cap.obj"));
+  const Mesh cap = read_mesh(test::data_path("makehuman_head/helper_hair_scalp_cap.obj"));
   EXPECT_GT(cap.faces_num(), 0);
   for (const Mesh* m : {&ratboy, &head, &bear, &mh, &sintel, &cap}) {
     for (const Vec3f& p : m->positions()) ASSERT_TRUE(p.allFinite());
@@ -158,7 +158,7 @@ TEST(Formats, UnknownSuffixesAreClearErrors) {
 }
 
 TEST(Formats, TressFXTruncationIsAnError) {
-  auto bytes = read_file_bytes(test::shared_path("data/tressfx_ponytail/tail.tfx"));
+  auto bytes = read_file_bytes(test::data_path("tressfx_ponytail/tail.tfx"));
   bytes.resize(bytes.size() - 12);
   try {
     read_tressfx_bytes(bytes, "tail.tfx");

@@ -5,10 +5,14 @@
 #include <stdexcept>
 
 #include "hair/io/error.h"
+#include "hair/io/file_util.h"
 #include "hair/io/params_io.h"
+#include "test_data.h"
 
 namespace hair::io {
 namespace {
+
+using test::TempDir;
 
 TEST(Frames, ExpandsEveryTokenForm) {
   EXPECT_EQ(expand_frame_path("a.$F4.bgeo.sc", 7), "a.0007.bgeo.sc");
@@ -59,23 +63,52 @@ TEST(ParamsIo, JsonAndOverridesApplyInOrder) {
   EXPECT_EQ(params_to_json(back), params_to_json(p));
 }
 
-TEST(ParamsIo, BadInputNamesTheKey) {
+TEST(ParamsIo, BadInputNamesTheSourceAndTheKey) {
   Params p;
-  const auto json_error = [&](const char* text) {
+  // A bad key or value is a ParamError whatever its source; text that is not one JSON object
+  // is a bad input file (IoError). Both name the file.
+  const auto error = [&](const char* text) {
     try {
       apply_params_json(text, "p.json", p);
+    } catch (const ParamError& e) {
+      return "param: " + std::string(e.what());
     } catch (const IoError& e) {
-      return std::string(e.what());
+      return "io: " + std::string(e.what());
     }
     return std::string();
   };
-  EXPECT_NE(json_error(R"({"max_guidez": 3})").find("'max_guidez'"), std::string::npos);
-  EXPECT_NE(json_error(R"({"mode": 3})").find("'mode'"), std::string::npos);
-  EXPECT_NE(json_error(R"([1])").find("p.json"), std::string::npos);
-  EXPECT_NE(json_error(R"({"mode": )").find("invalid JSON"), std::string::npos);
-  EXPECT_THROW(apply_param_override("max_guides=two", p), std::invalid_argument);
-  EXPECT_THROW(apply_param_override("nokey=1", p), std::invalid_argument);
-  EXPECT_THROW(apply_param_override("novalue", p), std::invalid_argument);
+  EXPECT_EQ(error(R"({"max_guidez": 3})").rfind("param: p.json: ", 0), 0u);
+  EXPECT_NE(error(R"({"max_guidez": 3})").find("'max_guidez'"), std::string::npos);
+  EXPECT_NE(error(R"({"mode": 3})").find("'mode'"), std::string::npos);
+  EXPECT_EQ(error(R"([1])").rfind("io: p.json: ", 0), 0u);
+  EXPECT_EQ(error(R"({"mode": )").rfind("io: p.json: invalid JSON", 0), 0u);
+  EXPECT_EQ(error(R"({"radius": 1e309})").rfind("io: p.json: invalid JSON", 0), 0u);
+  EXPECT_THROW(apply_param_override("max_guides=two", p), ParamError);
+  EXPECT_THROW(apply_param_override("nokey=1", p), ParamError);
+  EXPECT_THROW(apply_param_override("novalue", p), ParamError);
+}
+
+TEST(ParamsIo, LoadParamsChecksRangesPerSource) {
+  TempDir dir;
+  const std::filesystem::path file = dir / "p.json";
+  write_file_atomic(file, std::string(R"({"max_guides": 0})"));
+  try {
+    load_params(file, {});
+    ADD_FAILURE() << "an out-of-range value in a file must throw";
+  } catch (const ParamError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(file.string() + ": ", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'max_guides'"), std::string::npos) << e.what();
+  }
+  const std::vector<std::string> sets = {"max_guides=6", "tightening=2"};
+  try {
+    load_params("", sets);
+    ADD_FAILURE() << "an out-of-range --set must throw";
+  } catch (const ParamError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("--set tightening=2: ", 0), 0u) << e.what();
+  }
+  write_file_atomic(file, std::string(R"({"max_guides": 6})"));
+  const std::vector<std::string> override_it = {"max_guides=8"};
+  EXPECT_EQ(load_params(file, override_it).max_guides, 8);
 }
 
 }  // namespace

@@ -12,7 +12,7 @@
 #include "hair/io/formats.h"
 #include "hjson.h"
 #include "scf.h"
-#include "shared_data.h"
+#include "test_data.h"
 
 namespace hair::io {
 namespace {
@@ -27,7 +27,7 @@ Geometry read_text(const std::string& text, Warnings* warnings = nullptr) {
 
 std::vector<fs::path> all_fixtures() {
   std::vector<fs::path> files;
-  const fs::path dir = test::shared_path("fixtures/houdini");
+  const fs::path dir = test::data_path("houdini");
   if (!fs::exists(dir)) return files;
   for (const auto& e : fs::directory_iterator(dir)) {
     if (format_suffix(e.path()) == ".bgeo.sc") files.push_back(e.path());
@@ -70,12 +70,12 @@ TEST(Houdini, EveryFixtureLoadsOrNamesTheUnsupportedConstruct) {
 }
 
 TEST(Houdini, KnownFixtureContents) {
-  const Geometry spiral = read_houdini(test::shared_path("fixtures/houdini/spiral.1.bgeo.sc"));
+  const Geometry spiral = read_houdini(test::data_path("houdini/spiral.1.bgeo.sc"));
   EXPECT_EQ(spiral.prims_num(), 4);
   EXPECT_EQ(spiral.points_num(), 188);
   for (int p = 0; p < spiral.prims_num(); ++p) EXPECT_EQ(spiral.prim_closed[p], 0);
 
-  const Geometry branches = read_houdini(test::shared_path("fixtures/houdini/curve_branches.1.bgeo.sc"));
+  const Geometry branches = read_houdini(test::data_path("houdini/curve_branches.1.bgeo.sc"));
   ASSERT_EQ(branches.prims_num(), 1036);
   // 1035 curves of 11 vertices and one of 2 (nvertices_rle [11,1035,2,1]).
   EXPECT_EQ(branches.prim_offsets[1035], 1035 * 11);
@@ -83,13 +83,13 @@ TEST(Houdini, KnownFixtureContents) {
   EXPECT_EQ(branches.points.find("Cd")->qualifier(), "color");
   EXPECT_EQ(branches.points.find("N")->qualifier(), "normal");
 
-  const Geometry splatter = read_houdini(test::shared_path("fixtures/houdini/splatter.15.bgeo.sc"));
+  const Geometry splatter = read_houdini(test::data_path("houdini/splatter.15.bgeo.sc"));
   const Attribute* neighbors = splatter.points.find("neighbors");
   ASSERT_NE(neighbors, nullptr);
   EXPECT_TRUE(neighbors->is_array());
   EXPECT_EQ(neighbors->size(), 13883);
 
-  const Geometry repair = read_houdini(test::shared_path("fixtures/houdini/repair.1.bgeo.sc"));
+  const Geometry repair = read_houdini(test::data_path("houdini/repair.1.bgeo.sc"));
   const Attribute* names = repair.detail.find("capt_names");
   ASSERT_NE(names, nullptr);
   EXPECT_EQ(names->type(), AttrType::String);
@@ -100,7 +100,7 @@ TEST(Houdini, KnownFixtureContents) {
 class HoudiniRoundTrip : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(HoudiniRoundTrip, EveryValueSurvivesAllThreeEncodings) {
-  const fs::path source = test::shared_path("fixtures/houdini/" + GetParam());
+  const fs::path source = test::data_path("houdini/" + GetParam());
   const Geometry original = read_houdini(source);
   for (const HoudiniEncoding enc :
        {HoudiniEncoding::Ascii, HoudiniEncoding::Binary, HoudiniEncoding::BinaryCompressed}) {

@@ -7,7 +7,7 @@
 
 #include "hair/io/file_util.h"
 #include "hair/io/formats.h"
-#include "shared_data.h"
+#include "test_data.h"
 
 namespace hair::io {
 namespace {

@@ -9,7 +9,7 @@ points, velocities, accelerations and time samples equal to the same frames writ
 .geo (read with json, independently of hairdeform). Broken copies must be caught, so the checks
 are shown to fail. What USD writes: hairdeform reads a stage made here with the USD API.
 
-Usage: check_usd.py HAIRDEFORM SHARED_DIR WORK_DIR
+Usage: check_usd.py HAIRDEFORM DATA_DIR WORK_DIR
 """
 import os
 import shutil
@@ -128,11 +128,11 @@ def compare_with_geo(name, curves, time, geo):
         check(np.array_equal(np.array(ids.Get(time)), geo["prim"]["id"].ravel().astype(int)), f"{name}: id differs")
 
 
-def check_written(work, hairdeform, shared):
+def check_written(work, hairdeform, data):
     # A static layer from a Houdini fixture with colours, normals and vectors.
-    source = os.path.join(shared, "fixtures/houdini/curve_branches.1.bgeo.sc")
+    source = os.path.join(data, "houdini/curve_branches.1.bgeo.sc")
     if not os.path.exists(source):
-        raise SystemExit(f"SHARED TEST DATA MISSING: {source}")
+        raise SystemExit(f"TEST DATA MISSING: {source}")
     geo_path, usd_path = os.path.join(work, "branches.geo"), os.path.join(work, "branches.usda")
     run(hairdeform, "convert", source, geo_path)
     run(hairdeform, "convert", source, usd_path, "--fps", str(FPS))
@@ -249,10 +249,10 @@ def check_read(work, hairdeform):
 
 
 def main():
-    hairdeform, shared, work = sys.argv[1:4]
+    hairdeform, data, work = sys.argv[1:4]
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
-    check_written(work, hairdeform, shared)
+    check_written(work, hairdeform, data)
     check_read(work, hairdeform)
     return summary()
 

@@ -3,7 +3,7 @@
 `hairdeform convert` wrote, and every point, line and attribute value agrees with the same data
 written as ASCII .geo (read here with Python's json module, independently of hairdeform).
 
-Usage: check_vtp.py HAIRDEFORM SHARED_DIR WORK_DIR
+Usage: check_vtp.py HAIRDEFORM DATA_DIR WORK_DIR
 """
 import os
 import subprocess
@@ -83,16 +83,16 @@ def compare(name, geo_path, vtp_path):
 
 
 def main():
-    hairdeform, shared, work = sys.argv[1:4]
+    hairdeform, data, work = sys.argv[1:4]
     os.makedirs(work, exist_ok=True)
     cases = {
-        "curve_branches": os.path.join(shared, "fixtures/houdini/curve_branches.1.bgeo.sc"),
-        "splatter": os.path.join(shared, "fixtures/houdini/splatter.15.bgeo.sc"),
-        "ratboy": os.path.join(shared, "data/tressfx_ratboy/Ratboy_mohawk.tfx"),
+        "curve_branches": os.path.join(data, "houdini/curve_branches.1.bgeo.sc"),
+        "splatter": os.path.join(data, "houdini/splatter.15.bgeo.sc"),
+        "ratboy": os.path.join(data, "tressfx_ratboy/Ratboy_mohawk.tfx"),
     }
     for name, source in cases.items():
         if not os.path.exists(source):
-            raise SystemExit(f"SHARED TEST DATA MISSING: {source}")
+            raise SystemExit(f"TEST DATA MISSING: {source}")
         geo, vtp = os.path.join(work, name + ".geo"), os.path.join(work, name + ".vtp")
         run(hairdeform, "convert", source, geo)
         run(hairdeform, "convert", source, vtp)

@@ -27,7 +27,7 @@ void write_via_temporary(const std::filesystem::path& path,
                          const std::function<void(const std::filesystem::path&)>& write);
 
 /// Returns the lower-case format suffix: ".bgeo.sc", ".geo", ".obj", ... (double suffixes for
-/// ".bgeo.sc" and ".geo.sc").
+/// ".bgeo.sc", ".geo.sc" and ".pc2.sc").
 std::string format_suffix(const std::filesystem::path& path);
 
 }  // namespace hair::io

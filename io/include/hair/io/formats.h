@@ -2,7 +2,7 @@
 /// One entry point per direction for every file format, chosen by the file name's suffix:
 /// `.geo` `.bgeo` `.bgeo.sc` (Houdini, read/write), `.obj` (read/write), `.vtp` (write),
 /// `.tfx` (TressFX 3/4), `.hair` (cyHair), `.tfxmesh` (TressFX mesh) read-only. Point caches
-/// (`.pc2`) are frames of positions, not geometry: see `read_pc2`.
+/// (`.pc2`, `.pc2.sc`) are frames of positions, not geometry: see `read_pc2`.
 #pragma once
 
 #include <cstdint>
@@ -74,7 +74,11 @@ struct PointCache {
         static_cast<std::size_t>(sample_i) * points_num, points_num);
   }
 };
+/// Reads a `.pc2` file, or a `.pc2.sc` one (the same bytes in a blosc container, as Houdini
+/// compresses `.bgeo.sc`).
 PointCache read_pc2(const std::filesystem::path& path);
+/// Whether `path` names a point cache (`.pc2` or `.pc2.sc`).
+bool is_point_cache(const std::filesystem::path& path);
 PointCache read_pc2_bytes(std::span<const std::uint8_t> bytes, const std::filesystem::path& path);
 
 }  // namespace hair::io

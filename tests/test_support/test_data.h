@@ -1,4 +1,4 @@
-// Test helpers: locating the shared third-party data, temporary folders, geometry comparison.
+// Test helpers: locating the third-party data of data/, temporary folders, geometry comparison.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -10,13 +10,12 @@
 
 namespace hair::test {
 
-/// Returns HAIR_SHARED_DIR/relative. A missing file fails the calling test loudly: the data is
-/// part of the test contract, not optional.
-inline std::filesystem::path shared_path(const std::string& relative) {
-  const std::filesystem::path path = std::filesystem::path(HAIR_SHARED_DIR) / relative;
+/// Returns HAIR_DATA_DIR/relative (data/ of the checkout unless -DHAIR_DATA_DIR says otherwise).
+/// A missing file fails the calling test loudly: the data is part of the test contract.
+inline std::filesystem::path data_path(const std::string& relative) {
+  const std::filesystem::path path = std::filesystem::path(HAIR_DATA_DIR) / relative;
   if (!std::filesystem::exists(path)) {
-    ADD_FAILURE() << "SHARED TEST DATA MISSING: " << path
-                  << " (the tests expect ../shared beside the checkout; set -DHAIR_SHARED_DIR)";
+    ADD_FAILURE() << "TEST DATA MISSING: " << path << " (see data/README.md; set -DHAIR_DATA_DIR)";
   }
   return path;
 }
