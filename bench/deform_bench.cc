@@ -18,8 +18,8 @@
 #include "hair/deform.h"
 #include "hair/large_pages.h"
 #include "hair/node.h"
-#include "hair/velocity.h"
 #include "hair/scene/demo_scene.h"
+#include "hair/velocity.h"
 
 namespace {
 
@@ -77,8 +77,8 @@ void set_counters(benchmark::State& state) {
   state.counters["curves"] = f.scene.groom.curves_num();
   state.counters["points"] = f.scene.groom.points_num();
   state.counters["guides"] = f.scene.guides_rest.curves_num();
-  state.counters["points_per_s"] =
-      benchmark::Counter(double(f.scene.groom.points_num()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["points_per_s"] = benchmark::Counter(
+      double(f.scene.groom.points_num()), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void BM_Capture(benchmark::State& state) {
@@ -152,8 +152,8 @@ void BM_Velocity(benchmark::State& state) {
   for (auto _ : state) {
     prepare_guides_anim(f.rest, anim, p, f.state);
     compute_guide_motion(f.rest, anim, f.state, p, f.motion_workspace, f.motion);
-    deform_groom(f.scene.groom, f.capture, f.binding, f.rest, f.state, p, {}, f.out, nullptr, &f.motion,
-                 f.velocity, f.acceleration);
+    deform_groom(f.scene.groom, f.capture, f.binding, f.rest, f.state, p, {}, f.out, nullptr,
+                 &f.motion, f.velocity, f.acceleration);
     benchmark::DoNotOptimize(f.velocity.data());
     benchmark::ClobberMemory();
   }
@@ -180,16 +180,19 @@ void BM_StreamCopy(benchmark::State& state) {
 void stream_fill(LargeVector<Vec3f>& points, float x) {
   float* const data = points.data()->data();
   const std::size_t floats = points.size() * 3;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, floats, 1 << 16), [&](const tbb::blocked_range<std::size_t>& r) {
-    std::size_t i = r.begin();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, floats, 1 << 16),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      std::size_t i = r.begin();
 #if defined(__SSE2__)
-    for (; i < r.end() && (reinterpret_cast<std::uintptr_t>(data + i) & 15) != 0; ++i) data[i] = x;
-    const __m128 v = _mm_set1_ps(x);
-    for (; i + 4 <= r.end(); i += 4) _mm_stream_ps(data + i, v);
-    _mm_sfence();
+                      for (; i < r.end() && (reinterpret_cast<std::uintptr_t>(data + i) & 15) != 0;
+                           ++i)
+                        data[i] = x;
+                      const __m128 v = _mm_set1_ps(x);
+                      for (; i + 4 <= r.end(); i += 4) _mm_stream_ps(data + i, v);
+                      _mm_sfence();
 #endif
-    for (; i < r.end(); ++i) data[i] = x;
-  });
+                      for (; i < r.end(); ++i) data[i] = x;
+                    });
 }
 
 /// Writes v and accel for every point (24 bytes per point) and nothing else, on every thread and

@@ -114,3 +114,10 @@ add_test(NAME install.consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_check -DGENERATOR=${CMAKE_GENERATOR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(install.consumer PROPERTIES LABELS "install" TIMEOUT 1200)
+
+# Every C++ file formatted by the repository's .clang-format.
+find_program(HAIR_CLANG_FORMAT NAMES clang-format REQUIRED)
+add_test(NAME format.clang_format
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DCLANG_FORMAT=${HAIR_CLANG_FORMAT}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/format/check.cmake)
+set_tests_properties(format.clang_format PROPERTIES LABELS "format")

@@ -31,8 +31,10 @@ const char* kHelp =
     "  slider (bottom right)  drag to any frame\n"
     "  click           select the curve under the mouse (adds to the selection)\n"
     "  0-9, Return     type a curve id, Return selects it; BackSpace edits\n"
-    "  x               clear the selection        e          guide selection / extrapolated guides\n"
-    "  m               next displacement mode     c          colour: uniform / guides / capture pass\n"
+    "  x               clear the selection        e          guide selection / extrapolated "
+    "guides\n"
+    "  m               next displacement mode     c          colour: uniform / guides / capture "
+    "pass\n"
     "  + / -           max guides                 r / R      radius scale up / down\n"
     "  a / A           max angle up / down        l / L      min length ratio up / down\n"
     "  i / I           iterations up / down       g / s      toggle guides / skin\n"
@@ -55,7 +57,7 @@ class Session {
     params_ = io::load_params(in.params_file, in.set);
     if (params_.debug != DebugMode::None) debug_mode_ = params_.debug;
     params_.debug = DebugMode::None;  // the viewer builds the debug geometry itself
-    ws_.skip_velocity = true;  // nothing here draws motion vectors
+    ws_.skip_velocity = true;         // nothing here draws motion vectors
     frames_ = in.frames.empty() ? detect_frames() : io::parse_frame_range(in.frames);
     if (frames_.empty()) throw io::IoError(in.guides_anim, "no animated guide frames found");
     recapture();
@@ -79,7 +81,8 @@ class Session {
     std::vector<Vec3f> skin;
     if (skin_rest_) skin = skin_at(frame);
     const auto start = Clock::now();
-    cook_frame(setup_, groom_, guides_rest_, anim, skin_rest_ ? &*skin_rest_ : nullptr, skin, ws_, result_);
+    cook_frame(setup_, groom_, guides_rest_, anim, skin_rest_ ? &*skin_rest_ : nullptr, skin, ws_,
+               result_);
     deform_s_ = std::chrono::duration<double>(Clock::now() - start).count();
     skin_now_ = std::move(skin);
     cooked_ = frame;
@@ -100,23 +103,26 @@ class Session {
     v.update_guides(guides_at(frames_[frame_index_]));
     if (skin_rest_) v.update_skin(*skin_rest_, skin_now_);
     v.update_selection(build_debug_geometry(setup_, debug_mode_, selected_, groom_, guides_rest_,
-                                            guides_at(frames_[frame_index_]), ws_.state, ws_.positions));
+                                            guides_at(frames_[frame_index_]), ws_.state,
+                                            ws_.positions));
     v.update_status(status());
   }
 
   std::string status() const {
     char line[512];
     const char* modes[] = {"translate", "swing_pinned", "swing_slide"};
-    std::snprintf(line, sizeof(line),
-                  "frame %d (%d/%zu)  |  %d curves, %d uncaptured  |  capture %.2f s, deform %.3f s\n"
-                  "%s  max_guides %d  radius_scale %.2f  max_angle %.2f  min_length %.2f  iterations %d",
-                  frames_[frame_index_], frame_index_ + 1, frames_.size(), groom_.curves_num(),
-                  static_cast<int>(setup_.uncaptured_curves.size()), capture_s_, deform_s_,
-                  modes[static_cast<int>(params_.mode)], params_.max_guides, params_.radius_scale,
-                  params_.max_angle, params_.min_length_ratio, params_.iterations);
+    std::snprintf(
+        line, sizeof(line),
+        "frame %d (%d/%zu)  |  %d curves, %d uncaptured  |  capture %.2f s, deform %.3f s\n"
+        "%s  max_guides %d  radius_scale %.2f  max_angle %.2f  min_length %.2f  iterations %d",
+        frames_[frame_index_], frame_index_ + 1, frames_.size(), groom_.curves_num(),
+        static_cast<int>(setup_.uncaptured_curves.size()), capture_s_, deform_s_,
+        modes[static_cast<int>(params_.mode)], params_.max_guides, params_.radius_scale,
+        params_.max_angle, params_.min_length_ratio, params_.iterations);
     std::string text = line;
     text += "\n";
-    text += debug_mode_ == DebugMode::ExtrapolatedGuides ? "extrapolated guides" : "guide selection";
+    text +=
+        debug_mode_ == DebugMode::ExtrapolatedGuides ? "extrapolated guides" : "guide selection";
     text += " of:";
     if (selected_.empty()) text += " (click a curve or type its id)";
     for (const int c : selected_) text += " " + std::to_string(setup_.curve_ids[c]);
@@ -130,11 +136,13 @@ class Session {
   void select_id(std::int64_t id) {
     for (int c = 0; c < groom_.curves_num(); ++c) {
       if (setup_.curve_ids[c] == id) {
-        if (std::find(selected_.begin(), selected_.end(), c) == selected_.end()) selected_.push_back(c);
+        if (std::find(selected_.begin(), selected_.end(), c) == selected_.end())
+          selected_.push_back(c);
         return;
       }
     }
-    throw std::invalid_argument("no curve has id " + std::to_string(id) + " (ids are the groom's prim 'id', else curve numbers 0.." +
+    throw std::invalid_argument("no curve has id " + std::to_string(id) +
+                                " (ids are the groom's prim 'id', else curve numbers 0.." +
                                 std::to_string(groom_.curves_num() - 1) + ")");
   }
 
@@ -161,7 +169,8 @@ class Session {
     } else if (k == "Right") {
       frame_index_ = (frame_index_ + 1) % static_cast<int>(frames_.size());
     } else if (k == "Left") {
-      frame_index_ = (frame_index_ + static_cast<int>(frames_.size()) - 1) % static_cast<int>(frames_.size());
+      frame_index_ =
+          (frame_index_ + static_cast<int>(frames_.size()) - 1) % static_cast<int>(frames_.size());
     } else if (k == "Home") {
       frame_index_ = 0;
     } else if (k == "End") {
@@ -173,7 +182,8 @@ class Session {
     } else if (k == "x") {
       selected_.clear();
     } else if (k == "e") {
-      debug_mode_ = debug_mode_ == DebugMode::GuideSelection ? DebugMode::ExtrapolatedGuides : DebugMode::GuideSelection;
+      debug_mode_ = debug_mode_ == DebugMode::GuideSelection ? DebugMode::ExtrapolatedGuides
+                                                             : DebugMode::GuideSelection;
     } else if (k == "c") {
       color_by_ = static_cast<ColorBy>((static_cast<int>(color_by_) + 1) % 3);
     } else if (k == "g") {
@@ -201,7 +211,8 @@ class Session {
       params_.max_angle_relaxed = std::max(params_.max_angle_relaxed, params_.max_angle);
       recap = true;
     } else if (k == "l" || k == "L") {
-      params_.min_length_ratio = std::max(0.0, params_.min_length_ratio + (k == "l" ? 0.05 : -0.05));
+      params_.min_length_ratio =
+          std::max(0.0, params_.min_length_ratio + (k == "l" ? 0.05 : -0.05));
       recap = true;
     } else if (k == "i" || k == "I") {
       params_.iterations = std::clamp(params_.iterations + (k == "i" ? 1 : -1), 1, 10);
@@ -235,7 +246,8 @@ class Session {
     const auto it = std::find(frames_.begin(), frames_.end(), frame);
     if (it == frames_.end()) {
       throw std::invalid_argument("frame " + std::to_string(frame) + " is not among the frames (" +
-                                  std::to_string(frames_.front()) + "-" + std::to_string(frames_.back()) + ")");
+                                  std::to_string(frames_.front()) + "-" +
+                                  std::to_string(frames_.back()) + ")");
     }
     frame_index_ = static_cast<int>(it - frames_.begin());
   }
@@ -261,16 +273,22 @@ class Session {
           if (x.is_numeric() && !x.is_array()) names += (names.empty() ? "" : ", ") + x.name();
         }
       }
-      throw std::invalid_argument("--color-by: the groom has no numeric attribute '" + name + "' (it has: " + names + ")");
+      throw std::invalid_argument("--color-by: the groom has no numeric attribute '" + name +
+                                  "' (it has: " + names + ")");
     }
     const auto value = [&](std::int64_t i) -> float {
       const std::int64_t at = i * a->tuple_size();
       switch (a->type()) {
-        case AttrType::Float32: return a->values<float>()[at];
-        case AttrType::Float64: return float(a->values<double>()[at]);
-        case AttrType::Int32: return float(a->values<std::int32_t>()[at]);
-        case AttrType::Int64: return float(a->values<std::int64_t>()[at]);
-        case AttrType::String: return 0.0f;
+        case AttrType::Float32:
+          return a->values<float>()[at];
+        case AttrType::Float64:
+          return float(a->values<double>()[at]);
+        case AttrType::Int32:
+          return float(a->values<std::int32_t>()[at]);
+        case AttrType::Int64:
+          return float(a->values<std::int64_t>()[at]);
+        case AttrType::String:
+          return 0.0f;
       }
       return 0.0f;
     };
@@ -281,7 +299,8 @@ class Session {
       } else {
         float sum = 0.0f;
         for (const int p : groom_.points(c)) sum += value(p);
-        attribute_values_.push_back(groom_.points(c).size > 0 ? sum / float(groom_.points(c).size) : 0.0f);
+        attribute_values_.push_back(groom_.points(c).size > 0 ? sum / float(groom_.points(c).size)
+                                                              : 0.0f);
       }
     }
     color_by_ = ColorBy::Attribute;
@@ -291,7 +310,8 @@ class Session {
   int last_frame() const { return frames_.back(); }
   void jump_to(int frame, viewer::Viewer& v) {
     const auto it = std::lower_bound(frames_.begin(), frames_.end(), frame);
-    frame_index_ = std::clamp(static_cast<int>(it - frames_.begin()), 0, static_cast<int>(frames_.size()) - 1);
+    frame_index_ =
+        std::clamp(static_cast<int>(it - frames_.begin()), 0, static_cast<int>(frames_.size()) - 1);
     draw(v);
   }
 
@@ -313,7 +333,9 @@ class Session {
   const CurveSet& guides_at(int frame) {
     auto it = guide_cache_.find(frame);
     if (it == guide_cache_.end()) {
-      const std::string path = io::has_frame_token(in_.guides_anim) ? io::expand_frame_path(in_.guides_anim, frame) : in_.guides_anim;
+      const std::string path = io::has_frame_token(in_.guides_anim)
+                                   ? io::expand_frame_path(in_.guides_anim, frame)
+                                   : in_.guides_anim;
       it = guide_cache_.emplace(frame, io::read_curves(path)).first;
     }
     return it->second;
@@ -322,9 +344,10 @@ class Session {
   std::vector<Vec3f> skin_at(int frame) {
     if (io::is_point_cache(in_.skin_anim)) {
       if (!skin_cache_) skin_cache_ = io::read_pc2(in_.skin_anim);
-      const int sample = std::clamp(static_cast<int>(std::lround((float(frame) - skin_cache_->start_frame) /
-                                                                 skin_cache_->sample_rate)),
-                                    0, skin_cache_->samples_num - 1);
+      const int sample =
+          std::clamp(static_cast<int>(std::lround((float(frame) - skin_cache_->start_frame) /
+                                                  skin_cache_->sample_rate)),
+                     0, skin_cache_->samples_num - 1);
       const auto s = skin_cache_->sample(sample);
       return {s.begin(), s.end()};
     }
@@ -362,7 +385,8 @@ class Session {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"hairdeform-view: look at a deformed groom and debug which guides drive which curves"};
+  CLI::App app{
+      "hairdeform-view: look at a deformed groom and debug which guides drive which curves"};
   Inputs in;
   std::string demo_dir;
   int frame = 0;
@@ -375,7 +399,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> keys;
   std::vector<std::string> picks;
   int orbit = 0;
-  app.add_option("DEMO_DIR", demo_dir, "A folder written by `hairdeform demo` (instead of the inputs below)");
+  app.add_option("DEMO_DIR", demo_dir,
+                 "A folder written by `hairdeform demo` (instead of the inputs below)");
   app.add_option("--groom", in.groom, "Dense groom at rest");
   app.add_option("--guides-rest", in.guides_rest, "Guides at rest");
   app.add_option("--guides-anim", in.guides_anim, "Animated guides with a frame token");
@@ -388,13 +413,18 @@ int main(int argc, char** argv) {
   app.add_option("--select", select, "Curve ids to select, comma separated");
   app.add_option("--debug", debug, "guide_selection or extrapolated_guides")
       ->check(CLI::IsMember({"guide_selection", "extrapolated_guides"}));
-  app.add_option("--color-by", color, "uniform, guides (count), iteration (capture pass) or a groom attribute name");
+  app.add_option("--color-by", color,
+                 "uniform, guides (count), iteration (capture pass) or a groom attribute name");
   app.add_option("--screenshot", screenshot, "Render offscreen to this PNG and exit");
   app.add_option("--size", size, "Window or image size WxH");
   app.add_flag("--boxes", boxes, "With --screenshot: print the selection's pixel boxes as JSON");
-  app.add_option("--keys", keys, "With --screenshot: key presses to replay first (VTK key names)")->delimiter(',');
-  app.add_option("--orbit", orbit, "With --screenshot: first render N camera steps of 3 degrees and print the mean time per frame");
-  app.add_option("--pick", picks, "With --screenshot: clicks to replay first, as X:Y pixels")->delimiter(',');
+  app.add_option("--keys", keys, "With --screenshot: key presses to replay first (VTK key names)")
+      ->delimiter(',');
+  app.add_option("--orbit", orbit,
+                 "With --screenshot: first render N camera steps of 3 degrees and print the mean "
+                 "time per frame");
+  app.add_option("--pick", picks, "With --screenshot: clicks to replay first, as X:Y pixels")
+      ->delimiter(',');
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -404,7 +434,8 @@ int main(int argc, char** argv) {
   try {
     if (!demo_dir.empty()) {
       const fs::path d = fs::path(demo_dir) / "inputs";
-      if (!fs::exists(d / "groom.bgeo.sc")) throw hair::io::IoError(demo_dir, "not a demo folder (no inputs/groom.bgeo.sc)");
+      if (!fs::exists(d / "groom.bgeo.sc"))
+        throw hair::io::IoError(demo_dir, "not a demo folder (no inputs/groom.bgeo.sc)");
       in.groom = (d / "groom.bgeo.sc").string();
       in.guides_rest = (d / "guides_rest.bgeo.sc").string();
       in.guides_anim = (d / "guides_anim.$F4.bgeo.sc").string();
@@ -414,7 +445,8 @@ int main(int argc, char** argv) {
       }
     }
     if (in.groom.empty() || in.guides_rest.empty() || in.guides_anim.empty()) {
-      throw std::invalid_argument("give a demo folder, or --groom, --guides-rest and --guides-anim");
+      throw std::invalid_argument(
+          "give a demo folder, or --groom, --guides-rest and --guides-anim");
     }
     int width = 1280, height = 800;
     if (std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2 || width < 16 || height < 16) {
@@ -422,9 +454,12 @@ int main(int argc, char** argv) {
     }
     Session session(in);
     if (frame != 0) session.set_frame(frame);
-    session.set_debug_mode(debug == "extrapolated_guides" ? hair::DebugMode::ExtrapolatedGuides : hair::DebugMode::GuideSelection);
+    session.set_debug_mode(debug == "extrapolated_guides" ? hair::DebugMode::ExtrapolatedGuides
+                                                          : hair::DebugMode::GuideSelection);
     if (color == "guides" || color == "iteration" || color == "uniform") {
-      session.set_color_by(color == "guides" ? ColorBy::Guides : color == "iteration" ? ColorBy::Iteration : ColorBy::Uniform);
+      session.set_color_by(color == "guides"      ? ColorBy::Guides
+                           : color == "iteration" ? ColorBy::Iteration
+                                                  : ColorBy::Uniform);
     } else {
       session.color_by_attribute(color);
     }
@@ -440,7 +475,8 @@ int main(int argc, char** argv) {
         } catch (const std::exception&) {
           used = 0;
         }
-        if (used != item.size() || item.empty()) throw std::invalid_argument("--select: '" + item + "' is not a curve id");
+        if (used != item.size() || item.empty())
+          throw std::invalid_argument("--select: '" + item + "' is not a curve id");
         session.select_id(id);
         if (comma == std::string::npos) break;
         rest = rest.substr(comma + 1);
@@ -457,7 +493,8 @@ int main(int argc, char** argv) {
       view.render();
       for (const std::string& p : picks) {
         int x = 0, y = 0;
-        if (std::sscanf(p.c_str(), "%d:%d", &x, &y) != 2) throw std::invalid_argument("--pick takes X:Y, got '" + p + "'");
+        if (std::sscanf(p.c_str(), "%d:%d", &x, &y) != 2)
+          throw std::invalid_argument("--pick takes X:Y, got '" + p + "'");
         session.pick(view.pick_curve(x, y), view);
         view.render();
       }
@@ -470,9 +507,12 @@ int main(int argc, char** argv) {
             view.orbit(3.0);
             view.render();
           }
-          const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count() / orbit;
-          std::fprintf(stderr, "camera motion (%s groom): %.1f ms per frame (%.1f frames/s) over %d frames\n",
-                       thinned ? "thinned" : "full", ms, 1000.0 / ms, orbit);
+          const double ms =
+              std::chrono::duration<double, std::milli>(Clock::now() - start).count() / orbit;
+          std::fprintf(
+              stderr,
+              "camera motion (%s groom): %.1f ms per frame (%.1f frames/s) over %d frames\n",
+              thinned ? "thinned" : "full", ms, 1000.0 / ms, orbit);
         }
         view.set_interacting(false);
       }
@@ -488,7 +528,8 @@ int main(int argc, char** argv) {
         const hair::Params& p = session.params();
         std::printf(", \"selected\": [");
         const auto ids = session.selected_ids();
-        for (std::size_t i = 0; i < ids.size(); ++i) std::printf("%s%lld", i ? ", " : "", static_cast<long long>(ids[i]));
+        for (std::size_t i = 0; i < ids.size(); ++i)
+          std::printf("%s%lld", i ? ", " : "", static_cast<long long>(ids[i]));
         std::printf("], \"max_guides\": %d, \"mode\": %d, \"iterations\": %d}\n", p.max_guides,
                     static_cast<int>(p.mode), p.iterations);
       }

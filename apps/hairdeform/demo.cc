@@ -19,8 +19,8 @@ void run_demo(const std::string& out_dir, int curves, int frames, int guides, bo
   if (curves > 0) options.curves = curves;
   if (frames > 0) options.frames = frames;
   options.guides = guides > 0 ? guides : std::max(20, options.curves / 160);
-  std::fprintf(stderr, "demo: building the scene (%d curves, %d guides, %d frames)...\n", options.curves,
-               options.guides, options.frames);
+  std::fprintf(stderr, "demo: building the scene (%d curves, %d guides, %d frames)...\n",
+               options.curves, options.guides, options.frames);
   const scene::DemoScene scene = scene::make_demo_scene(options);
 
   const fs::path dir(out_dir);
@@ -31,14 +31,17 @@ void run_demo(const std::string& out_dir, int curves, int frames, int guides, bo
   const std::string skin_rest = (inputs / "skin_rest.obj").string();
   const std::string skin_anim = (inputs / "skin_anim.$F4.bgeo.sc").string();
   io::write_houdini(groom, io::from_curves(scene.groom), io::HoudiniEncoding::BinaryCompressed);
-  io::write_houdini(guides_rest, io::from_curves(scene.guides_rest), io::HoudiniEncoding::BinaryCompressed);
+  io::write_houdini(guides_rest, io::from_curves(scene.guides_rest),
+                    io::HoudiniEncoding::BinaryCompressed);
   io::write_geometry(skin_rest, io::from_mesh(scene.skin_rest));
   for (int f = 0; f < options.frames; ++f) {
-    io::write_houdini(io::expand_frame_path(guides_anim, f + 1), io::from_curves(scene.guides_anim[f]),
-                      io::HoudiniEncoding::BinaryCompressed);
+    io::write_houdini(io::expand_frame_path(guides_anim, f + 1),
+                      io::from_curves(scene.guides_anim[f]), io::HoudiniEncoding::BinaryCompressed);
     Mesh skin = scene.skin_rest;
-    std::copy(scene.skin_anim[f].begin(), scene.skin_anim[f].end(), skin.positions_for_write().begin());
-    io::write_houdini(io::expand_frame_path(skin_anim, f + 1), io::from_mesh(skin), io::HoudiniEncoding::BinaryCompressed);
+    std::copy(scene.skin_anim[f].begin(), scene.skin_anim[f].end(),
+              skin.positions_for_write().begin());
+    io::write_houdini(io::expand_frame_path(skin_anim, f + 1), io::from_mesh(skin),
+                      io::HoudiniEncoding::BinaryCompressed);
   }
 
   DeformJob job;
@@ -54,28 +57,34 @@ void run_demo(const std::string& out_dir, int curves, int frames, int guides, bo
   job.params.fps = options.fps;
   job.params.debug = DebugMode::GuideSelection;
   // A few curves to inspect: one next to a guide source, others spread over the groom.
-  job.params.debug_ids = {scene.guide_sources.front() + 1, options.curves / 3, (2 * options.curves) / 3 + 7};
+  job.params.debug_ids = {scene.guide_sources.front() + 1, options.curves / 3,
+                          (2 * options.curves) / 3 + 7};
   job.report = (dir / "report.json").string();
   job.progress = progress;
   std::fprintf(stderr, "demo: deforming %d frames...\n", options.frames);
   run_deform(job);
 
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf(
       "demo: done in %.1f s. Wrote into %s:\n"
       "  inputs/                 the scene: groom, rest and animated guides (with v, accel), skin\n"
       "  groom.####.bgeo.sc      deformed groom, frames 1-%d (Houdini)\n"
       "  vtk/groom.pvd           the same as VTK files, for ParaView or hairdeform-view\n"
       "  uncaptured.####.bgeo.sc curves no guide captured, at rest\n"
-      "  debug.####.bgeo.sc      guide selection of curves %lld, %lld, %lld (rest blue, deformed red)\n"
+      "  debug.####.bgeo.sc      guide selection of curves %lld, %lld, %lld (rest blue, deformed "
+      "red)\n"
       "  report.json             capture statistics and per-frame timings\n"
-      "Look at it: hairdeform-view %s (click curves to see their guides), or open %s/vtk/groom.pvd in ParaView.\n"
-      "Re-run by hand: hairdeform deform --groom %s --guides-rest %s --guides-anim '%s' --frames 1-%d "
+      "Look at it: hairdeform-view %s (click curves to see their guides), or open %s/vtk/groom.pvd "
+      "in ParaView.\n"
+      "Re-run by hand: hairdeform deform --groom %s --guides-rest %s --guides-anim '%s' --frames "
+      "1-%d "
       "--skin-rest %s --skin-anim '%s' --out 'out/groom.$F4.bgeo.sc'\n",
       seconds, out_dir.c_str(), options.frames, static_cast<long long>(job.params.debug_ids[0]),
-      static_cast<long long>(job.params.debug_ids[1]), static_cast<long long>(job.params.debug_ids[2]),
-      out_dir.c_str(), out_dir.c_str(), groom.c_str(), guides_rest.c_str(), guides_anim.c_str(), options.frames,
-      skin_rest.c_str(), skin_anim.c_str());
+      static_cast<long long>(job.params.debug_ids[1]),
+      static_cast<long long>(job.params.debug_ids[2]), out_dir.c_str(), out_dir.c_str(),
+      groom.c_str(), guides_rest.c_str(), guides_anim.c_str(), options.frames, skin_rest.c_str(),
+      skin_anim.c_str());
 }
 
 }  // namespace hair::app

@@ -54,13 +54,14 @@ ordered_json describe_geometry(const io::Geometry& g, const std::filesystem::pat
   out["open_curves"] = open;
   out["closed_polygons"] = closed;
   if (g.prims_num() > 0) {
-    out["vertices_per_primitive"] = {{"min", min_n},
-                                     {"mean", double(g.vertices_num()) / g.prims_num()},
-                                     {"max", max_n}};
+    out["vertices_per_primitive"] = {
+        {"min", min_n}, {"mean", double(g.vertices_num()) / g.prims_num()}, {"max", max_n}};
   }
-  if (g.points.contains("P")) out["bounds"] = bounds_json(compute_bounds(io::positions_of(g, path)));
+  if (g.points.contains("P"))
+    out["bounds"] = bounds_json(compute_bounds(io::positions_of(g, path)));
   ordered_json attrs = ordered_json::array();
-  for (AttrDomain d : {AttrDomain::Point, AttrDomain::Vertex, AttrDomain::Primitive, AttrDomain::Detail}) {
+  for (AttrDomain d :
+       {AttrDomain::Point, AttrDomain::Vertex, AttrDomain::Primitive, AttrDomain::Detail}) {
     for (const Attribute& a : g.attributes(d).all()) {
       ordered_json j;
       j["domain"] = domain_name(d);
@@ -69,6 +70,17 @@ ordered_json describe_geometry(const io::Geometry& g, const std::filesystem::pat
       j["size"] = a.tuple_size();
       j["array"] = a.is_array();
       j["qualifier"] = a.qualifier();
+      attrs.push_back(j);
+    }
+    for (const io::IndexPairAttribute& a : g.index_pairs) {
+      if (a.domain != d) continue;
+      ordered_json j;
+      j["domain"] = domain_name(d);
+      j["name"] = a.name;
+      j["type"] = "indexpair";
+      j["size"] = a.entries;
+      j["array"] = false;
+      j["qualifier"] = std::to_string(a.objects) + " objects";
       attrs.push_back(j);
     }
   }
@@ -94,8 +106,8 @@ std::string to_text(const ordered_json& j) {
     out << "  points      " << j["points"] << "\n  vertices    " << j["vertices"] << "\n";
     if (j.contains("time_codes") && !j["time_codes"].empty()) {
       const auto& t = j["time_codes"];
-      out << "  time codes  " << t.front().get<double>() << " .. " << t.back().get<double>() << " (" << t.size()
-          << " samples; shown: the first)\n";
+      out << "  time codes  " << t.front().get<double>() << " .. " << t.back().get<double>() << " ("
+          << t.size() << " samples; shown: the first)\n";
     }
     out << "  primitives  " << j["primitives"] << " (" << j["open_curves"] << " open curves, "
         << j["closed_polygons"] << " closed polygons)\n";
@@ -121,8 +133,9 @@ std::string to_text(const ordered_json& j) {
       // Formatted with snprintf: GCC 12 warns falsely (-Wrestrict) on string concatenation here.
       char type[64];
       const int size = a["size"].get<int>();
-      std::snprintf(type, sizeof(type), size > 1 ? "%s[%d]%s" : "%s%.0d%s", a["type"].get<std::string>().c_str(),
-                    size > 1 ? size : 0, a["array"].get<bool>() ? " array" : "");
+      std::snprintf(type, sizeof(type), size > 1 ? "%s[%d]%s" : "%s%.0d%s",
+                    a["type"].get<std::string>().c_str(), size > 1 ? size : 0,
+                    a["array"].get<bool>() ? " array" : "");
       char line[256];
       std::snprintf(line, sizeof(line), "    %-9s %-20s %-18s %s\n",
                     a["domain"].get<std::string>().c_str(), a["name"].get<std::string>().c_str(),

@@ -4,19 +4,20 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <optional>
 #include <iostream>
+#include <optional>
 
+#include "demo.h"
 #include "hair/check.h"
 #include "hair/io/error.h"
-#include "hair/io/formats.h"
 #include "hair/io/file_util.h"
+#include "hair/io/formats.h"
 #include "hair/io/frames.h"
+#include "hair/io/houdini.h"
 #include "hair/io/params_io.h"
 #include "hair/io/usd.h"
-#include "hair/viewer/preview.h"
 #include "hair/params.h"
-#include "demo.h"
+#include "hair/viewer/preview.h"
 #include "info.h"
 #include "pipeline.h"
 #include "real_scenes.h"
@@ -42,16 +43,19 @@ int run_convert(const std::string& in, const std::string& out, const std::string
                 hair::io::UsdOptions usd) {
   const double fps = usd.fps;
   if (!hair::io::can_write_geometry(out)) {
-    throw hair::io::IoError(out, "cannot write this format (writable: " +
-                                     hair::io::writable_suffixes() + ")");
+    throw hair::io::IoError(
+        out, "cannot write this format (writable: " + hair::io::writable_suffixes() + ")");
   }
   std::vector<int> frames;
   if (!frames_text.empty()) {
     frames = hair::io::parse_frame_range(frames_text);
-    const bool one_layer = hair::io::format_suffix(out) == ".usda" && !hair::io::has_frame_token(out);
+    const bool one_layer =
+        hair::io::format_suffix(out) == ".usda" && !hair::io::has_frame_token(out);
     const bool in_layer = hair::io::format_suffix(in) == ".usda" && !hair::io::has_frame_token(in);
-    if ((!hair::io::has_frame_token(in) && !in_layer) || (!hair::io::has_frame_token(out) && !one_layer)) {
-      throw std::invalid_argument("--frames needs a frame token ($F, $F4 or ####) in IN and OUT (or OUT a .usda layer)");
+    if ((!hair::io::has_frame_token(in) && !in_layer) ||
+        (!hair::io::has_frame_token(out) && !one_layer)) {
+      throw std::invalid_argument(
+          "--frames needs a frame token ($F, $F4 or ####) in IN and OUT (or OUT a .usda layer)");
     }
   } else if (hair::io::has_frame_token(out)) {
     throw std::invalid_argument("OUT has a frame token; give --frames");
@@ -67,8 +71,8 @@ int run_convert(const std::string& in, const std::string& out, const std::string
     const std::string in_path = sequence ? hair::io::expand_frame_path(in, frame) : in;
     const std::string out_path = sequence ? hair::io::expand_frame_path(out, frame) : out;
     hair::io::Warnings warnings;
-    const hair::io::Geometry geometry =
-        in_layer ? in_layer->geometry(frame, &warnings) : hair::io::read_geometry(in_path, &warnings);
+    const hair::io::Geometry geometry = in_layer ? in_layer->geometry(frame, &warnings)
+                                                 : hair::io::read_geometry(in_path, &warnings);
     const double time = sequence ? frame / fps : 0.0;
     if (layer) {
       layer->add_frame(geometry, frame, &warnings);
@@ -114,18 +118,21 @@ hair::viewer::PreviewCamera parse_camera(const std::string& text) {
     char* stop = nullptr;
     const float x = std::strtof(item.c_str(), &stop);
     if (item.empty() || *stop != '\0' || !std::isfinite(x)) {
-      throw std::invalid_argument("--camera: '" + item + "' is not a number (expected EX,EY,EZ,TX,TY,TZ[,FOV])");
+      throw std::invalid_argument("--camera: '" + item +
+                                  "' is not a number (expected EX,EY,EZ,TX,TY,TZ[,FOV])");
     }
     v.push_back(x);
     at = end + 1;
   }
-  if (v.size() != 6 && v.size() != 7) throw std::invalid_argument("--camera needs 6 or 7 numbers: EX,EY,EZ,TX,TY,TZ[,FOV]");
+  if (v.size() != 6 && v.size() != 7)
+    throw std::invalid_argument("--camera needs 6 or 7 numbers: EX,EY,EZ,TX,TY,TZ[,FOV]");
   hair::viewer::PreviewCamera c;
   c.eye = hair::Vec3f(v[0], v[1], v[2]);
   c.target = hair::Vec3f(v[3], v[4], v[5]);
   if (v.size() == 7) c.fov = v[6];
   if ((c.eye - c.target).norm() == 0.0f || !(c.fov > 0.0f && c.fov < 180.0f)) {
-    throw std::invalid_argument("--camera: the eye must differ from the target and the field of view lie in (0, 180)");
+    throw std::invalid_argument(
+        "--camera: the eye must differ from the target and the field of view lie in (0, 180)");
   }
   return c;
 }
@@ -133,7 +140,8 @@ hair::viewer::PreviewCamera parse_camera(const std::string& text) {
 void parse_size(const std::string& text, int& r_width, int& r_height) {
   char x = 0;
   char rest = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &r_width, &x, &r_height, &rest) != 3 || x != 'x' || r_width <= 0 || r_height <= 0) {
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &r_width, &x, &r_height, &rest) != 3 || x != 'x' ||
+      r_width <= 0 || r_height <= 0) {
     throw std::invalid_argument("--size '" + text + "': expected WxH, e.g. 960x540");
   }
 }
@@ -161,31 +169,42 @@ int main(int argc, char** argv) {
 
   std::string info_file;
   bool info_json = false;
-  CLI::App* info = app.add_subcommand("info", "Describe a geometry file: counts, bounds, attributes");
-  info->add_option("FILE", info_file, "File to describe (" + hair::io::readable_suffixes() + " .pc2)")
+  CLI::App* info =
+      app.add_subcommand("info", "Describe a geometry file: counts, bounds, attributes");
+  info->add_option("FILE", info_file,
+                   "File to describe (" + hair::io::readable_suffixes() + " .pc2)")
       ->required();
   info->add_flag("--json", info_json, "Print JSON instead of text");
 
   std::string convert_in;
   std::string convert_out;
   CLI::App* convert = app.add_subcommand("convert", "Convert geometry between file formats");
-  convert->add_option("IN", convert_in, "Input (" + hair::io::readable_suffixes() + ")")->required();
-  convert->add_option("OUT", convert_out, "Output (" + hair::io::writable_suffixes() + ")")->required();
+  convert->add_option("IN", convert_in, "Input (" + hair::io::readable_suffixes() + ")")
+      ->required();
+  convert->add_option("OUT", convert_out, "Output (" + hair::io::writable_suffixes() + ")")
+      ->required();
   std::string convert_frames;
   hair::io::UsdOptions convert_usd;
-  convert->add_option("--frames", convert_frames,
-                      "Convert a sequence: A-B or A-BxS, with $F/$F4/#### in IN and OUT (a .vtp "
-                      "sequence also gets a .pvd collection; a .usda without a token holds all frames)");
-  convert->add_option("--fps", convert_usd.fps, "Frames per second (.pvd time values, USD timeCodesPerSecond)")
+  convert->add_option(
+      "--frames", convert_frames,
+      "Convert a sequence: A-B or A-BxS, with $F/$F4/#### in IN and OUT (a .vtp "
+      "sequence also gets a .pvd collection; a .usda without a token holds all frames)");
+  convert
+      ->add_option("--fps", convert_usd.fps,
+                   "Frames per second (.pvd time values, USD timeCodesPerSecond)")
       ->check(CLI::PositiveNumber)
       ->default_val(24.0);
   // Stage settings of written .usda layers.
   const auto add_usd_options = [](CLI::App* cmd, hair::io::UsdOptions& o) {
-    cmd->add_option("--up-axis", o.up_axis, "USD upAxis of .usda outputs")->check(CLI::IsMember({"Y", "Z"}))->default_val("Y");
+    cmd->add_option("--up-axis", o.up_axis, "USD upAxis of .usda outputs")
+        ->check(CLI::IsMember({"Y", "Z"}))
+        ->default_val("Y");
     cmd->add_option("--meters-per-unit", o.meters_per_unit, "USD metersPerUnit of .usda outputs")
-        ->check(CLI::PositiveNumber)->default_val(1.0);
+        ->check(CLI::PositiveNumber)
+        ->default_val(1.0);
     cmd->add_option("--width", o.width,
-                    "Curve width for .usda outputs when the curves have no width/pscale (default 0.1 mm in scene units)")
+                    "Curve width for .usda outputs when the curves have no width/pscale (default "
+                    "0.1 mm in scene units)")
         ->check(CLI::PositiveNumber);
   };
   add_usd_options(convert, convert_usd);
@@ -206,49 +225,70 @@ int main(int argc, char** argv) {
     cmd->add_option("--params", o.file, "JSON parameter file (hairdeform params prints all keys)");
     cmd->add_option("--set", o.set, "Override one parameter: key=value (repeatable)")->take_all();
   };
-  const auto make_params = [](const ParamOptions& o) { return hair::io::load_params(o.file, o.set); };
+  const auto make_params = [](const ParamOptions& o) {
+    return hair::io::load_params(o.file, o.set);
+  };
+  bool drop_unknown = false;
+  app.add_flag(
+      "--drop-unknown-attributes", drop_unknown,
+      "Drop attributes of types hairdeform does not read (and Houdini indexpair attributes "
+      "on curves), with a warning naming each, instead of failing");
   int threads = 0;
-  app.add_option("--threads", threads, "Threads for everything that computes, reads and writes (default: all cores; 1 = one thread)")
+  app.add_option("--threads", threads,
+                 "Threads for everything that computes, reads and writes (default: all cores; 1 = "
+                 "one thread)")
       ->check(CLI::NonNegativeNumber);
 
   hair::app::DeformJob job;
   ParamOptions deform_params;
   std::string frames_text;
-  CLI::App* deform = app.add_subcommand("deform", "Capture once, then deform the groom for every frame");
+  CLI::App* deform =
+      app.add_subcommand("deform", "Capture once, then deform the groom for every frame");
   deform->add_option("--groom", job.groom, "Dense groom at rest")->required();
   deform->add_option("--guides-rest", job.guides_rest, "Guide curves at rest")->required();
-  deform->add_option("--guides-anim", job.guides_anim, "Animated guides, with a frame token: 'A.$F4.bgeo.sc'")->required();
+  deform
+      ->add_option("--guides-anim", job.guides_anim,
+                   "Animated guides, with a frame token: 'A.$F4.bgeo.sc'")
+      ->required();
   deform->add_option("--frames", frames_text, "Frames: A-B, A-BxS or one frame")->required();
-  deform->add_option("--out", job.out, "Deformed groom pattern (repeat for several formats)")->required();
+  deform->add_option("--out", job.out, "Deformed groom pattern (repeat for several formats)")
+      ->required();
   deform->add_option("--uncaptured", job.uncaptured_out, "Uncaptured curves (at rest) pattern");
   deform->add_option("--debug-out", job.debug_out, "Debug geometry pattern (with --set debug=...)");
-  deform->add_option("--skin-rest", job.skin_rest, "Skin mesh at rest (root attachment, uncaptured=skin)");
-  deform->add_option("--skin-anim", job.skin_anim, "Animated skin: per-frame pattern or a .pc2 cache");
+  deform->add_option("--skin-rest", job.skin_rest,
+                     "Skin mesh at rest (root attachment, uncaptured=skin)");
+  deform->add_option("--skin-anim", job.skin_anim,
+                     "Animated skin: per-frame pattern or a .pc2 cache");
   std::string deform_report;
   deform->add_option("--report", job.report, "Write a JSON run report");
   add_param_options(deform, deform_params);
   add_usd_options(deform, job.usd);
   std::string camera_text;
   std::string size_text = "960x540";
-  deform->add_option("--render", job.render,
-                     "Render each frame offscreen into a multi-channel EXR: RGBA, Z, forward.u/v, backward.u/v "
-                     "(pattern with a frame token; needs an X display, e.g. xvfb-run)");
-  deform->add_option("--camera", camera_text,
-                     "Preview camera EX,EY,EZ,TX,TY,TZ[,FOV] (eye, target, vertical field of view in degrees; "
-                     "default: framed on the first frame, looking along -Z)");
+  deform->add_option(
+      "--render", job.render,
+      "Render each frame offscreen into a multi-channel EXR: RGBA, Z, forward.u/v, backward.u/v "
+      "(pattern with a frame token; needs an X display, e.g. xvfb-run)");
+  deform->add_option(
+      "--camera", camera_text,
+      "Preview camera EX,EY,EZ,TX,TY,TZ[,FOV] (eye, target, vertical field of view in degrees; "
+      "default: framed on the first frame, looking along -Z)");
   deform->add_option("--size", size_text, "Preview size WxH")->default_val("960x540");
 
   std::string capture_groom, capture_guides, capture_out, capture_report;
   ParamOptions capture_params;
-  CLI::App* capture = app.add_subcommand("capture", "Capture guides once and store guides/weights on the groom");
+  CLI::App* capture =
+      app.add_subcommand("capture", "Capture guides once and store guides/weights on the groom");
   capture->add_option("--groom", capture_groom, "Dense groom at rest")->required();
   capture->add_option("--guides-rest", capture_guides, "Guide curves at rest")->required();
-  capture->add_option("--out", capture_out, "Groom with prim guides, weights, capture_iteration")->required();
+  capture->add_option("--out", capture_out, "Groom with prim guides, weights, capture_iteration")
+      ->required();
   capture->add_option("--report", capture_report, "Write a JSON report");
   add_param_options(capture, capture_params);
 
   std::string prepare_groom, prepare_skin, prepare_out;
-  CLI::App* prepare = app.add_subcommand("prepare", "Bind curve roots to a skin mesh (skinprim, skinprimuv)");
+  CLI::App* prepare =
+      app.add_subcommand("prepare", "Bind curve roots to a skin mesh (skinprim, skinprimuv)");
   prepare->add_option("--groom", prepare_groom, "Dense groom at rest")->required();
   prepare->add_option("--skin", prepare_skin, "Skin mesh at rest")->required();
   prepare->add_option("--out", prepare_out, "Groom with prim skinprim, skinprimuv")->required();
@@ -256,20 +296,26 @@ int main(int argc, char** argv) {
   std::string demo_out = "out/demo";
   int demo_curves = 0;
   int demo_frames = 0;
-  CLI::App* demo = app.add_subcommand("demo", "Build the built-in scene, deform it and write every output");
+  CLI::App* demo =
+      app.add_subcommand("demo", "Build the built-in scene, deform it and write every output");
   demo->add_option("--out", demo_out, "Output folder")->default_val("out/demo");
-  demo->add_option("--curves", demo_curves, "Dense curves (default 50000)")->check(CLI::PositiveNumber);
+  demo->add_option("--curves", demo_curves, "Dense curves (default 50000)")
+      ->check(CLI::PositiveNumber);
   demo->add_option("--frames", demo_frames, "Frames (default 48)")->check(CLI::PositiveNumber);
   int demo_guides = 0;
-  demo->add_option("--guides", demo_guides, "Guides to choose from the groom (default: curves/160; bear 1200, ponytail 150)")
+  demo->add_option("--guides", demo_guides,
+                   "Guides to choose from the groom (default: curves/160; bear 1200, ponytail 150)")
       ->check(CLI::PositiveNumber);
   std::string demo_scene = "default";
   std::string demo_data;
-  demo->add_option("--scene", demo_scene,
-                   "default (built-in, no input files), bear or ponytail (real TressFX grooms from data/)")
+  demo->add_option(
+          "--scene", demo_scene,
+          "default (built-in, no input files), bear or ponytail (real TressFX grooms from data/)")
       ->check(CLI::IsMember({"default", "bear", "ponytail"}))
       ->default_val("default");
-  demo->add_option("--data", demo_data, "Data folder for --scene (default: $HAIRDEFORM_DATA, else data/ of the checkout)");
+  demo->add_option(
+      "--data", demo_data,
+      "Data folder for --scene (default: $HAIRDEFORM_DATA, else data/ of the checkout)");
 
   try {
     app.parse(argc, argv);
@@ -278,6 +324,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
 
+  hair::io::set_drop_unknown_attributes(drop_unknown);
   // The limit holds until the process ends (never destroyed): lifting it at the end of main
   // would wake TBB's workers just to let them exit.
   if (threads > 0) new tbb::global_control(tbb::global_control::max_allowed_parallelism, threads);
@@ -293,7 +340,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*capture) {
-      hair::app::run_capture(capture_groom, capture_guides, capture_out, make_params(capture_params), capture_report);
+      hair::app::run_capture(capture_groom, capture_guides, capture_out,
+                             make_params(capture_params), capture_report);
       return 0;
     }
     if (*prepare) {
@@ -302,10 +350,13 @@ int main(int argc, char** argv) {
     }
     if (*demo) {
       if (demo_scene != "default") {
-        if (demo_curves > 0 || demo_frames > 0) throw std::invalid_argument("--curves and --frames are for the default scene");
-        const std::filesystem::path data = demo_data.empty() ? hair::app::default_data_dir(argv[0]) : std::filesystem::path(demo_data);
-        hair::app::run_real_scene(demo_scene, data, demo_out == "out/demo" ? "out/" + demo_scene : demo_out, demo_guides,
-                                  progress);
+        if (demo_curves > 0 || demo_frames > 0)
+          throw std::invalid_argument("--curves and --frames are for the default scene");
+        const std::filesystem::path data = demo_data.empty() ? hair::app::default_data_dir(argv[0])
+                                                             : std::filesystem::path(demo_data);
+        hair::app::run_real_scene(demo_scene, data,
+                                  demo_out == "out/demo" ? "out/" + demo_scene : demo_out,
+                                  demo_guides, progress);
         return 0;
       }
       hair::app::run_demo(demo_out, demo_curves, demo_frames, demo_guides, progress);

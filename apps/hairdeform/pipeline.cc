@@ -9,15 +9,15 @@
 #include <cstdio>
 #include <functional>
 #include <future>
-#include <set>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "hair/check.h"
 #include "hair/deform.h"
+#include "hair/io/exr.h"
 #include "hair/io/file_util.h"
 #include "hair/io/frames.h"
 #include "hair/io/params_io.h"
-#include "hair/io/exr.h"
 #include "hair/io/usd.h"
 #include "hair/node.h"
 
@@ -43,7 +43,8 @@ auto with_file(const std::string& path, Fn&& fn) -> decltype(fn()) {
 
 void print_warnings(const std::vector<std::string>& warnings, const std::string& context) {
   for (const std::string& w : warnings) {
-    std::fprintf(stderr, "warning: %s%s\n", context.empty() ? "" : (context + ": ").c_str(), w.c_str());
+    std::fprintf(stderr, "warning: %s%s\n", context.empty() ? "" : (context + ": ").c_str(),
+                 w.c_str());
   }
 }
 
@@ -54,7 +55,8 @@ class SkinSource {
     if (!pattern.empty() && io::is_point_cache(pattern)) cache_ = io::read_pc2(pattern);
     if (cache_ && rest_ != nullptr && cache_->points_num != rest_->points_num()) {
       throw io::IoError(pattern, "the cache has " + std::to_string(cache_->points_num) +
-                                     " points, the rest skin " + std::to_string(rest_->points_num()));
+                                     " points, the rest skin " +
+                                     std::to_string(rest_->points_num()));
     }
   }
 
@@ -63,11 +65,15 @@ class SkinSource {
   std::vector<Vec3f> frame(int frame, std::vector<Vec3f>* r_velocity = nullptr) const {
     if (pattern_.empty()) return {};
     if (cache_) {
-      const int sample = static_cast<int>(std::lround((float(frame) - cache_->start_frame) / cache_->sample_rate));
+      const int sample =
+          static_cast<int>(std::lround((float(frame) - cache_->start_frame) / cache_->sample_rate));
       if (sample < 0 || sample >= cache_->samples_num) {
-        throw io::IoError(pattern_, "frame " + std::to_string(frame) + " is outside the cache (frames " +
-                                        std::to_string(cache_->start_frame) + " to " +
-                                        std::to_string(cache_->start_frame + float(cache_->samples_num - 1) * cache_->sample_rate) + ")");
+        throw io::IoError(pattern_,
+                          "frame " + std::to_string(frame) + " is outside the cache (frames " +
+                              std::to_string(cache_->start_frame) + " to " +
+                              std::to_string(cache_->start_frame +
+                                             float(cache_->samples_num - 1) * cache_->sample_rate) +
+                              ")");
       }
       const auto s = cache_->sample(sample);
       return {s.begin(), s.end()};
@@ -77,16 +83,21 @@ class SkinSource {
     if (r_velocity != nullptr) {
       r_velocity->clear();
       if (const Attribute* v = mesh.point_attributes().find("v");
-          v != nullptr && v->type() == AttrType::Float32 && v->tuple_size() == 3 && !v->is_array()) {
+          v != nullptr && v->type() == AttrType::Float32 && v->tuple_size() == 3 &&
+          !v->is_array()) {
         const auto values = v->values<float>();
         r_velocity->resize(mesh.points_num());
-        for (int i = 0; i < mesh.points_num(); ++i) (*r_velocity)[i] = Vec3f(values[3 * i], values[3 * i + 1], values[3 * i + 2]);
+        for (int i = 0; i < mesh.points_num(); ++i)
+          (*r_velocity)[i] = Vec3f(values[3 * i], values[3 * i + 1], values[3 * i + 2]);
       }
     }
-    if (rest_ != nullptr && (mesh.points_num() != rest_->points_num() || mesh.faces_num() != rest_->faces_num())) {
-      throw io::IoError(path, "the animated skin has " + std::to_string(mesh.points_num()) + " points and " +
-                                  std::to_string(mesh.faces_num()) + " polygons, the rest skin " +
-                                  std::to_string(rest_->points_num()) + " and " + std::to_string(rest_->faces_num()));
+    if (rest_ != nullptr &&
+        (mesh.points_num() != rest_->points_num() || mesh.faces_num() != rest_->faces_num())) {
+      throw io::IoError(path, "the animated skin has " + std::to_string(mesh.points_num()) +
+                                  " points and " + std::to_string(mesh.faces_num()) +
+                                  " polygons, the rest skin " +
+                                  std::to_string(rest_->points_num()) + " and " +
+                                  std::to_string(rest_->faces_num()));
     }
     return {mesh.positions().begin(), mesh.positions().end()};
   }
@@ -145,7 +156,8 @@ io::ExrImage preview_exr(const viewer::PreviewImage& image, int frame, double fp
   exr.width = image.width;
   exr.height = image.height;
   const std::size_t pixels = static_cast<std::size_t>(image.width) * image.height;
-  const auto channel = [&](const char* name, const std::vector<float>& source, int stride, int offset, bool half) {
+  const auto channel = [&](const char* name, const std::vector<float>& source, int stride,
+                           int offset, bool half) {
     io::ExrChannel c{name, std::vector<float>(pixels), half};
     for (std::size_t i = 0; i < pixels; ++i) c.values[i] = source[i * stride + offset];
     exr.channels.push_back(std::move(c));
@@ -173,18 +185,22 @@ io::ExrImage preview_exr(const viewer::PreviewImage& image, int frame, double fp
   exr.strings.push_back({"hairdeform:cameraEye", vec(image.camera.eye)});
   exr.strings.push_back({"hairdeform:cameraTarget", vec(image.camera.target)});
   exr.strings.push_back({"hairdeform:cameraUp", vec(image.camera.up)});
-  exr.strings.push_back({"hairdeform:motionVectors",
-                         "forward.u/v: pixels to where the curve is one frame later, backward.u/v: one frame "
-                         "earlier; u right, v up; from the transferred v and accel"});
-  exr.strings.push_back({"hairdeform:depth", "Z: distance along the camera axis, +inf where there is no curve"});
+  exr.strings.push_back(
+      {"hairdeform:motionVectors",
+       "forward.u/v: pixels to where the curve is one frame later, backward.u/v: one frame "
+       "earlier; u right, v up; from the transferred v and accel"});
+  exr.strings.push_back(
+      {"hairdeform:depth", "Z: distance along the camera axis, +inf where there is no curve"});
   return exr;
 }
 
 /// A point attribute of 3 floats as positions-like span (empty when absent).
 std::span<const Vec3f> vector_attribute(const CurveSet& curves, const char* name) {
   const Attribute* a = curves.point_attributes().find(name);
-  if (a == nullptr || a->type() != AttrType::Float32 || a->tuple_size() != 3 || a->is_array()) return {};
-  return {reinterpret_cast<const Vec3f*>(a->values<float>().data()), static_cast<std::size_t>(a->size())};
+  if (a == nullptr || a->type() != AttrType::Float32 || a->tuple_size() != 3 || a->is_array())
+    return {};
+  return {reinterpret_cast<const Vec3f*>(a->values<float>().data()),
+          static_cast<std::size_t>(a->size())};
 }
 
 }  // namespace
@@ -193,8 +209,9 @@ OutputSink::OutputSink(std::string pattern, std::size_t frames_num, const io::Us
     : pattern_(std::move(pattern)), sequence_(io::has_frame_token(pattern_)), usd_(usd) {
   if (!sequence_ && frames_num > 1) {
     if (io::format_suffix(pattern_) != ".usda") {
-      throw std::invalid_argument("output '" + pattern_ + "' has no frame token ($F, $F4 or ####) for " +
-                                  std::to_string(frames_num) + " frames; only a .usda layer holds a whole sequence");
+      throw std::invalid_argument(
+          "output '" + pattern_ + "' has no frame token ($F, $F4 or ####) for " +
+          std::to_string(frames_num) + " frames; only a .usda layer holds a whole sequence");
     }
     layer_.emplace(pattern_, usd_);
   }
@@ -202,7 +219,8 @@ OutputSink::OutputSink(std::string pattern, std::size_t frames_num, const io::Us
 
 OutputSink::~OutputSink() = default;
 
-void OutputSink::write(const io::Geometry& geometry, int frame, double time, std::vector<std::string>& r_warnings) {
+void OutputSink::write(const io::Geometry& geometry, int frame, double time,
+                       std::vector<std::string>& r_warnings) {
   if (layer_) {
     layer_->add_frame(geometry, frame, &r_warnings);
     return;
@@ -220,7 +238,8 @@ void OutputSink::write(const io::Geometry& geometry, int frame, double time, std
     return;
   }
   write_geometry_file(path, geometry, time, r_warnings);
-  if (suffix == ".vtp" && sequence_) collection_.push_back({time, std::filesystem::path(path).filename().string()});
+  if (suffix == ".vtp" && sequence_)
+    collection_.push_back({time, std::filesystem::path(path).filename().string()});
 }
 
 void OutputSink::finish() {
@@ -269,18 +288,22 @@ void run_deform(const DeformJob& job) {
   }
   const bool sequence = io::has_frame_token(job.guides_anim) || guides_layer.has_value();
   if (!sequence && job.frames.size() > 1) {
-    throw std::invalid_argument("--guides-anim '" + job.guides_anim + "' has no frame token but --frames names " +
+    throw std::invalid_argument("--guides-anim '" + job.guides_anim +
+                                "' has no frame token but --frames names " +
                                 std::to_string(job.frames.size()) + " frames");
   }
   const auto path_for = [&](const std::string& pattern, int frame) {
-    return sequence && io::has_frame_token(pattern) ? io::expand_frame_path(pattern, frame) : pattern;
+    return sequence && io::has_frame_token(pattern) ? io::expand_frame_path(pattern, frame)
+                                                    : pattern;
   };
   io::UsdOptions usd = job.usd;
   usd.fps = job.params.fps;
   std::vector<std::unique_ptr<OutputSink>> outputs;
-  for (const std::string& pattern : job.out) outputs.push_back(std::make_unique<OutputSink>(pattern, job.frames.size(), usd));
+  for (const std::string& pattern : job.out)
+    outputs.push_back(std::make_unique<OutputSink>(pattern, job.frames.size(), usd));
   std::unique_ptr<OutputSink> uncaptured_output;
-  if (!job.uncaptured_out.empty()) uncaptured_output = std::make_unique<OutputSink>(job.uncaptured_out, job.frames.size(), usd);
+  if (!job.uncaptured_out.empty())
+    uncaptured_output = std::make_unique<OutputSink>(job.uncaptured_out, job.frames.size(), usd);
   std::unique_ptr<OutputSink> debug_output;
   if (!job.debug_out.empty() && job.params.debug != DebugMode::None) {
     debug_output = std::make_unique<OutputSink>(job.debug_out, job.frames.size(), usd);
@@ -306,8 +329,9 @@ void run_deform(const DeformJob& job) {
   // Reading the next frame and writing the last one overlap with compute, each on a thread of
   // its own; with one thread allowed (--threads 1) they run in turn on this thread instead.
   const std::launch policy =
-      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism) == 1 ? std::launch::deferred
-                                                                                            : std::launch::async;
+      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism) == 1
+          ? std::launch::deferred
+          : std::launch::async;
   std::future<FrameInput> next = std::async(policy, load, job.frames.front());
   // A write's duration and the warnings of its writers (reported once each, not every frame).
   struct Written {
@@ -332,7 +356,8 @@ void run_deform(const DeformJob& job) {
   std::optional<viewer::PreviewRenderer> renderer;
   if (!job.render.empty()) {
     if (job.frames.size() > 1 && !io::has_frame_token(job.render)) {
-      throw std::invalid_argument("--render '" + job.render + "' needs a frame token for " + std::to_string(job.frames.size()) + " frames");
+      throw std::invalid_argument("--render '" + job.render + "' needs a frame token for " +
+                                  std::to_string(job.frames.size()) + " frames");
     }
     try {
       renderer.emplace(job.render_width, job.render_height, job.camera);
@@ -355,8 +380,8 @@ void run_deform(const DeformJob& job) {
     // The buffer about to be filled was last used by the write two frames back: done by now.
     try {
       with_file(input.guides_path, [&] {
-        cook_frame(setup, groom, guides_rest, input.guides, skin_rest ? &*skin_rest : nullptr, input.skin,
-                   workspace, result, input.skin_velocity);
+        cook_frame(setup, groom, guides_rest, input.guides, skin_rest ? &*skin_rest : nullptr,
+                   input.skin, workspace, result, input.skin_velocity);
         return 0;
       });
     } catch (...) {
@@ -388,19 +413,22 @@ void run_deform(const DeformJob& job) {
         v.set_qualifier("vector");
       }
     } else if (report["velocity"] != mode) {
-      throw io::IoError(input.guides_path, std::string("velocity reconstruction changes to '") + mode +
-                                               "' (the first frame used '" + report["velocity"].get<std::string>() +
+      throw io::IoError(input.guides_path, std::string("velocity reconstruction changes to '") +
+                                               mode + "' (the first frame used '" +
+                                               report["velocity"].get<std::string>() +
                                                "'): give every frame the same attributes");
     }
     print_warnings(result.warnings, "frame " + std::to_string(frame));
-    for (const std::string& w : result.warnings) warnings.push_back("frame " + std::to_string(frame) + ": " + w);
+    for (const std::string& w : result.warnings)
+      warnings.push_back("frame " + std::to_string(frame) + ": " + w);
     const double time = frame / job.params.fps;
     // Rendering stays on this thread (the GL context is bound to it); the EXR is written with
     // the other outputs.
     std::shared_ptr<viewer::PreviewImage> preview;
     if (renderer) {
-      preview = std::make_shared<viewer::PreviewImage>(renderer->render(
-          result.deformed, vector_attribute(result.deformed, "v"), vector_attribute(result.deformed, "accel"), job.params.fps));
+      preview = std::make_shared<viewer::PreviewImage>(
+          renderer->render(result.deformed, vector_attribute(result.deformed, "v"),
+                           vector_attribute(result.deformed, "accel"), job.params.fps));
     }
     writing = std::async(policy, [&, frame, time, preview, &result = result]() {
       const auto start = Clock::now();
@@ -411,16 +439,21 @@ void run_deform(const DeformJob& job) {
       // with its own warnings, gathered in the order of the outputs.
       std::vector<std::function<void(std::vector<std::string>&)>> writes;
       for (const auto& output : outputs) {
-        writes.emplace_back([&, sink = output.get()](std::vector<std::string>& w) { sink->write(deformed, frame, time, w); });
+        writes.emplace_back([&, sink = output.get()](std::vector<std::string>& w) {
+          sink->write(deformed, frame, time, w);
+        });
       }
       if (uncaptured_output) {
         writes.emplace_back([&](std::vector<std::string>& w) {
-          const CurveSet& uncaptured = result.velocity == VelocityMode::None ? setup.uncaptured_output : uncaptured_at_rest;
+          const CurveSet& uncaptured =
+              result.velocity == VelocityMode::None ? setup.uncaptured_output : uncaptured_at_rest;
           uncaptured_output->write(io::from_curves(uncaptured), frame, time, w);
         });
       }
       if (debug_output) {
-        writes.emplace_back([&](std::vector<std::string>& w) { debug_output->write(io::from_curves(result.debug), frame, time, w); });
+        writes.emplace_back([&](std::vector<std::string>& w) {
+          debug_output->write(io::from_curves(result.debug), frame, time, w);
+        });
       }
       if (preview) {
         writes.emplace_back([&](std::vector<std::string>&) {
@@ -429,7 +462,8 @@ void run_deform(const DeformJob& job) {
       }
       std::vector<std::vector<std::string>> warnings_of(writes.size());
       tbb::task_group group;
-      for (std::size_t k = 0; k < writes.size(); ++k) group.run([&, k] { writes[k](warnings_of[k]); });
+      for (std::size_t k = 0; k < writes.size(); ++k)
+        group.run([&, k] { writes[k](warnings_of[k]); });
       group.wait();
       std::vector<std::string> w;
       for (auto& each : warnings_of) w.insert(w.end(), each.begin(), each.end());
@@ -439,7 +473,8 @@ void run_deform(const DeformJob& job) {
     if (job.progress) {
       const double elapsed = seconds_since(total_start);
       const double per_frame = elapsed / double(i + 1);
-      std::fprintf(stderr, "\rframe %d (%zu/%zu)  %.2fM curves/s  ETA %.0fs   ", frame, i + 1, job.frames.size(),
+      std::fprintf(stderr, "\rframe %d (%zu/%zu)  %.2fM curves/s  ETA %.0fs   ", frame, i + 1,
+                   job.frames.size(),
                    groom.curves_num() / std::max(result.stats.deform_s, 1e-9) * 1e-6,
                    per_frame * double(job.frames.size() - i - 1));
       std::fflush(stderr);
@@ -455,14 +490,15 @@ void run_deform(const DeformJob& job) {
   if (!job.report.empty()) write_report(job.report, report);
 }
 
-void run_capture(const std::string& groom_path, const std::string& guides_path, const std::string& out,
-                 const Params& params, const std::string& report_path) {
+void run_capture(const std::string& groom_path, const std::string& guides_path,
+                 const std::string& out, const Params& params, const std::string& report_path) {
   io::Warnings warnings;
   CurveSet groom = io::read_curves(groom_path, &warnings);
   const CurveSet guides = io::read_curves(guides_path, &warnings);
   print_warnings(warnings, "");
   const auto start = Clock::now();
-  const NodeSetup setup = with_file(groom_path, [&] { return setup_node(groom, guides, nullptr, params); });
+  const NodeSetup setup =
+      with_file(groom_path, [&] { return setup_node(groom, guides, nullptr, params); });
   const double seconds = seconds_since(start);
   print_warnings(setup.warnings, groom_path);
   CurveSet annotated = groom;
@@ -475,8 +511,10 @@ void run_capture(const std::string& groom_path, const std::string& guides_path, 
   write_curves(out, annotated, 0.0, w);
   print_warnings(w, "");
   const CaptureStats& s = setup.capture_stats;
-  std::fprintf(stderr, "captured %d of %d curves in %.3f s (%d degenerate, %d without a candidate); wrote %s\n",
-               s.captured, s.curves, seconds, s.degenerate, s.no_candidate, out.c_str());
+  std::fprintf(
+      stderr,
+      "captured %d of %d curves in %.3f s (%d degenerate, %d without a candidate); wrote %s\n",
+      s.captured, s.curves, seconds, s.degenerate, s.no_candidate, out.c_str());
   if (!report_path.empty()) {
     ordered_json report;
     report["version"] = HAIR_VERSION;
@@ -489,7 +527,8 @@ void run_capture(const std::string& groom_path, const std::string& guides_path, 
   }
 }
 
-void run_prepare(const std::string& groom_path, const std::string& skin_path, const std::string& out) {
+void run_prepare(const std::string& groom_path, const std::string& skin_path,
+                 const std::string& out) {
   io::Warnings warnings;
   CurveSet groom = io::read_curves(groom_path, &warnings);
   const Mesh skin = io::read_mesh(skin_path, &warnings);
@@ -503,7 +542,8 @@ void run_prepare(const std::string& groom_path, const std::string& skin_path, co
   for (int c = 0; c < groom.curves_num(); ++c) {
     if (groom.points(c).size == 0) continue;
     worst = std::max(worst, double((skin_attachment_point(skin, skin.positions(), binding, c) -
-                                    groom.positions()[groom.points(c).start]).norm()));
+                                    groom.positions()[groom.points(c).start])
+                                       .norm()));
   }
   std::fprintf(stderr, "bound %d roots to %s (largest root-to-skin distance %.4g); wrote %s\n",
                groom.curves_num(), skin_path.c_str(), worst, out.c_str());

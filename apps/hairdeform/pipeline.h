@@ -50,7 +50,8 @@ class OutputSink {
   /// Throws std::invalid_argument when several frames go to a non-.usda name without a token.
   OutputSink(std::string pattern, std::size_t frames_num, const io::UsdOptions& usd);
   ~OutputSink();
-  void write(const io::Geometry& geometry, int frame, double time, std::vector<std::string>& r_warnings);
+  void write(const io::Geometry& geometry, int frame, double time,
+             std::vector<std::string>& r_warnings);
   /// Writes what spans the sequence (the .usda layer, the .pvd collection).
   void finish();
 

@@ -7,21 +7,30 @@ namespace hair {
 
 std::string_view domain_name(AttrDomain domain) {
   switch (domain) {
-    case AttrDomain::Point: return "point";
-    case AttrDomain::Vertex: return "vertex";
-    case AttrDomain::Primitive: return "primitive";
-    case AttrDomain::Detail: return "detail";
+    case AttrDomain::Point:
+      return "point";
+    case AttrDomain::Vertex:
+      return "vertex";
+    case AttrDomain::Primitive:
+      return "primitive";
+    case AttrDomain::Detail:
+      return "detail";
   }
   return "?";
 }
 
 std::string_view type_name(AttrType type) {
   switch (type) {
-    case AttrType::Float32: return "float32";
-    case AttrType::Float64: return "float64";
-    case AttrType::Int32: return "int32";
-    case AttrType::Int64: return "int64";
-    case AttrType::String: return "string";
+    case AttrType::Float32:
+      return "float32";
+    case AttrType::Float64:
+      return "float64";
+    case AttrType::Int32:
+      return "int32";
+    case AttrType::Int64:
+      return "int64";
+    case AttrType::String:
+      return "string";
   }
   return "?";
 }
@@ -33,11 +42,16 @@ using Storage = std::variant<std::vector<float>, std::vector<double>, std::vecto
 
 Storage make_storage(AttrType type) {
   switch (type) {
-    case AttrType::Float32: return std::vector<float>();
-    case AttrType::Float64: return std::vector<double>();
-    case AttrType::Int32: return std::vector<std::int32_t>();
-    case AttrType::Int64: return std::vector<std::int64_t>();
-    case AttrType::String: return std::vector<std::string>();
+    case AttrType::Float32:
+      return std::vector<float>();
+    case AttrType::Float64:
+      return std::vector<double>();
+    case AttrType::Int32:
+      return std::vector<std::int32_t>();
+    case AttrType::Int64:
+      return std::vector<std::int64_t>();
+    case AttrType::String:
+      return std::vector<std::string>();
   }
   return std::vector<float>();
 }
@@ -148,7 +162,8 @@ Attribute Attribute::gather(std::span<const std::int64_t> indices) const {
           dst.reserve(indices.size() * tuple_size_);
           for (const std::int64_t i : indices) {
             HAIR_CHECK(i >= 0 && i < size_);
-            dst.insert(dst.end(), src.begin() + i * tuple_size_, src.begin() + (i + 1) * tuple_size_);
+            dst.insert(dst.end(), src.begin() + i * tuple_size_,
+                       src.begin() + (i + 1) * tuple_size_);
           }
         }
         result.values_ = std::move(dst);

@@ -23,7 +23,18 @@ struct Extension {
 
 /// The columns of Guides::columns: position, rest u, 1 / du of the segment that starts at
 /// the point, rotation.
-enum Column { kColumnX, kColumnY, kColumnZ, kColumnU, kColumnInvDu, kColumnQx, kColumnQy, kColumnQz, kColumnQw, kColumns };
+enum Column {
+  kColumnX,
+  kColumnY,
+  kColumnZ,
+  kColumnU,
+  kColumnInvDu,
+  kColumnQx,
+  kColumnQy,
+  kColumnQz,
+  kColumnQw,
+  kColumns
+};
 /// Rows of motion (GuideMotion::packed's 12 floats) after a guide's columns.
 constexpr int kMotionColumns = 12;
 /// Floats per Guides::segment_records entry.
@@ -160,8 +171,8 @@ using BlendFn = void (*)(const Guides&, const Curve&, float* work, bool rotation
 /// and the final positions `out`: in the swing modes v = v_B + w x r and
 /// a = a_B + alpha x r + w x (w x r) with r = out - blend, else v_B and a_B. `acceleration`
 /// may be null.
-using TransportFn = void (*)(const float* work, int n, const float* out, bool swing, float* velocity,
-                             float* acceleration);
+using TransportFn = void (*)(const float* work, int n, const float* out, bool swing,
+                             float* velocity, float* acceleration);
 
 /// Follow-the-leader from each lane's root: p_j = p_{j-1} + l_j (x_j - p_{j-1}) / |x_j - p_{j-1}|,
 /// x the staged points, l the rest segment lengths; writes every lane's points (the root as
@@ -195,7 +206,8 @@ const Kernel* avx2_kernel();
 /// Sixteen floats per lane (AVX-512F), or null when not compiled in.
 const Kernel* avx512_kernel();
 /// The kernel deform_groom uses: the widest the CPU runs, AVX-512, AVX2 or generic
-/// (HAIR_SIMD=generic, avx2 or avx512 in the environment picks one). All give bit-identical results.
+/// (HAIR_SIMD=generic, avx2 or avx512 in the environment picks one). All give bit-identical
+/// results.
 const Kernel& kernel();
 /// "avx512", "avx2" or "generic".
 const char* kernel_name();

@@ -15,7 +15,8 @@ namespace {
 }  // namespace
 
 const Kernel* avx2_kernel() {
-  static const Kernel k{&blend_displace_variant<F8>, &transport_variant<F8>, &chain_variant<F8>, "avx2", false, true};
+  static const Kernel k{
+      &blend_displace_variant<F8>, &transport_variant<F8>, &chain_variant<F8>, "avx2", false, true};
   return &k;
 }
 

@@ -17,7 +17,8 @@ namespace {
 }  // namespace
 
 const Kernel* avx512_kernel() {
-  static const Kernel k{&blend_displace_variant<F16>, &transport_variant<F16>, &chain_variant<F8>, "avx512", true};
+  static const Kernel k{&blend_displace_variant<F16>, &transport_variant<F16>, &chain_variant<F8>,
+                        "avx512", true};
   return &k;
 }
 

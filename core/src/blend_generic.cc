@@ -27,7 +27,8 @@ void stream_floats(const float* src, float* dst, std::size_t count) {
   // Up to the first line boundary and after the last one as ordinary stores (a partial line
   // written past the caches would be merged in memory), the lines between streamed.
   // (A float is 4-byte aligned, so the floats to the first line boundary are whole.)
-  const std::size_t head = std::min(count, ((64 - reinterpret_cast<std::uintptr_t>(dst) % 64) % 64) / sizeof(float));
+  const std::size_t head =
+      std::min(count, ((64 - reinterpret_cast<std::uintptr_t>(dst) % 64) % 64) / sizeof(float));
   std::memcpy(dst, src, head * sizeof(float));
   std::size_t i = head;
   for (; i + 16 <= count; i += 16) {
@@ -40,7 +41,8 @@ void stream_floats(const float* src, float* dst, std::size_t count) {
 }
 
 const Kernel& generic_kernel() {
-  static const Kernel k{&blend_displace_variant<F1>, &transport_variant<F1>, &chain_variant<F1>, "generic"};
+  static const Kernel k{&blend_displace_variant<F1>, &transport_variant<F1>, &chain_variant<F1>,
+                        "generic"};
   return k;
 }
 

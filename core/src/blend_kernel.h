@@ -63,7 +63,9 @@ inline I1 truncate(F1 a) { return {static_cast<int>(a.v)}; }
 inline F1 to_float(I1 a) { return {static_cast<float>(a.v)}; }
 inline F1 gather(const float* base, I1 i) { return {base[i.v]}; }
 /// base[index[lane] / 4] per lane: a value beside a lane's 16-byte record (index in floats).
-inline F1 pick_beside_records(const float* base, const int* index, F1) { return {base[index[0] >> 2]}; }
+inline F1 pick_beside_records(const float* base, const int* index, F1) {
+  return {base[index[0] >> 2]};
+}
 inline I1 gather_int(const int* base, I1 i) { return {base[i.v]}; }
 inline void store_int(int* p, I1 i) { *p = i.v; }
 inline I1 load_bytes(const unsigned char* p, F1) { return {*p}; }
@@ -114,7 +116,9 @@ inline M8 less(F8 a, F8 b) { return {_mm256_cmp_ps(a.v, b.v, _CMP_LT_OQ)}; }
 inline M8 greater_equal(F8 a, F8 b) { return {_mm256_cmp_ps(a.v, b.v, _CMP_GE_OQ)}; }
 inline M8 operator&(M8 a, M8 b) { return {_mm256_and_ps(a.v, b.v)}; }
 inline M8 operator|(M8 a, M8 b) { return {_mm256_or_ps(a.v, b.v)}; }
-inline M8 operator!(M8 a) { return {_mm256_xor_ps(a.v, _mm256_castsi256_ps(_mm256_set1_epi32(-1)))}; }
+inline M8 operator!(M8 a) {
+  return {_mm256_xor_ps(a.v, _mm256_castsi256_ps(_mm256_set1_epi32(-1)))};
+}
 inline F8 select(M8 m, F8 a, F8 b) { return {_mm256_blendv_ps(b.v, a.v, m.v)}; }
 inline int lane_bits(M8 m) { return _mm256_movemask_ps(m.v); }
 inline I8 splat_int(int x, F8) { return {_mm256_set1_epi32(x)}; }
@@ -126,18 +130,25 @@ inline F8 to_float(I8 a) { return {_mm256_cvtepi32_ps(a.v)}; }
 inline F8 gather(const float* base, I8 i) { return {_mm256_i32gather_ps(base, i.v, 4)}; }
 inline F8 pick_beside_records(const float* base, const int* index, F8) {
   // Scalar loads: the eight-lane gather is slow on some AVX2 cores (AMD Zen).
-  return {_mm256_setr_ps(base[index[0] >> 2], base[index[1] >> 2], base[index[2] >> 2], base[index[3] >> 2],
-                         base[index[4] >> 2], base[index[5] >> 2], base[index[6] >> 2], base[index[7] >> 2])};
+  return {_mm256_setr_ps(base[index[0] >> 2], base[index[1] >> 2], base[index[2] >> 2],
+                         base[index[3] >> 2], base[index[4] >> 2], base[index[5] >> 2],
+                         base[index[6] >> 2], base[index[7] >> 2])};
 }
 inline I8 gather_int(const int* base, I8 i) { return {_mm256_i32gather_epi32(base, i.v, 4)}; }
 inline void store_int(int* p, I8 i) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), i.v); }
-inline I8 load_bytes(const unsigned char* p, F8) { return {_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)))}; }
+inline I8 load_bytes(const unsigned char* p, F8) {
+  return {_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)))};
+}
 inline void load4(const float* base, const int* index, F8& r0, F8& r1, F8& r2, F8& r3) {
   // Lanes l and l + 4 share a register, then a 4 x 4 transpose within each half.
-  const __m256 t0 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + index[0])), _mm_loadu_ps(base + index[4]), 1);
-  const __m256 t1 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + index[1])), _mm_loadu_ps(base + index[5]), 1);
-  const __m256 t2 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + index[2])), _mm_loadu_ps(base + index[6]), 1);
-  const __m256 t3 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + index[3])), _mm_loadu_ps(base + index[7]), 1);
+  const __m256 t0 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + index[0])),
+                                         _mm_loadu_ps(base + index[4]), 1);
+  const __m256 t1 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + index[1])),
+                                         _mm_loadu_ps(base + index[5]), 1);
+  const __m256 t2 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + index[2])),
+                                         _mm_loadu_ps(base + index[6]), 1);
+  const __m256 t3 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + index[3])),
+                                         _mm_loadu_ps(base + index[7]), 1);
   const __m256 lo01 = _mm256_unpacklo_ps(t0, t1);
   const __m256 hi01 = _mm256_unpackhi_ps(t0, t1);
   const __m256 lo23 = _mm256_unpacklo_ps(t2, t3);
@@ -263,7 +274,8 @@ inline F16 sqrt_lanes(F16 a) { return {_mm512_sqrt_ps(a.v)}; }
 inline F16 min_lanes(F16 a, F16 b) { return {_mm512_min_ps(a.v, b.v)}; }
 inline F16 max_lanes(F16 a, F16 b) { return {_mm512_max_ps(a.v, b.v)}; }
 inline F16 negate(F16 a) {
-  return {_mm512_castsi512_ps(_mm512_xor_epi32(_mm512_castps_si512(a.v), _mm512_set1_epi32(INT32_MIN)))};
+  return {_mm512_castsi512_ps(
+      _mm512_xor_epi32(_mm512_castps_si512(a.v), _mm512_set1_epi32(INT32_MIN)))};
 }
 inline M16 less(F16 a, F16 b) { return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_LT_OQ)}; }
 inline M16 greater_equal(F16 a, F16 b) { return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_GE_OQ)}; }
@@ -274,7 +286,9 @@ inline F16 select(M16 m, F16 a, F16 b) { return {_mm512_mask_blend_ps(m.v, b.v, 
 inline int lane_bits(M16 m) { return m.v; }
 inline I16 splat_int(int x, F16) { return {_mm512_set1_epi32(x)}; }
 inline I16 operator+(I16 a, I16 b) { return {_mm512_add_epi32(a.v, b.v)}; }
-inline I16 step_where(I16 a, M16 m) { return {_mm512_mask_add_epi32(a.v, m.v, a.v, _mm512_set1_epi32(1))}; }
+inline I16 step_where(I16 a, M16 m) {
+  return {_mm512_mask_add_epi32(a.v, m.v, a.v, _mm512_set1_epi32(1))};
+}
 inline M16 less_int(I16 a, I16 b) { return {_mm512_cmplt_epi32_mask(a.v, b.v)}; }
 inline I16 truncate(F16 a) { return {_mm512_cvttps_epi32(a.v)}; }
 inline F16 to_float(I16 a) { return {_mm512_cvtepi32_ps(a.v)}; }
@@ -285,7 +299,9 @@ inline F16 pick_beside_records(const float* base, const int* index, F16) {
 }
 inline I16 gather_int(const int* base, I16 i) { return {_mm512_i32gather_epi32(i.v, base, 4)}; }
 inline void store_int(int* p, I16 i) { _mm512_storeu_si512(p, i.v); }
-inline I16 load_bytes(const unsigned char* p, F16) { return {_mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)))}; }
+inline I16 load_bytes(const unsigned char* p, F16) {
+  return {_mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)))};
+}
 inline void load4(const float* base, const int* index, F16& r0, F16& r1, F16& r2, F16& r3) {
   // Lanes l, l + 4, l + 8 and l + 12 share a register, then a 4 x 4 transpose per 128 bits.
   __m512 t[4];
@@ -306,7 +322,9 @@ inline void load4(const float* base, const int* index, F16& r0, F16& r1, F16& r2
 }
 /// The first `floats` bits set (at most 16).
 inline __mmask16 first_lanes(int floats) {
-  return floats >= 16 ? __mmask16(0xFFFF) : floats <= 0 ? __mmask16(0) : static_cast<__mmask16>((1u << floats) - 1u);
+  return floats >= 16  ? __mmask16(0xFFFF)
+         : floats <= 0 ? __mmask16(0)
+                       : static_cast<__mmask16>((1u << floats) - 1u);
 }
 // Sixteen interleaved points are 48 floats, three registers; the permutations between them.
 // Coordinate k of lane l is float 3 l + k: it comes from registers 0 and 1 where that is below
@@ -386,9 +404,18 @@ constexpr int kMotionFloats = 12;
 /// kMotionRows, else 12 floats per point in the order of GuideMotion::packed: v, a, w, alpha),
 /// and from kRotation0 on the rotation sums (x, y, z, w) and the reference rotation the guides
 /// are sign-aligned with, for the blend that sums guide by guide (blend_displace_by_guide).
-enum Sum { kSumX, kSumY, kSumZ, kArc, kMotion0, kRotation0 = kMotion0 + 12, kReference0 = kRotation0 + 4,
-           kSums = kReference0 + 4 };
-static_assert(kSums * hair::blend::padded_points(1) == hair::blend::workspace_floats(1), "the workspace holds the rows");
+enum Sum {
+  kSumX,
+  kSumY,
+  kSumZ,
+  kArc,
+  kMotion0,
+  kRotation0 = kMotion0 + 12,
+  kReference0 = kRotation0 + 4,
+  kSums = kReference0 + 4
+};
+static_assert(kSums * hair::blend::padded_points(1) == hair::blend::workspace_floats(1),
+              "the workspace holds the rows");
 
 // The motion of one point and guide, 12 floats at a time (a point's record is too wide for the
 // lanes to gather it cheaply; read whole, it needs no shuffles). acc = (first ? 0 : acc) + w m
@@ -403,9 +430,11 @@ inline void motion_lerp(float* acc, const float* a, float f, float w, bool first
   }
 }
 
-inline void motion_carry(float* acc, const float* t, float dx, float dy, float dz, float w, bool first, F1) {
+inline void motion_carry(float* acc, const float* t, float dx, float dy, float dz, float w,
+                         bool first, F1) {
   for (int v = 0; v < kMotionFloats; ++v) {
-    const float m = __builtin_fmaf(dz, t[36 + v], __builtin_fmaf(dy, t[24 + v], __builtin_fmaf(dx, t[12 + v], t[v])));
+    const float m = __builtin_fmaf(
+        dz, t[36 + v], __builtin_fmaf(dy, t[24 + v], __builtin_fmaf(dx, t[12 + v], t[v])));
     acc[v] = __builtin_fmaf(w, m, first ? 0.0f : acc[v]);
   }
 }
@@ -414,7 +443,8 @@ inline void motion_carry(float* acc, const float* t, float dx, float dy, float d
 /// already taken, by the same subtraction); for the lane types that read the records.
 template <typename F>
 void motion_lerp_record(float*, const float*, float, float, bool, F) {
-  static_assert(!kLerpsRecords<F>, "a lane type that reads the records needs its own motion_lerp_record");
+  static_assert(!kLerpsRecords<F>,
+                "a lane type that reads the records needs its own motion_lerp_record");
 }
 
 #if defined(__AVX2__)
@@ -442,14 +472,20 @@ inline void motion_lerp(float* acc, const float* a, float f, float w, bool first
   _mm_storeu_ps(acc + 8, _mm_fmadd_ps(w4, m1, s1));
 }
 
-inline void motion_carry(float* acc, const float* t, float dx, float dy, float dz, float w, bool first, F8) {
-  const __m256 x8 = _mm256_set1_ps(dx), y8 = _mm256_set1_ps(dy), z8 = _mm256_set1_ps(dz), w8 = _mm256_set1_ps(w);
-  const __m128 x4 = _mm_set1_ps(dx), y4 = _mm_set1_ps(dy), z4 = _mm_set1_ps(dz), w4 = _mm_set1_ps(w);
+inline void motion_carry(float* acc, const float* t, float dx, float dy, float dz, float w,
+                         bool first, F8) {
+  const __m256 x8 = _mm256_set1_ps(dx), y8 = _mm256_set1_ps(dy), z8 = _mm256_set1_ps(dz),
+               w8 = _mm256_set1_ps(w);
+  const __m128 x4 = _mm_set1_ps(dx), y4 = _mm_set1_ps(dy), z4 = _mm_set1_ps(dz),
+               w4 = _mm_set1_ps(w);
   const __m256 m0 = _mm256_fmadd_ps(
       z8, _mm256_loadu_ps(t + 36),
-      _mm256_fmadd_ps(y8, _mm256_loadu_ps(t + 24), _mm256_fmadd_ps(x8, _mm256_loadu_ps(t + 12), _mm256_loadu_ps(t))));
-  const __m128 m1 = _mm_fmadd_ps(z4, _mm_loadu_ps(t + 44),
-                                 _mm_fmadd_ps(y4, _mm_loadu_ps(t + 32), _mm_fmadd_ps(x4, _mm_loadu_ps(t + 20), _mm_loadu_ps(t + 8))));
+      _mm256_fmadd_ps(y8, _mm256_loadu_ps(t + 24),
+                      _mm256_fmadd_ps(x8, _mm256_loadu_ps(t + 12), _mm256_loadu_ps(t))));
+  const __m128 m1 =
+      _mm_fmadd_ps(z4, _mm_loadu_ps(t + 44),
+                   _mm_fmadd_ps(y4, _mm_loadu_ps(t + 32),
+                                _mm_fmadd_ps(x4, _mm_loadu_ps(t + 20), _mm_loadu_ps(t + 8))));
   const __m256 s0 = first ? _mm256_setzero_ps() : _mm256_loadu_ps(acc);
   const __m128 s1 = first ? _mm_setzero_ps() : _mm_loadu_ps(acc + 8);
   _mm256_storeu_ps(acc, _mm256_fmadd_ps(w8, m0, s0));
@@ -463,7 +499,8 @@ inline void motion_carry(float* acc, const float* t, float dx, float dy, float d
 inline void motion_lerp(float* acc, const float* a, float f, float w, bool first, F16) {
   motion_lerp(acc, a, f, w, first, F8{});
 }
-inline void motion_carry(float* acc, const float* t, float dx, float dy, float dz, float w, bool first, F16) {
+inline void motion_carry(float* acc, const float* t, float dx, float dy, float dz, float w,
+                         bool first, F16) {
   motion_carry(acc, t, dx, dy, dz, w, first, F8{});
 }
 #endif
@@ -478,8 +515,9 @@ inline void store_xyz(float* p, int first, int count, F1 x, F1 y, F1 z) {
 
 /// The table entries (σ, dσ/de) m and m + 1 of an extension per lane, m < table_size - 1.
 template <typename F>
-[[gnu::always_inline]] inline void load_sigma_pairs(const hair::blend::Extension& ext, const float* table, IntOf<F> m,
-                                                      F& ax, F& ay, F& bx, F& by) {
+[[gnu::always_inline]] inline void load_sigma_pairs(const hair::blend::Extension& ext,
+                                                    const float* table, IntOf<F> m, F& ax, F& ay,
+                                                    F& bx, F& by) {
   // The two entries are four consecutive floats: a record per lane, as the segment ends.
   alignas(64) int index[lanes_of<F>];
   store_int(index, m + m + splat_int(2 * ext.table_offset, F{}));
@@ -487,8 +525,9 @@ template <typename F>
 }
 
 template <typename F>
-[[gnu::always_inline]] inline void sigma_pairs(const hair::blend::Extension& ext, const float* table, IntOf<F> m, F& ax,
-                                               F& ay, F& bx, F& by) {
+[[gnu::always_inline]] inline void sigma_pairs(const hair::blend::Extension& ext,
+                                               const float* table, IntOf<F> m, F& ax, F& ay, F& bx,
+                                               F& by) {
   load_sigma_pairs(ext, table, m, ax, ay, bx, by);
 }
 
@@ -496,8 +535,9 @@ template <typename F>
 /// With sixteen lanes and at most 17 entries: picked from the table in registers (masked loads
 /// read nothing past its end).
 template <>
-[[gnu::always_inline]] inline void sigma_pairs<F16>(const hair::blend::Extension& ext, const float* table, I16 m,
-                                                    F16& ax, F16& ay, F16& bx, F16& by) {
+[[gnu::always_inline]] inline void sigma_pairs<F16>(const hair::blend::Extension& ext,
+                                                    const float* table, I16 m, F16& ax, F16& ay,
+                                                    F16& bx, F16& by) {
   if (ext.table_size > 17) {
     load_sigma_pairs(ext, table, m, ax, ay, bx, by);
     return;
@@ -520,14 +560,16 @@ template <>
 /// σ of an extension at arc lengths e >= 0 past the tip: hair::extension_sigma per lane (with
 /// the table's position x = e / step taken as e times 1 / step, and fused multiply-adds).
 template <typename F>
-[[gnu::always_inline]] inline F extension_sigma(const hair::blend::Extension& ext, const float* table, F e) {
+[[gnu::always_inline]] inline F extension_sigma(const hair::blend::Extension& ext,
+                                                const float* table, F e) {
   using I = IntOf<F>;
   using M = MaskOf<F>;
   if (ext.table_size == 0) return e;
   const int last = ext.table_size - 1;
   // Past the table (no captured curve reads there): continue at the end's rate.
   const float* end = table + 2 * (ext.table_offset + last);
-  const F beyond = mul_add(e - splat(float(last) * ext.step, F{}), splat(end[1], F{}), splat(end[0], F{}));
+  const F beyond =
+      mul_add(e - splat(float(last) * ext.step, F{}), splat(end[1], F{}), splat(end[0], F{}));
   if (last == 0) return beyond;
   const F step = splat(ext.step, F{});
   const F x = e * splat(ext.inv_step, F{});
@@ -563,7 +605,8 @@ struct SegmentEnds {
 
 /// SegmentEnds of the guide whose points start at `start`, lanes of a 16-byte record each.
 template <bool kRotation, typename F>
-[[gnu::always_inline]] inline void gather_segment_ends(const hair::blend::Guides& g, int start, IntOf<F> a, SegmentEnds<F>& e) {
+[[gnu::always_inline]] inline void gather_segment_ends(const hair::blend::Guides& g, int start,
+                                                       IntOf<F> a, SegmentEnds<F>& e) {
   alignas(64) int index[lanes_of<F>];
   store_int(index, (a + a) + (a + a));
   const float* points = g.points + 4 * start;
@@ -582,13 +625,17 @@ template <bool kRotation, typename F>
 }
 
 template <bool kRotation, typename F>
-[[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int /*gid*/, int start, int /*last*/, IntOf<F> a, SegmentEnds<F>& e, F) {
+[[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int /*gid*/,
+                                                     int start, int /*last*/, IntOf<F> a,
+                                                     SegmentEnds<F>& e, F) {
   gather_segment_ends<kRotation>(g, start, a, e);
 }
 
 template <bool kRotation, typename F>
-void lerp_segment_records(const float*, const unsigned char*, const float*, F (&)[3], F (&)[4], F&) {
-  static_assert(!kLerpsRecords<F>, "a lane type that reads the records needs its own lerp_segment_records");
+void lerp_segment_records(const float*, const unsigned char*, const float*, F (&)[3], F (&)[4],
+                          F&) {
+  static_assert(!kLerpsRecords<F>,
+                "a lane type that reads the records needs its own lerp_segment_records");
 }
 
 #if defined(__AVX2__)
@@ -598,19 +645,24 @@ void lerp_segment_records(const float*, const unsigned char*, const float*, F (&
 /// transposing both halves first and interpolating in lanes. Per lane and value the same
 /// operation as there (start + f difference, rounded once), so the same bits.
 template <bool kRotation>
-[[gnu::always_inline]] inline void lerp_segment_records(const float* records, const unsigned char* segment,
-                                                        const float* fraction, F8 (&p)[3], F8 (&q)[4], F8& ends2) {
+[[gnu::always_inline]] inline void lerp_segment_records(const float* records,
+                                                        const unsigned char* segment,
+                                                        const float* fraction, F8 (&p)[3],
+                                                        F8 (&q)[4], F8& ends2) {
   constexpr int kFloats = hair::blend::kSegmentRecordFloats;
   // The eight segment bytes in one load: the positions-only copy has more loads than
   // arithmetic.
   std::uint64_t bytes;
   __builtin_memcpy(&bytes, segment, sizeof bytes);
-  const auto record_of = [&](int l) { return records + kFloats * static_cast<int>(bytes >> (8 * l) & 0xFF); };
+  const auto record_of = [&](int l) {
+    return records + kFloats * static_cast<int>(bytes >> (8 * l) & 0xFF);
+  };
   if constexpr (kRotation) {
     __m256 r[8];
     for (int l = 0; l < 8; ++l) {
       const float* record = record_of(l);
-      r[l] = _mm256_fmadd_ps(_mm256_broadcast_ss(fraction + l), _mm256_load_ps(record + 8), _mm256_load_ps(record));
+      r[l] = _mm256_fmadd_ps(_mm256_broadcast_ss(fraction + l), _mm256_load_ps(record + 8),
+                             _mm256_load_ps(record));
     }
     transpose8(r);
     for (int k = 0; k < 3; ++k) p[k] = {r[k]};
@@ -623,7 +675,8 @@ template <bool kRotation>
     const __m256 row = _mm256_loadu_ps(fraction);
     __m256 t[4];
     const auto pair = [&](int l, int offset) {
-      return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(record_of(l) + offset)), _mm_load_ps(record_of(l + 4) + offset), 1);
+      return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(record_of(l) + offset)),
+                                  _mm_load_ps(record_of(l + 4) + offset), 1);
     };
     t[0] = _mm256_fmadd_ps(_mm256_permute_ps(row, 0x00), pair(0, 8), pair(0, 0));
     t[1] = _mm256_fmadd_ps(_mm256_permute_ps(row, 0x55), pair(1, 8), pair(1, 0));
@@ -645,7 +698,9 @@ template <bool kRotation>
 /// ends are then picked from a window of the guide's columns (Guides::columns) by two-register
 /// permutations, two loads and two permutations per value instead of a lane's record each.
 template <bool kRotation>
-[[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int gid, int start, int last, I16 a, SegmentEnds<F16>& e, F16) {
+[[gnu::always_inline]] inline void read_segment_ends(const hair::blend::Guides& g, int gid,
+                                                     int start, int last, I16 a,
+                                                     SegmentEnds<F16>& e, F16) {
   if (g.columns != nullptr) {
     // The window starts on the vector that holds lane 0's segment (so its loads do not span
     // cache lines); if the block's segments reach past it, at lane 0's segment or 32 points
@@ -696,8 +751,8 @@ template <typename F>
 constexpr bool kMotionRows = lanes_of<F> == 16;
 
 template <typename F>
-void blend_motion_rows(const hair::blend::Guides&, int, int, int, const SegmentEnds<F>&, IntOf<F>, F, int, F, F, F,
-                       float, F*) {
+void blend_motion_rows(const hair::blend::Guides&, int, int, int, const SegmentEnds<F>&, IntOf<F>,
+                       F, int, F, F, F, float, F*) {
   static_assert(!kMotionRows<F>, "a lane type with motion rows needs its own blend_motion_rows");
 }
 
@@ -707,14 +762,17 @@ void blend_motion_rows(const hair::blend::Guides&, int, int, int, const SegmentE
 /// segment's records) and motion_carry (at and past the tip), picked from the window of the
 /// guide's motion columns when the positions were. Inlined: a call would save and restore every
 /// live register of the block's sums (all are caller-saved).
-[[gnu::always_inline]] inline void blend_motion_rows(const hair::blend::Guides& g, int gid, int start, int last,
-                                                     const SegmentEnds<F16>& e, I16 a, F16 f, int tip_lanes, F16 dx,
-                                                     F16 dy, F16 dz, float w, F16* acc) {
+[[gnu::always_inline]] inline void blend_motion_rows(const hair::blend::Guides& g, int gid,
+                                                     int start, int last, const SegmentEnds<F16>& e,
+                                                     I16 a, F16 f, int tip_lanes, F16 dx, F16 dy,
+                                                     F16 dz, float w, F16* acc) {
   const float* tl = g.tip_linear + 48 * gid;
   const F16 weight = splat(w, F16{});
   const M16 tip = {static_cast<__mmask16>(tip_lanes)};
   const auto carried = [&](int k) {
-    return mul_add(dz, splat(tl[36 + k], F16{}), mul_add(dy, splat(tl[24 + k], F16{}), mul_add(dx, splat(tl[12 + k], F16{}), splat(tl[k], F16{}))));
+    return mul_add(dz, splat(tl[36 + k], F16{}),
+                   mul_add(dy, splat(tl[24 + k], F16{}),
+                           mul_add(dx, splat(tl[12 + k], F16{}), splat(tl[k], F16{}))));
   };
   if (last == 0 || tip_lanes == 0xFFFF) {
     for (int k = 0; k < kMotionFloats; ++k) acc[k] = mul_add(weight, carried(k), acc[k]);
@@ -722,7 +780,8 @@ void blend_motion_rows(const hair::blend::Guides&, int, int, int, const SegmentE
   }
   if (e.window >= 0 && g.motion_columns) {
     const int row = hair::blend::padded_points(last + 1);
-    const float* column = g.columns + g.column_offsets[gid] + hair::blend::kColumns * row + e.window;
+    const float* column =
+        g.columns + g.column_offsets[gid] + hair::blend::kColumns * row + e.window;
     for (int k = 0; k < kMotionFloats; ++k) {
       const __m512 low = _mm512_loadu_ps(column + k * row);
       const __m512 high = _mm512_loadu_ps(column + k * row + 16);
@@ -785,9 +844,10 @@ template <typename F>
 /// last rotation `tq`: the tip's rotation (scale 1), and the tip or, past it, its extension
 /// (SPEC §3). The tip's position goes to tx, ty, tz (the motion is carried rigidly from it).
 template <typename F>
-[[gnu::always_inline]] inline void read_at_tip(const hair::blend::Guides& g, int gid, const float* t, const float* tq, F u,
-                                               MaskOf<F> tip, F& px, F& py, F& pz, F& qx, F& qy, F& qz, F& qw, F& qs,
-                                               F& tx, F& ty, F& tz) {
+[[gnu::always_inline]] inline void read_at_tip(const hair::blend::Guides& g, int gid,
+                                               const float* t, const float* tq, F u, MaskOf<F> tip,
+                                               F& px, F& py, F& pz, F& qx, F& qy, F& qz, F& qw,
+                                               F& qs, F& tx, F& ty, F& tz) {
   const F one = splat(1.0f, F{});
   tx = splat(t[0], F{});
   ty = splat(t[1], F{});
@@ -816,8 +876,8 @@ template <typename F>
 /// when kRotation (o + (2 / |r|^2) (w (v x o) + v x (v x o)), v the vector part), into the
 /// curve's stage or its output; the blend itself to c.blend when wanted.
 template <bool kRotation, typename F>
-[[gnu::always_inline]] inline void displace_block(const hair::blend::Curve& c, int j, F sx, F sy, F sz, F rx, F ry, F rz,
-                                                  F rw) {
+[[gnu::always_inline]] inline void displace_block(const hair::blend::Curve& c, int j, F sx, F sy,
+                                                  F sz, F rx, F ry, F rz, F rw) {
   constexpr int L = lanes_of<F>;
   const int stride = hair::blend::padded_points(c.n);
   const int count = c.n - j < L ? c.n - j : L;
@@ -911,15 +971,19 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         // looked up in the guide's table, one step at most; a guide flagged to walk goes forward
         // while the next point's u is still <= u (never onto the tip, which the u >= 1 lanes
         // reach as tip lanes).
-        const unsigned char* segment_row = c.segments != nullptr ? c.segments + i * stride + j : nullptr;
-        const float* fraction_row = segment_row != nullptr && c.fractions != nullptr ? c.fractions + i * stride + j : nullptr;
+        const unsigned char* segment_row =
+            c.segments != nullptr ? c.segments + i * stride + j : nullptr;
+        const float* fraction_row = segment_row != nullptr && c.fractions != nullptr
+                                        ? c.fractions + i * stride + j
+                                        : nullptr;
         // 2 (1 - qa.qb) of each lane's segment.
         F ends2 = zero;
         if constexpr (kLerp) {
-          static_assert(kLerpsRecords<F> && !kRotation, "the rotation blend from records is blend_displace_by_guide");
+          static_assert(kLerpsRecords<F> && !kRotation,
+                        "the rotation blend from records is blend_displace_by_guide");
           F p[3], q[4];
-          lerp_segment_records<false>(g.segment_records + hair::blend::kSegmentRecordFloats * start, segment_row,
-                                      fraction_row, p, q, ends2);
+          lerp_segment_records<false>(g.segment_records + hair::blend::kSegmentRecordFloats * start,
+                                      segment_row, fraction_row, p, q, ends2);
           f = load(fraction_row, F{});
           px = p[0];
           py = p[1];
@@ -940,17 +1004,20 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
               const I last_index = splat_int(last, F{});
               for (;;) {
                 const I next = a + splat_int(1, F{});
-                const auto step = greater_equal(u, gather(guide_u, next)) & less_int(next, last_index);
+                const auto step =
+                    greater_equal(u, gather(guide_u, next)) & less_int(next, last_index);
                 if (lane_bits(step) == 0) break;
                 a = step_where(a, step);
               }
             }
           }
           read_segment_ends<kRotation>(g, gid, start, last, a, e, F{});
-          f = fraction_row != nullptr ? load(fraction_row, F{}) : min_lanes(max_lanes((u - e.a[3]) * e.inv_du, zero), one);
+          f = fraction_row != nullptr ? load(fraction_row, F{})
+                                      : min_lanes(max_lanes((u - e.a[3]) * e.inv_du, zero), one);
           if (c.segments_out != nullptr) {
             store_int(index, a);
-            for (int l = 0; l < L; ++l) c.segments_out[i * stride + j + l] = static_cast<unsigned char>(index[l]);
+            for (int l = 0; l < L; ++l)
+              c.segments_out[i * stride + j + l] = static_cast<unsigned char>(index[l]);
             if (c.fractions_out != nullptr) store(c.fractions_out + i * stride + j, f);
           }
           px = mul_add(f, e.d[0], e.a[0]);
@@ -959,7 +1026,8 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
           if constexpr (kRotation) {
             const F ax = e.qa[0], ay = e.qa[1], az = e.qa[2], aw = e.qa[3];
             const F bx = e.qb[0], by = e.qb[1], bz = e.qb[2], bw = e.qb[3];
-            ends2 = splat(2.0f, F{}) * (one - mul_add(aw, bw, mul_add(az, bz, mul_add(ay, by, ax * bx))));
+            ends2 = splat(2.0f, F{}) *
+                    (one - mul_add(aw, bw, mul_add(az, bz, mul_add(ay, by, ax * bx))));
             qx = mul_add(f, bx - ax, ax);
             qy = mul_add(f, by - ay, ay);
             qz = mul_add(f, bz - az, az);
@@ -970,7 +1038,8 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         if constexpr (kMotion && !kMotionRows<F>) {
           // Each lane's motion: kMotionRecordFloats per motion record, 12 floats per packed point.
           if constexpr (kLerp) {
-            for (int l = 0; l < L; ++l) index[l] = hair::blend::kMotionRecordFloats * segment_row[l];
+            for (int l = 0; l < L; ++l)
+              index[l] = hair::blend::kMotionRecordFloats * segment_row[l];
           } else {
             const I a4 = (a + a) + (a + a);
             store_int(index, (a4 + a4) + a4);
@@ -983,7 +1052,8 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
         // and the tip's motion carried rigidly to the point.
         const M tip = last > 0 ? !less(u, one) : greater_equal(u, u);
         F tx, ty, tz;
-        read_at_tip(g, gid, points + 4 * last, rotations + 4 * last, u, tip, px, py, pz, qx, qy, qz, qw, qs, tx, ty, tz);
+        read_at_tip(g, gid, points + 4 * last, rotations + 4 * last, u, tip, px, py, pz, qx, qy, qz,
+                    qw, qs, tx, ty, tz);
         if constexpr (kMotion) {
           tip_dx = px - tx;
           tip_dy = py - ty;
@@ -1017,16 +1087,20 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
       }
       const bool first = i == 0;
       if constexpr (kMotion && kMotionRows<F>) {
-        blend_motion_rows(g, gid, start, last, e, a, f, tip_lanes, tip_dx, tip_dy, tip_dz, w, motion_acc);
+        blend_motion_rows(g, gid, start, last, e, a, f, tip_lanes, tip_dx, tip_dy, tip_dz, w,
+                          motion_acc);
       } else if constexpr (kMotion) {
         float* acc = motion_sums + kMotionFloats * j;
         // Lane l's motion between its segment's ends: from the motion records with kLerp.
         const auto lerp = [&](int l) {
           if constexpr (kLerp) {
-            motion_lerp_record(acc + kMotionFloats * l, g.motion_records + hair::blend::kMotionRecordFloats * start + index[l],
-                               lane_f[l], w, first, F{});
+            motion_lerp_record(
+                acc + kMotionFloats * l,
+                g.motion_records + hair::blend::kMotionRecordFloats * start + index[l], lane_f[l],
+                w, first, F{});
           } else {
-            motion_lerp(acc + kMotionFloats * l, g.motion + kMotionFloats * start + index[l], lane_f[l], w, first, F{});
+            motion_lerp(acc + kMotionFloats * l, g.motion + kMotionFloats * start + index[l],
+                        lane_f[l], w, first, F{});
           }
         };
         if (tip_lanes == 0) {
@@ -1035,7 +1109,8 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
           const float* tl = g.tip_linear + 48 * gid;
           for (int l = 0; l < L; ++l) {
             if ((tip_lanes >> l & 1) != 0) {
-              motion_carry(acc + kMotionFloats * l, tl, lane_dx[l], lane_dy[l], lane_dz[l], w, first, F{});
+              motion_carry(acc + kMotionFloats * l, tl, lane_dx[l], lane_dy[l], lane_dz[l], w,
+                           first, F{});
             } else {
               lerp(l);
             }
@@ -1070,7 +1145,8 @@ void blend_displace_lanes(const hair::blend::Guides& g, const hair::blend::Curve
 /// (a negated product is the same float as the product with a negated factor): no reference row,
 /// no dot product per point.
 template <typename F, bool kMotion, bool kSigns>
-void blend_displace_by_guide(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work) {
+void blend_displace_by_guide(const hair::blend::Guides& g, const hair::blend::Curve& c,
+                             float* work) {
   static_assert(kLerpsRecords<F> && !kMotionRows<F>);
   using M = MaskOf<F>;
   constexpr int L = lanes_of<F>;
@@ -1104,10 +1180,12 @@ void blend_displace_by_guide(const hair::blend::Guides& g, const hair::blend::Cu
     const float w = c.weights[i];
     const F weight = splat(w, F{});
     // With kSigns, the rotation's weight with the guide's alignment to the first guide.
-    const F rotation_weight = kSigns ? splat(g.rotation_sign[gid] * g.rotation_sign[c.ids[0]] * w, F{}) : weight;
+    const F rotation_weight =
+        kSigns ? splat(g.rotation_sign[gid] * g.rotation_sign[c.ids[0]] * w, F{}) : weight;
     const F inv_length = splat(g.inv_length[gid], F{});
     const float* records = g.segment_records + hair::blend::kSegmentRecordFloats * start;
-    const float* motion_records = kMotion ? g.motion_records + hair::blend::kMotionRecordFloats * start : nullptr;
+    const float* motion_records =
+        kMotion ? g.motion_records + hair::blend::kMotionRecordFloats * start : nullptr;
     const unsigned char* segments = c.segments + i * stride;
     const float* fractions = c.fractions + i * stride;
     const float* t = g.points + 4 * (start + last);
@@ -1155,18 +1233,23 @@ void blend_displace_by_guide(const hair::blend::Guides& g, const hair::blend::Cu
           store(row(rotation_sums, k, j), mul_add(wq, q_values[k], zero));
         }
       } else if constexpr (kSigns) {
-        for (int k = 0; k < 3; ++k) store(row(sums, k, j), mul_add(weight, p_values[k], load(row(sums, k, j), F{})));
+        for (int k = 0; k < 3; ++k)
+          store(row(sums, k, j), mul_add(weight, p_values[k], load(row(sums, k, j), F{})));
         for (int k = 0; k < 4; ++k) {
-          store(row(rotation_sums, k, j), mul_add(wq, q_values[k], load(row(rotation_sums, k, j), F{})));
+          store(row(rotation_sums, k, j),
+                mul_add(wq, q_values[k], load(row(rotation_sums, k, j), F{})));
         }
       } else {
-        for (int k = 0; k < 3; ++k) store(row(sums, k, j), mul_add(weight, p_values[k], load(row(sums, k, j), F{})));
+        for (int k = 0; k < 3; ++k)
+          store(row(sums, k, j), mul_add(weight, p_values[k], load(row(sums, k, j), F{})));
         const F dot = mul_add(qw, load(row(reference, 3, j), F{}),
                               mul_add(qz, load(row(reference, 2, j), F{}),
-                                      mul_add(qy, load(row(reference, 1, j), F{}), qx * load(row(reference, 0, j), F{}))));
+                                      mul_add(qy, load(row(reference, 1, j), F{}),
+                                              qx * load(row(reference, 0, j), F{}))));
         wq = select(less(dot, zero), negate(wq), wq);
         for (int k = 0; k < 4; ++k) {
-          store(row(rotation_sums, k, j), mul_add(wq, q_values[k], load(row(rotation_sums, k, j), F{})));
+          store(row(rotation_sums, k, j),
+                mul_add(wq, q_values[k], load(row(rotation_sums, k, j), F{})));
         }
       }
       if constexpr (kMotion) {
@@ -1174,11 +1257,13 @@ void blend_displace_by_guide(const hair::blend::Guides& g, const hair::blend::Cu
         float* acc = motion_sums + kMotionFloats * j;
         const float* tl = g.tip_linear + 48 * gid;
         const auto lerp = [&](int l) {
-          motion_lerp_record(acc + kMotionFloats * l, motion_records + hair::blend::kMotionRecordFloats * segments[j + l],
+          motion_lerp_record(acc + kMotionFloats * l,
+                             motion_records + hair::blend::kMotionRecordFloats * segments[j + l],
                              lane_f[l], w, first, F{});
         };
         const auto carry = [&](int l) {
-          motion_carry(acc + kMotionFloats * l, tl, lane_dx[l], lane_dy[l], lane_dz[l], w, first, F{});
+          motion_carry(acc + kMotionFloats * l, tl, lane_dx[l], lane_dy[l], lane_dz[l], w, first,
+                       F{});
         };
         if (tip_lanes == 0) {
           for (int l = 0; l < L; ++l) lerp(l);
@@ -1192,9 +1277,10 @@ void blend_displace_by_guide(const hair::blend::Guides& g, const hair::blend::Cu
   }
   // The displacement, block by block.
   for (int j = 0; j < end; j += L) {
-    displace_block<true>(c, j, load(row(sums, 0, j), F{}), load(row(sums, 1, j), F{}), load(row(sums, 2, j), F{}),
-                         load(row(rotation_sums, 0, j), F{}), load(row(rotation_sums, 1, j), F{}),
-                         load(row(rotation_sums, 2, j), F{}), load(row(rotation_sums, 3, j), F{}));
+    displace_block<true>(c, j, load(row(sums, 0, j), F{}), load(row(sums, 1, j), F{}),
+                         load(row(sums, 2, j), F{}), load(row(rotation_sums, 0, j), F{}),
+                         load(row(rotation_sums, 1, j), F{}), load(row(rotation_sums, 2, j), F{}),
+                         load(row(rotation_sums, 3, j), F{}));
   }
 }
 
@@ -1209,7 +1295,8 @@ void cross_lanes(F ax, F ay, F az, F bx, F by, F bz, F& rx, F& ry, F& rz) {
 /// The motion of the points from the sums blend_displace_lanes<F, *, true> left in `work`
 /// (the packed motion: v, a, w, alpha, 3 floats each) and the final positions.
 template <typename F, bool kSwing, bool kAccel>
-void transport_lanes(const float* work, int n, const float* out, float* velocity, float* acceleration) {
+void transport_lanes(const float* work, int n, const float* out, float* velocity,
+                     float* acceleration) {
   constexpr int L = lanes_of<F>;
   const int stride = hair::blend::padded_points(n);
   const int end = (n + L - 1) / L * L;
@@ -1220,7 +1307,8 @@ void transport_lanes(const float* work, int n, const float* out, float* velocity
     const int count = n - j < L ? n - j : L;
     F vx, vy, vz, ax, ay, az, wx, wy, wz, alpha_x, alpha_y, alpha_z;
     if constexpr (kMotionRows<F>) {
-      F* motion[kMotionFloats] = {&vx, &vy, &vz, &ax, &ay, &az, &wx, &wy, &wz, &alpha_x, &alpha_y, &alpha_z};
+      F* motion[kMotionFloats] = {&vx, &vy, &vz, &ax,      &ay,      &az,
+                                  &wx, &wy, &wz, &alpha_x, &alpha_y, &alpha_z};
       for (int k = 0; k < kMotionFloats; ++k) *motion[k] = sum(kMotion0 + k, j);
     } else {
       // The points' motion records into lanes.
@@ -1291,7 +1379,8 @@ inline float chain_curves(const hair::blend::ChainBatch& b, F1) {
       c.out[3 * j + 2] = pz;
       if (b.stats) {
         const float sx = px - ox, sy = py - oy, sz = pz - oz;
-        const float diff = __builtin_sqrtf(__builtin_fmaf(sz, sz, __builtin_fmaf(sy, sy, sx * sx))) - l;
+        const float diff =
+            __builtin_sqrtf(__builtin_fmaf(sz, sz, __builtin_fmaf(sy, sy, sx * sx))) - l;
         const float magnitude = max_of(diff, 0.0f - diff);
         worst = max_of(worst, l > 0.0f ? magnitude / l : 0.0f);
       }
@@ -1353,7 +1442,8 @@ inline float chain_curves(const hair::blend::ChainBatch& b, F8) {
           continue;
         }
         const int j = jb + s;
-        const __m256 active = _mm256_castsi256_ps(_mm256_cmpgt_epi32(n_lanes[grp], _mm256_set1_epi32(j)));
+        const __m256 active =
+            _mm256_castsi256_ps(_mm256_cmpgt_epi32(n_lanes[grp], _mm256_set1_epi32(j)));
         __m256& x = px[grp];
         __m256& y = py[grp];
         __m256& z = pz[grp];
@@ -1369,14 +1459,17 @@ inline float chain_curves(const hair::blend::ChainBatch& b, F8) {
           const __m256 bz = _mm256_blendv_ps(z, zs[grp][s], active);
           const __m256 l = _mm256_and_ps(active, _mm256_sub_ps(arcs[grp][s], previous_arc[grp]));
           previous_arc[grp] = arcs[grp][s];
-          const __m256 dx = _mm256_sub_ps(bx, x), dy = _mm256_sub_ps(by, y), dz = _mm256_sub_ps(bz, z);
-          const __m256 len = _mm256_sqrt_ps(_mm256_fmadd_ps(dz, dz, _mm256_fmadd_ps(dy, dy, _mm256_mul_ps(dx, dx))));
+          const __m256 dx = _mm256_sub_ps(bx, x), dy = _mm256_sub_ps(by, y),
+                       dz = _mm256_sub_ps(bz, z);
+          const __m256 len = _mm256_sqrt_ps(
+              _mm256_fmadd_ps(dz, dz, _mm256_fmadd_ps(dy, dy, _mm256_mul_ps(dx, dx))));
           const __m256 scale = _mm256_div_ps(l, len);
           const __m256 ox = x, oy = y, oz = z;
           x = _mm256_fmadd_ps(dx, scale, x);
           y = _mm256_fmadd_ps(dy, scale, y);
           z = _mm256_fmadd_ps(dz, scale, z);
-          const int degenerate = _mm256_movemask_ps(_mm256_andnot_ps(_mm256_cmp_ps(len, zero, _CMP_GT_OQ), active));
+          const int degenerate =
+              _mm256_movemask_ps(_mm256_andnot_ps(_mm256_cmp_ps(len, zero, _CMP_GT_OQ), active));
           if (degenerate != 0) {
             alignas(32) float qx[8], qy[8], qz[8], old_x[8], old_y[8], old_z[8];
             _mm256_store_ps(qx, x);
@@ -1398,11 +1491,14 @@ inline float chain_curves(const hair::blend::ChainBatch& b, F8) {
             z = _mm256_load_ps(qz);
           }
           if (b.stats) {
-            const __m256 sx = _mm256_sub_ps(x, ox), sy = _mm256_sub_ps(y, oy), sz = _mm256_sub_ps(z, oz);
-            const __m256 placed = _mm256_sqrt_ps(_mm256_fmadd_ps(sz, sz, _mm256_fmadd_ps(sy, sy, _mm256_mul_ps(sx, sx))));
+            const __m256 sx = _mm256_sub_ps(x, ox), sy = _mm256_sub_ps(y, oy),
+                         sz = _mm256_sub_ps(z, oz);
+            const __m256 placed = _mm256_sqrt_ps(
+                _mm256_fmadd_ps(sz, sz, _mm256_fmadd_ps(sy, sy, _mm256_mul_ps(sx, sx))));
             const __m256 diff = _mm256_sub_ps(placed, l);
             const __m256 magnitude = _mm256_max_ps(diff, _mm256_sub_ps(zero, diff));
-            const __m256 error = _mm256_and_ps(_mm256_cmp_ps(l, zero, _CMP_GT_OQ), _mm256_div_ps(magnitude, l));
+            const __m256 error =
+                _mm256_and_ps(_mm256_cmp_ps(l, zero, _CMP_GT_OQ), _mm256_div_ps(magnitude, l));
             worst = _mm256_max_ps(worst, error);
           }
         }
@@ -1443,7 +1539,8 @@ float chain_variant(const hair::blend::ChainBatch& b) {
 }
 
 template <typename F>
-void transport_variant(const float* work, int n, const float* out, bool swing, float* velocity, float* acceleration) {
+void transport_variant(const float* work, int n, const float* out, bool swing, float* velocity,
+                       float* acceleration) {
   if (swing) {
     if (acceleration != nullptr) {
       transport_lanes<F, true, true>(work, n, out, velocity, acceleration);
@@ -1458,7 +1555,8 @@ void transport_variant(const float* work, int n, const float* out, bool swing, f
 }
 
 template <typename F, bool kLerp>
-void blend_displace_copy(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work, bool rotation, bool motion) {
+void blend_displace_copy(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work,
+                         bool rotation, bool motion) {
   if (rotation) {
     if constexpr (kLerp) {
       // Whether every guide of the curve has a rotation sign (Guides::rotation_sign).
@@ -1488,7 +1586,8 @@ void blend_displace_copy(const hair::blend::Guides& g, const hair::blend::Curve&
 }
 
 template <typename F>
-void blend_displace_variant(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work, bool rotation, bool motion) {
+void blend_displace_variant(const hair::blend::Guides& g, const hair::blend::Curve& c, float* work,
+                            bool rotation, bool motion) {
   if constexpr (kLerpsRecords<F>) {
     if (c.segments != nullptr && c.fractions != nullptr && g.segment_records != nullptr &&
         (!motion || g.motion_records != nullptr)) {

@@ -43,7 +43,8 @@ double kernel_weight(WeightKernel kernel, double d, double r) {
       const double q = std::isfinite(r) ? 3.0 * d / r : 0.0;
       return std::max(0.0, std::exp(-0.5 * q * q) - std::exp(-4.5));
     }
-    case WeightKernel::Uniform: return 1.0;
+    case WeightKernel::Uniform:
+      return 1.0;
   }
   return 1.0;
 }
@@ -80,9 +81,9 @@ std::string curve_list(const std::vector<int>& ids, std::size_t total) {
 }
 
 /// Fills frame neighbours, degenerate flags and guide_max_u; shared by both capture paths.
-void finish_capture(const std::vector<CurveFeature>& curves, const std::vector<CurveFeature>& guides,
-                    const SpatialIndex& guide_index, const Params& params, Capture& capture,
-                    CaptureStats& stats) {
+void finish_capture(const std::vector<CurveFeature>& curves,
+                    const std::vector<CurveFeature>& guides, const SpatialIndex& guide_index,
+                    const Params& params, Capture& capture, CaptureStats& stats) {
   const int guides_num = static_cast<int>(guides.size());
   capture.guide_degenerate.resize(guides_num);
   for (int g = 0; g < guides_num; ++g) capture.guide_degenerate[g] = guides[g].degenerate ? 1 : 0;
@@ -101,7 +102,8 @@ void finish_capture(const std::vector<CurveFeature>& curves, const std::vector<C
   capture.frame_neighbor_offsets.assign(1, 0);
   capture.frame_neighbors.clear();
   for (int g = 0; g < guides_num; ++g) {
-    capture.frame_neighbors.insert(capture.frame_neighbors.end(), neighbors[g].begin(), neighbors[g].end());
+    capture.frame_neighbors.insert(capture.frame_neighbors.end(), neighbors[g].begin(),
+                                   neighbors[g].end());
     capture.frame_neighbor_offsets.push_back(static_cast<int>(capture.frame_neighbors.size()));
   }
 
@@ -185,8 +187,9 @@ Capture capture_guides(const CurveSet& groom, const CurveSet& guides_rest, const
     root_ids.push_back(g);
   }
   if (!degenerate_guides.empty()) {
-    std::vector<int> shown(degenerate_guides.begin(),
-                           degenerate_guides.begin() + std::min<std::size_t>(10, degenerate_guides.size()));
+    std::vector<int> shown(
+        degenerate_guides.begin(),
+        degenerate_guides.begin() + std::min<std::size_t>(10, degenerate_guides.size()));
     stats.warnings.push_back("degenerate guides take no part in capture: " +
                              curve_list(shown, degenerate_guides.size()));
   }
@@ -203,16 +206,20 @@ Capture capture_guides(const CurveSet& groom, const CurveSet& guides_rest, const
   const Attribute* existing_weights = groom.curve_attributes().find("weights");
   if (existing_guides != nullptr && existing_weights != nullptr) {
     if (!existing_guides->is_array() || !existing_weights->is_array() ||
-        !(existing_guides->type() == AttrType::Int32 || existing_guides->type() == AttrType::Int64) ||
-        !(existing_weights->type() == AttrType::Float32 || existing_weights->type() == AttrType::Float64)) {
-      throw InputError("prim attributes 'guides' and 'weights' must be an int array and a float array");
+        !(existing_guides->type() == AttrType::Int32 ||
+          existing_guides->type() == AttrType::Int64) ||
+        !(existing_weights->type() == AttrType::Float32 ||
+          existing_weights->type() == AttrType::Float64)) {
+      throw InputError(
+          "prim attributes 'guides' and 'weights' must be an int array and a float array");
     }
     stats.from_attributes = true;
     const auto goff = existing_guides->array_offsets();
     const auto woff = existing_weights->array_offsets();
     const auto guide_at = [&](std::int64_t i) -> std::int64_t {
-      return existing_guides->type() == AttrType::Int32 ? existing_guides->values<std::int32_t>()[i]
-                                                        : existing_guides->values<std::int64_t>()[i];
+      return existing_guides->type() == AttrType::Int32
+                 ? existing_guides->values<std::int32_t>()[i]
+                 : existing_guides->values<std::int64_t>()[i];
     };
     const auto weight_at = [&](std::int64_t i) -> double {
       return existing_weights->type() == AttrType::Float32 ? existing_weights->values<float>()[i]
@@ -231,14 +238,16 @@ Capture capture_guides(const CurveSet& groom, const CurveSet& guides_rest, const
         const std::int64_t g = guide_at(i);
         const double w = weight_at(woff[c] + (i - goff[c]));
         if (g < 0 || g >= guides_num) {
-          throw InputError(where + "'guides' names guide " + std::to_string(g) + ", but there are " +
-                           std::to_string(guides_num) + " guides");
+          throw InputError(where + "'guides' names guide " + std::to_string(g) +
+                           ", but there are " + std::to_string(guides_num) + " guides");
         }
-        if (guides[g].degenerate) throw InputError(where + "'guides' names degenerate guide " + std::to_string(g));
+        if (guides[g].degenerate)
+          throw InputError(where + "'guides' names degenerate guide " + std::to_string(g));
         if (!(w >= 0.0) || !std::isfinite(w)) {
           throw InputError(where + "weight " + std::to_string(w) + " is negative or not finite");
         }
-        const auto it = std::find_if(entries.begin(), entries.end(), [g](const auto& e) { return e.first == g; });
+        const auto it = std::find_if(entries.begin(), entries.end(),
+                                     [g](const auto& e) { return e.first == g; });
         if (it != entries.end()) {
           it->second += w;
         } else {
@@ -303,8 +312,9 @@ Capture capture_guides(const CurveSet& groom, const CurveSet& guides_rest, const
         for (int c = begin; c < end; ++c) {
           if (capture.iteration[c] >= 0 || curves[c].degenerate) continue;
           const CurveFeature& cf = curves[c];
-          const double base = params.radius_mode == RadiusMode::Explicit ? params.radius
-                                                                          : spacing.at(cf.root, scratch);
+          const double base = params.radius_mode == RadiusMode::Explicit
+                                  ? params.radius
+                                  : spacing.at(cf.root, scratch);
           const double radius = crit.radius_scale * base;
           guide_index.radius_search(cf.root, radius, found);
           candidates.clear();
@@ -314,7 +324,8 @@ Capture capture_guides(const CurveSet& groom, const CurveSet& guides_rest, const
             // Compare angles, not cosines, so that max_angle = pi admits everything.
             if (cosine < cos_max_angle && std::acos(cosine) > crit.max_angle) continue;
             if (gf.length < crit.min_length_ratio * cf.length) continue;
-            if (params.use_max_length_ratio && gf.length > crit.max_length_ratio * cf.length) continue;
+            if (params.use_max_length_ratio && gf.length > crit.max_length_ratio * cf.length)
+              continue;
             candidates.push_back(n);
           }
           if (candidates.empty()) continue;
@@ -342,13 +353,15 @@ Capture capture_guides(const CurveSet& groom, const CurveSet& guides_rest, const
           std::vector<int> order(k);
           std::iota(order.begin(), order.end(), 0);
           std::sort(order.begin(), order.end(), [&](int a, int b) {
-            return raw[a] > raw[b] || (raw[a] == raw[b] && candidates[a].index < candidates[b].index);
+            return raw[a] > raw[b] ||
+                   (raw[a] == raw[b] && candidates[a].index < candidates[b].index);
           });
           int count = 0;
           for (const int i : order) {
             if (raw[i] <= 0.0) continue;
             slot_ids[static_cast<std::size_t>(c) * k_max + count] = candidates[i].index;
-            slot_weights[static_cast<std::size_t>(c) * k_max + count] = static_cast<float>(raw[i] / sum);
+            slot_weights[static_cast<std::size_t>(c) * k_max + count] =
+                static_cast<float>(raw[i] / sum);
             ++count;
           }
           slot_count[c] = count;
@@ -371,9 +384,15 @@ Capture capture_guides(const CurveSet& groom, const CurveSet& guides_rest, const
 
   for (int c = 0; c < curves_num; ++c) {
     switch (capture.uncaptured[c]) {
-      case Uncaptured::No: ++stats.captured; break;
-      case Uncaptured::Degenerate: ++stats.degenerate; break;
-      case Uncaptured::NoCandidate: ++stats.no_candidate; break;
+      case Uncaptured::No:
+        ++stats.captured;
+        break;
+      case Uncaptured::Degenerate:
+        ++stats.degenerate;
+        break;
+      case Uncaptured::NoCandidate:
+        ++stats.no_candidate;
+        break;
     }
   }
   finish_capture(curves, guides, guide_index, params, capture, stats);
@@ -388,11 +407,12 @@ void write_capture_attributes(const Capture& capture, CurveSet& r_groom) {
   prims.remove("capture_iteration");
   std::vector<std::int64_t> offsets(capture.offsets.begin(), capture.offsets.end());
   prims.add("guides", AttrType::Int32, 1, true)
-      .set_arrays<std::int32_t>(offsets, std::vector<std::int32_t>(capture.guide_ids.begin(),
-                                                                   capture.guide_ids.end()));
+      .set_arrays<std::int32_t>(
+          offsets, std::vector<std::int32_t>(capture.guide_ids.begin(), capture.guide_ids.end()));
   prims.add("weights", AttrType::Float32, 1, true).set_arrays<float>(offsets, capture.weights);
   Attribute& iteration = prims.add("capture_iteration", AttrType::Int32, 1);
-  iteration.set_values<std::int32_t>(std::vector<std::int32_t>(capture.iteration.begin(), capture.iteration.end()));
+  iteration.set_values<std::int32_t>(
+      std::vector<std::int32_t>(capture.iteration.begin(), capture.iteration.end()));
 }
 
 }  // namespace hair

@@ -34,10 +34,14 @@ CurveSet::CurveSet(std::span<const int> points_per_curve) {
 
 const AttributeSet& CurveSet::attributes(AttrDomain domain) const {
   switch (domain) {
-    case AttrDomain::Point: return point_attributes_;
-    case AttrDomain::Primitive: return curve_attributes_;
-    case AttrDomain::Detail: return detail_attributes_;
-    case AttrDomain::Vertex: break;
+    case AttrDomain::Point:
+      return point_attributes_;
+    case AttrDomain::Primitive:
+      return curve_attributes_;
+    case AttrDomain::Detail:
+      return detail_attributes_;
+    case AttrDomain::Vertex:
+      break;
   }
   HAIR_CHECK_MSG(false, "a CurveSet has no vertex domain");
   return detail_attributes_;

@@ -46,7 +46,8 @@ class GuideWalker {
 
   /// Position, rotation (as xyzw coefficients), tangent (when kTangent) and twist at u.
   template <bool kTangent = true>
-  void read(float u, Eigen::Vector4f& r_pos, Eigen::Vector4f& r_rot, Eigen::Vector4f& r_tan, float& r_twist) {
+  void read(float u, Eigen::Vector4f& r_pos, Eigen::Vector4f& r_rot, Eigen::Vector4f& r_tan,
+            float& r_twist) {
     if (u >= 1.0f || a_ >= last_) {
       tip_ = true;
       r_rot = state_.rotations[last_].coeffs();
@@ -74,19 +75,23 @@ class GuideWalker {
     // precision (error 5x^3/16 < 4e-8 for x < 0.005); larger steps take the square root.
     const float x = 2.0f * f * (1.0f - f) * (1.0f - state_.rotation_dots[a_]);
     r_rot *= x < 0.005f ? 1.0f + x * (0.5f + 0.375f * x) : 1.0f / std::sqrt(1.0f - x);
-    r_twist = state_.twist.empty() ? 0.0f
-                                   : state_.twist[a_] + f * (state_.twist[a_ + 1] - state_.twist[a_]);
+    r_twist = state_.twist.empty()
+                  ? 0.0f
+                  : state_.twist[a_] + f * (state_.twist[a_ + 1] - state_.twist[a_]);
   }
 
   /// Packed motion (GuideMotion::packed) at the parameter of the last read(), whose position
-  /// was `pos`: interpolated between points, or past the tip carried rigidly from the tip (SPEC §3).
-  void motion(const GuideMotion& m, const Vec3f& pos, std::array<Eigen::Vector4f, 3>& r_packed) const {
+  /// was `pos`: interpolated between points, or past the tip carried rigidly from the tip (SPEC
+  /// §3).
+  void motion(const GuideMotion& m, const Vec3f& pos,
+              std::array<Eigen::Vector4f, 3>& r_packed) const {
     if (tip_) {
       const Vec3f& w = m.angular_velocity[last_];
       const Vec3f& alpha = m.angular_acceleration[last_];
       const Vec3f d = pos - state_.positions[last_];
-      r_packed = pack_motion(m.velocity[last_] + w.cross(d),
-                             m.acceleration[last_] + alpha.cross(d) + w.cross(w.cross(d)), w, alpha);
+      r_packed =
+          pack_motion(m.velocity[last_] + w.cross(d),
+                      m.acceleration[last_] + alpha.cross(d) + w.cross(w.cross(d)), w, alpha);
       return;
     }
     const auto& a = m.packed[a_];
@@ -169,7 +174,6 @@ constexpr int kPrefetchAhead = 8;
 /// Curves ahead of the one being deformed whose segments and offsets are asked for a second time.
 constexpr int kPrefetchSoon = 2;
 using Lanes = std::array<Scratch, kBatch>;
-
 
 /// Blends the curve's guides at its points into the scratch buffers. Point-major: every guide
 /// of the curve is walked in step, so the sums stay in registers.
@@ -257,7 +261,8 @@ void blend_curve(const Capture& capture, const Binding& binding, const GuideRest
     s.tangent[j] = tangent.head<3>();
     s.twist[j] = twist;
     if (motion != nullptr) {
-      unpack_motion(moving, s.velocity[j], s.acceleration[j], s.angular_velocity[j], s.angular_acceleration[j]);
+      unpack_motion(moving, s.velocity[j], s.acceleration[j], s.angular_velocity[j],
+                    s.angular_acceleration[j]);
     }
   }
 }
@@ -285,7 +290,8 @@ struct KernelGuideBuffers {
 /// are then less than 82.8 degrees apart and their dot product has the sign of the product of
 /// the guides' signs, by a margin (at least 0.125 of their lengths, each at least 0.75) far above
 /// the rounding of the kernel's dot product: the kernel's sign alignment is known per guide.
-void fill_rotation_signs(const GuideRest& guides, const GuideState& state, std::vector<float>& r_sign) {
+void fill_rotation_signs(const GuideRest& guides, const GuideState& state,
+                         std::vector<float>& r_sign) {
   const int guides_num = guides.guides_num();
   r_sign.assign(guides_num, 0.0f);
   if (state.rotations.empty()) return;
@@ -336,7 +342,8 @@ void fill_records(const GuideRest& guides, const GuideState& state, const GuideM
         const Eigen::Vector4f& qa = state.rotations[i].coeffs();
         const Eigen::Vector4f& qb = state.rotations[next].coeffs();
         float* r = records + kFloats * std::size_t(i);
-        const float ends = std::fma(qa[3], qb[3], std::fma(qa[2], qb[2], std::fma(qa[1], qb[1], qa[0] * qb[0])));
+        const float ends =
+            std::fma(qa[3], qb[3], std::fma(qa[2], qb[2], std::fma(qa[1], qb[1], qa[0] * qb[0])));
         for (int k = 0; k < 3; ++k) {
           r[k] = p[k];
           r[8 + k] = next != i ? state.points4[next][k] - p[k] : 0.0f;
@@ -397,7 +404,8 @@ void fill_guide_columns(const GuideRest& guides, const GuideState& state, const 
         block[blend::kColumnInvDu * row + j] = guides.inv_du[i];
         if (motion != nullptr) {
           const float* record = reinterpret_cast<const float*>(&motion->packed[i]);
-          for (int k = 0; k < blend::kMotionColumns; ++k) block[(blend::kColumns + k) * row + j] = record[k];
+          for (int k = 0; k < blend::kMotionColumns; ++k)
+            block[(blend::kColumns + k) * row + j] = record[k];
         }
       }
     }
@@ -405,8 +413,8 @@ void fill_guide_columns(const GuideRest& guides, const GuideState& state, const 
 }
 
 /// The blend kernel's view of the guides in `state` (and their motion).
-blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, const GuideMotion* motion,
-                            KernelGuideBuffers& r_buffers) {
+blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state,
+                            const GuideMotion* motion, KernelGuideBuffers& r_buffers) {
   std::vector<blend::Extension>& r_extensions = r_buffers.extensions;
   HAIR_CHECK_EQ(state.points4.size(), guides.u.size());
   HAIR_CHECK_EQ(state.rotations.size(), guides.u.size());
@@ -432,7 +440,8 @@ blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, co
   g.length = guides.length.data();
   // Once per guide here, not once per block of points in the kernel.
   r_buffers.inv_length.resize(guides.length.size());
-  for (std::size_t i = 0; i < guides.length.size(); ++i) r_buffers.inv_length[i] = 1.0f / guides.length[i];
+  for (std::size_t i = 0; i < guides.length.size(); ++i)
+    r_buffers.inv_length[i] = 1.0f / guides.length[i];
   g.inv_length = r_buffers.inv_length.data();
   r_extensions.resize(state.extensions.size());
   for (std::size_t i = 0; i < state.extensions.size(); ++i) {
@@ -469,8 +478,8 @@ blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state, co
 }
 
 /// The kernel's view of the visited curve v; its offsets, out and blend as given.
-blend::Curve kernel_curve(const Binding& binding, const Binding::Visit& v, const Vec3f* offset, Vec3f* out,
-                          Vec3f* blend) {
+blend::Curve kernel_curve(const Binding& binding, const Binding::Visit& v, const Vec3f* offset,
+                          Vec3f* out, Vec3f* blend) {
   static_assert(sizeof(Vec3f) == 3 * sizeof(float));
   blend::Curve k;
   k.arc = binding.arc_length.data() + v.first;
@@ -516,14 +525,17 @@ void prefetch_guides(const Binding& binding, const Binding::Visit& v, const Guid
     if (k.columns != nullptr) {
       // The rows it reads windows of, and the tip's record.
       const int row = blend::padded_points(end - begin);
-      const int rows = k.motion_columns ? blend::kColumns + blend::kMotionColumns : rotation ? blend::kColumns : blend::kColumnQx;
+      const int rows = k.motion_columns ? blend::kColumns + blend::kMotionColumns
+                       : rotation       ? blend::kColumns
+                                        : blend::kColumnQx;
       const float* block = k.columns + k.column_offsets[g];
       prefetch_lines(block, block + rows * row);
       prefetch_lines(k.points + 4 * (end - 1), k.points + 4 * end);
       if (rotation) prefetch_lines(k.rotations + 4 * (end - 1), k.rotations + 4 * end);
     } else if (k.segment_records != nullptr) {
       // The segment records (a line per point), and the tip's record.
-      prefetch_lines(k.segment_records + blend::kSegmentRecordFloats * begin, k.segment_records + blend::kSegmentRecordFloats * end);
+      prefetch_lines(k.segment_records + blend::kSegmentRecordFloats * begin,
+                     k.segment_records + blend::kSegmentRecordFloats * end);
       prefetch_lines(k.points + 4 * (end - 1), k.points + 4 * end);
       if (rotation) prefetch_lines(k.rotations + 4 * (end - 1), k.rotations + 4 * end);
     } else {
@@ -531,7 +543,8 @@ void prefetch_guides(const Binding& binding, const Binding::Visit& v, const Guid
       if (rotation) prefetch_lines(k.rotations + 4 * begin, k.rotations + 4 * end);
     }
     if (k.motion_records != nullptr) {
-      prefetch_lines(k.motion_records + blend::kMotionRecordFloats * begin, k.motion_records + blend::kMotionRecordFloats * end);
+      prefetch_lines(k.motion_records + blend::kMotionRecordFloats * begin,
+                     k.motion_records + blend::kMotionRecordFloats * end);
     } else if (k.motion != nullptr && !k.motion_columns) {
       prefetch_lines(k.motion + 12 * begin, k.motion + 12 * end);
     }
@@ -556,7 +569,9 @@ Vec3f blended_tangent(const Capture& capture, const Binding& binding, const Guid
   const auto ids = capture.guides_of(curve_i);
   const auto weights = capture.weights_of(curve_i);
   for (std::size_t i = 0; i < ids.size(); ++i) {
-    t += weights[i] * sample_guide(guides, state, ids[i], binding.arc_lengths(curve_i)[j] / guides.length[ids[i]]).tangent;
+    t += weights[i] * sample_guide(guides, state, ids[i],
+                                   binding.arc_lengths(curve_i)[j] / guides.length[ids[i]])
+                          .tangent;
   }
   return t;
 }
@@ -570,8 +585,8 @@ Vec3f rotate_about(const Vec3f& v, const Vec3f& axis, float angle) {
 
 /// Moves a curve's points with the blend of blend_curve: offset rotated by the blended rotation
 /// (swing), then about the blended tangent by the twist.
-void displace_twisted(const Binding& binding, const Params& params, bool swing, int c, IndexRange pts,
-                      const Scratch& s, Vec3f* out) {
+void displace_twisted(const Binding& binding, const Params& params, bool swing, int c,
+                      IndexRange pts, const Scratch& s, Vec3f* out) {
   const int n = pts.size;
   const float blended_length = binding.blended_length[c];
   const float curve_length = binding.curve_length[c];
@@ -588,9 +603,15 @@ void displace_twisted(const Binding& binding, const Params& params, bool swing, 
       const float arc = binding.arc_lengths(c)[j];
       float f = 0.0f;
       switch (params.twist_extension) {
-        case TwistExtension::Extrapolate: f = arc / blended_length; break;
-        case TwistExtension::Hold: f = std::min(arc, blended_length) / blended_length; break;
-        case TwistExtension::Normalize: f = arc / std::max(curve_length, blended_length); break;
+        case TwistExtension::Extrapolate:
+          f = arc / blended_length;
+          break;
+        case TwistExtension::Hold:
+          f = std::min(arc, blended_length) / blended_length;
+          break;
+        case TwistExtension::Normalize:
+          f = arc / std::max(curve_length, blended_length);
+          break;
       }
       angle += static_cast<float>(params.twist) * f;
     }
@@ -628,7 +649,8 @@ void chain_fallback(void* context, int lane, int j, float* point) {
   float len = d.norm();
   if (!(len > 0.0f)) {
     const Scratch& sc = (*x.lanes)[lane];
-    d = sc.has_tangent ? sc.tangent[j] : blended_tangent(*x.capture, *x.binding, *x.guides, *x.anim, c, j);
+    d = sc.has_tangent ? sc.tangent[j]
+                       : blended_tangent(*x.capture, *x.binding, *x.guides, *x.anim, c, j);
     len = d.norm();
   }
   const Vec3f previous(point[0], point[1], point[2]);
@@ -668,7 +690,9 @@ std::vector<int> morton_order(const CurveSet& groom) {
       std::uint64_t code = 0;
       if (groom.points(c).size > 0) {
         const Vec3f q = ((positions[groom.points(c).start] - low) * scale).cwiseMax(0.0f);
-        const auto axis = [&](int k) { return spread_bits(static_cast<std::uint64_t>(std::min(q[k], float((1 << 21) - 1)))); };
+        const auto axis = [&](int k) {
+          return spread_bits(static_cast<std::uint64_t>(std::min(q[k], float((1 << 21) - 1))));
+        };
         code = axis(0) | axis(1) << 1 | axis(2) << 2;
       }
       keyed[c] = {code, c};
@@ -698,8 +722,10 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
     const auto ids = capture.guides_of(c);
     const auto weights = capture.weights_of(c);
     b.first[c] = next;
-    b.visits.push_back({c, pts.start, pts.size, next, static_cast<int>(b.guide_ids.size()), static_cast<int>(ids.size()),
-                        static_cast<int>(std::min<std::int64_t>(segments_next, std::numeric_limits<int>::max()))});
+    b.visits.push_back(
+        {c, pts.start, pts.size, next, static_cast<int>(b.guide_ids.size()),
+         static_cast<int>(ids.size()),
+         static_cast<int>(std::min<std::int64_t>(segments_next, std::numeric_limits<int>::max()))});
     segments_next += std::int64_t(ids.size()) * blend::padded_points(pts.size);
     b.guide_ids.insert(b.guide_ids.end(), ids.begin(), ids.end());
     b.guide_weights.insert(b.guide_weights.end(), weights.begin(), weights.end());
@@ -708,7 +734,8 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
   // Segments fit a byte when no guide has more than kMaxTabledSegment + 2 points (and the table
   // an int index).
   bool tabled = segments_next <= std::numeric_limits<int>::max();
-  for (int g = 0; g < guides.guides_num(); ++g) tabled = tabled && guides.points(g).size <= blend::kMaxTabledSegment + 2;
+  for (int g = 0; g < guides.guides_num(); ++g)
+    tabled = tabled && guides.points(g).size <= blend::kMaxTabledSegment + 2;
   b.segments.assign(tabled ? static_cast<std::size_t>(segments_next) : 0, 0);
   b.fractions.assign(b.segments.size(), 0.0f);
   b.arc_length.assign(points_num, 0.0f);
@@ -738,7 +765,8 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
       }
       float blended = 0.0f;
       for (int i = 0; i < v.guides; ++i) {
-        blended += b.guide_weights[v.guides_first + i] * guides.length[b.guide_ids[v.guides_first + i]];
+        blended +=
+            b.guide_weights[v.guides_first + i] * guides.length[b.guide_ids[v.guides_first + i]];
       }
       b.blended_length[c] = blended;
       s.reserve(v.points);
@@ -765,7 +793,8 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
       }
     }
   });
-  for (int c = 0; c < curves_num; ++c) b.longest_curve = std::max(b.longest_curve, groom_rest.points(c).size);
+  for (int c = 0; c < curves_num; ++c)
+    b.longest_curve = std::max(b.longest_curve, groom_rest.points(c).size);
   return b;
 }
 
@@ -777,7 +806,8 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
   const int curves_num = groom_rest.curves_num();
   if (motion != nullptr && motion->mode == VelocityMode::None) motion = nullptr;
   HAIR_CHECK(motion == nullptr || static_cast<int>(r_velocity.size()) == groom_rest.points_num());
-  const bool want_accel = motion != nullptr && motion->mode == VelocityMode::Centred && !r_acceleration.empty();
+  const bool want_accel =
+      motion != nullptr && motion->mode == VelocityMode::Centred && !r_acceleration.empty();
   HAIR_CHECK_EQ(static_cast<int>(r_positions.size()), groom_rest.points_num());
   HAIR_CHECK(root_targets.empty() || static_cast<int>(root_targets.size()) == curves_num);
   HAIR_CHECK_EQ(static_cast<int>(binding.visits.size()), curves_num);
@@ -795,7 +825,8 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
   // Without any twist: the blend kernel.
   const bool packed_path = anim.twist.empty() && !(params.use_twist && params.twist != 0.0);
   thread_local KernelGuideBuffers guide_buffers;
-  const blend::Guides kernel_anim = packed_path ? kernel_guides(guides, anim, motion, guide_buffers) : blend::Guides{};
+  const blend::Guides kernel_anim =
+      packed_path ? kernel_guides(guides, anim, motion, guide_buffers) : blend::Guides{};
   const blend::Kernel& run_kernel = blend::kernel();
   // The blended guide itself is read after the displacement by tightening (and by the twisted
   // path's velocity; the kernel's transport reads its own sums).
@@ -821,7 +852,8 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
   if (static_cast<int>(slot_lanes.size()) < slots) slot_lanes.resize(slots);
   int longest_curve = binding.longest_curve;
   if (longest_curve == 0) {
-    for (int c = 0; c < curves_num; ++c) longest_curve = std::max(longest_curve, groom_rest.points(c).size);
+    for (int c = 0; c < curves_num; ++c)
+      longest_curve = std::max(longest_curve, groom_rest.points(c).size);
   }
   for (Lanes& l : slot_lanes) {
     for (Scratch& s : l) s.reserve(longest_curve);
@@ -873,10 +905,13 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               prefetch_line_ends(r_positions.data() + ahead.points_start, ahead.points);
               if (motion != nullptr) {
                 prefetch_line_ends(r_velocity.data() + ahead.points_start, ahead.points);
-                if (want_accel) prefetch_line_ends(r_acceleration.data() + ahead.points_start, ahead.points);
+                if (want_accel)
+                  prefetch_line_ends(r_acceleration.data() + ahead.points_start, ahead.points);
               }
-              prefetch_lines(binding.offset.data() + ahead.first, binding.offset.data() + ahead.first + ahead.points);
-              prefetch_lines(binding.arc_length.data() + ahead.first, binding.arc_length.data() + ahead.first + ahead.points);
+              prefetch_lines(binding.offset.data() + ahead.first,
+                             binding.offset.data() + ahead.first + ahead.points);
+              prefetch_lines(binding.arc_length.data() + ahead.first,
+                             binding.arc_length.data() + ahead.first + ahead.points);
             }
             if (visit + kPrefetchSoon < curves_num) {
               // Asked for again shortly before use: what the curves read once, streamed in
@@ -884,13 +919,15 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
               // kPrefetchAhead curves before (each curve brings in its guides' windows too).
               const Binding::Visit& soon = binding.visits[visit + kPrefetchSoon];
               if (!binding.segments.empty()) {
-                const std::size_t entries = std::size_t(soon.guides) * blend::padded_points(soon.points);
+                const std::size_t entries =
+                    std::size_t(soon.guides) * blend::padded_points(soon.points);
                 const std::uint8_t* segments = binding.segments.data() + soon.segments_first;
                 prefetch_lines(segments, segments + entries);
                 const float* fractions = binding.fractions.data() + soon.segments_first;
                 prefetch_lines(fractions, fractions + entries);
               }
-              prefetch_lines(binding.offset.data() + soon.first, binding.offset.data() + soon.first + soon.points);
+              prefetch_lines(binding.offset.data() + soon.first,
+                             binding.offset.data() + soon.first + soon.points);
             }
             blend::Curve k = kernel_curve(binding, v, binding.offset.data() + v.first, out,
                                           blend_wanted ? s.blend.data() : nullptr);
@@ -898,7 +935,8 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
             run_kernel.blend(kernel_anim, k, s.work.data(), swing, motion != nullptr);
           } else {
             // Twist: the general reading (tangents, twist values), then the displacement.
-            blend_curve(capture, binding, guides, anim, params, c, pts, s, swing || motion != nullptr, motion);
+            blend_curve(capture, binding, guides, anim, params, c, pts, s,
+                        swing || motion != nullptr, motion);
             displace_twisted(binding, params, swing, c, pts, s, displaced);
             if (preserve) {
               const float* arc = binding.arc_lengths(c);
@@ -912,7 +950,8 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           }
           if (!root_targets.empty() && n > 0) {
             if (preserve) {
-              const Vec3f shift = root_targets[c] - Vec3f(stage[0], stage[stride], stage[2 * stride]);
+              const Vec3f shift =
+                  root_targets[c] - Vec3f(stage[0], stage[stride], stage[2 * stride]);
               for (int j = 0; j < n; ++j) {
                 stage[j] += shift.x();
                 stage[stride + j] += shift.y();
@@ -927,9 +966,11 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
         IndexRange lane_pts[kBatch];
         const float* lane_arc[kBatch];
         for (int lane = 0; lane < kBatch; ++lane) {
-          lane_pts[lane] = lane < lanes_used ? IndexRange{lane_visit[lane]->points_start, lane_visit[lane]->points}
+          lane_pts[lane] = lane < lanes_used ? IndexRange{lane_visit[lane]->points_start,
+                                                          lane_visit[lane]->points}
                                              : IndexRange{0, 0};
-          lane_arc[lane] = lane < lanes_used ? binding.arc_length.data() + lane_visit[lane]->first : nullptr;
+          lane_arc[lane] =
+              lane < lanes_used ? binding.arc_length.data() + lane_visit[lane]->first : nullptr;
         }
         if (preserve) {
           // Follow-the-leader from the root, the batch's curves side by side in the kernel's
@@ -937,7 +978,8 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           blend::ChainBatch chain;
           chain.count = lanes_used;
           for (int lane = 0; lane < lanes_used; ++lane) {
-            chain.lanes[lane] = {lanes[lane].stage.data(), lane_pts[lane].size, lanes[lane].placed.data()->data()};
+            chain.lanes[lane] = {lanes[lane].stage.data(), lane_pts[lane].size,
+                                 lanes[lane].placed.data()->data()};
           }
           ChainContext context{&chain, &lanes, lane_curve, &capture, &binding, &guides, &anim};
           chain.fallback = &chain_fallback;
@@ -968,7 +1010,8 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
           for (int j = 1; stats_after && j < n; ++j) {
             const float l = lane_arc[lane][j] - lane_arc[lane][j - 1];
             if (l > 0.0f) {
-              max_segment_error = std::max(max_segment_error, std::abs((out[j] - out[j - 1]).norm() - l) / l);
+              max_segment_error =
+                  std::max(max_segment_error, std::abs((out[j] - out[j - 1]).norm() - l) / l);
             }
           }
           if (motion != nullptr) {
@@ -977,11 +1020,14 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
             Vec3f* a_out = want_accel ? r_acceleration.data() + pts.start : nullptr;
             if (packed_path) {
               // In lanes, from the sums the kernel left in the workspace.
-              run_kernel.transport(s.work.data(), n, out->data(), swing, s.placed_velocity.data()->data(),
-                                   a_out != nullptr ? s.placed_acceleration.data()->data() : nullptr);
-              blend::stream_floats(s.placed_velocity.data()->data(), v_out->data(), 3 * std::size_t(n));
+              run_kernel.transport(
+                  s.work.data(), n, out->data(), swing, s.placed_velocity.data()->data(),
+                  a_out != nullptr ? s.placed_acceleration.data()->data() : nullptr);
+              blend::stream_floats(s.placed_velocity.data()->data(), v_out->data(),
+                                   3 * std::size_t(n));
               if (a_out != nullptr) {
-                blend::stream_floats(s.placed_acceleration.data()->data(), a_out->data(), 3 * std::size_t(n));
+                blend::stream_floats(s.placed_acceleration.data()->data(), a_out->data(),
+                                     3 * std::size_t(n));
               }
             } else {
               for (int j = 0; j < n; ++j) {
@@ -994,12 +1040,14 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
                 const Vec3f& w = s.angular_velocity[j];
                 v_out[j] = s.velocity[j] + w.cross(r);
                 if (a_out != nullptr) {
-                  a_out[j] = s.acceleration[j] + s.angular_acceleration[j].cross(r) + w.cross(w.cross(r));
+                  a_out[j] =
+                      s.acceleration[j] + s.angular_acceleration[j].cross(r) + w.cross(w.cross(r));
                 }
               }
             }
           }
-          blend::stream_floats(out->data(), (r_positions.data() + pts.start)->data(), 3 * std::size_t(n));
+          blend::stream_floats(out->data(), (r_positions.data() + pts.start)->data(),
+                               3 * std::size_t(n));
         }
       }
       chunk_segment_error[chunk] = max_segment_error;
@@ -1009,8 +1057,10 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
     blend::fence_streamed();
   });
   if (r_stats != nullptr) {
-    r_stats->max_segment_error = *std::max_element(chunk_segment_error.begin(), chunk_segment_error.end());
-    r_stats->max_tightening_move = *std::max_element(chunk_tightening.begin(), chunk_tightening.end());
+    r_stats->max_segment_error =
+        *std::max_element(chunk_segment_error.begin(), chunk_segment_error.end());
+    r_stats->max_tightening_move =
+        *std::max_element(chunk_tightening.begin(), chunk_tightening.end());
   }
 }
 

@@ -53,8 +53,8 @@ void compute_tangents(std::span<const Vec3d> p, double length, std::span<Vec3d> 
 Mat3d initial_frame(const Vec3d& t) {
   const Vec3d a = t.cwiseAbs();
   const Vec3d axis = (a.x() <= a.y() && a.x() <= a.z()) ? Vec3d::UnitX()
-                     : (a.y() <= a.z())                  ? Vec3d::UnitY()
-                                                          : Vec3d::UnitZ();
+                     : (a.y() <= a.z())                 ? Vec3d::UnitY()
+                                                        : Vec3d::UnitZ();
   const Vec3d n = t.cross(axis).normalized();
   Mat3d f;
   f.col(0) = t;
@@ -64,7 +64,8 @@ Mat3d initial_frame(const Vec3d& t) {
 }
 
 /// One step of the double reflection [Wang et al. 2008]: frame j from frame j - 1.
-[[gnu::always_inline]] inline void propagate_step(std::span<const Vec3d> p, std::span<const Vec3d> t, double tiny2,
+[[gnu::always_inline]] inline void propagate_step(std::span<const Vec3d> p,
+                                                  std::span<const Vec3d> t, double tiny2,
                                                   std::span<Mat3d> r_frames, std::size_t j) {
   const Mat3d& f = r_frames[j - 1];
   const Vec3d v1 = p[j] - p[j - 1];
@@ -136,8 +137,8 @@ double parabola_arc(const Vec3d& b, const Vec3d& c, double s0, double s1) {
 }
 
 /// Fits the extension of one guide in one state and fills its σ table.
-void fit_extension(std::span<const Vec3d> p, std::span<const double> s, double length,
-                   double max_u, Extrapolation mode, GuideExtension& r_ext,
+void fit_extension(std::span<const Vec3d> p, std::span<const double> s, double length, double max_u,
+                   Extrapolation mode, GuideExtension& r_ext,
                    std::vector<Eigen::Vector2f>& r_table) {
   const int n = static_cast<int>(p.size());
   const Vec3d tip = p[n - 1];
@@ -214,7 +215,6 @@ void fit_extension(std::span<const Vec3d> p, std::span<const double> s, double l
     r_table.emplace_back(static_cast<float>(sigma), static_cast<float>(1.0 / speed));
   }
 }
-
 
 std::string id_list(const std::vector<int>& ids) {
   std::ostringstream out;
@@ -417,15 +417,17 @@ void check_guides_anim(const CurveSet& guides_rest, const CurveSet& guides_anim)
   const bool orient_anim = guides_anim.point_attributes().contains("orient");
   if (orient_rest != orient_anim) {
     throw InputError(std::string("the guides carry 'orient' only ") +
-                     (orient_rest ? "at rest" : "when animated") + "; it must be on both or neither");
+                     (orient_rest ? "at rest" : "when animated") +
+                     "; it must be on both or neither");
   }
 }
 
 namespace {
 
 /// prepare_guides_state, or without what only positions past the tips need (frames_only).
-void prepare_state(const GuideRest& rest, std::span<const Vec3d> positions, std::span<const Quatf> orient,
-                   std::span<const float> twist, const Params& params, bool frames_only, GuideState& r_state,
+void prepare_state(const GuideRest& rest, std::span<const Vec3d> positions,
+                   std::span<const Quatf> orient, std::span<const float> twist,
+                   const Params& params, bool frames_only, GuideState& r_state,
                    std::vector<std::string>* r_warnings) {
   const int guides_num = rest.guides_num();
   const std::size_t points_num = rest.u.size();
@@ -482,7 +484,8 @@ void prepare_state(const GuideRest& rest, std::span<const Vec3d> positions, std:
       for (int j = 0; j < pts.size; ++j) {
         Quatf q = (orient[pts.start + j] * rest.orient[pts.start + j].conjugate()).normalized();
         // Keep neighbouring quaternions in the same hemisphere so they interpolate.
-        if (j > 0 && q.coeffs().dot(r_state.rotations[pts.start + j - 1].coeffs()) < 0) q.coeffs() = -q.coeffs();
+        if (j > 0 && q.coeffs().dot(r_state.rotations[pts.start + j - 1].coeffs()) < 0)
+          q.coeffs() = -q.coeffs();
         r_state.rotations[pts.start + j] = q;
         r_state.rotations_precise[pts.start + j] = q.cast<double>();
       }
@@ -510,7 +513,9 @@ void prepare_state(const GuideRest& rest, std::span<const Vec3d> positions, std:
       // Root tangent of the neighbour, at rest and now.
       const Vec3d t_rest = rest.frames[root].col(0);
       const Vec3d t_anim =
-          o == g ? t[0] : (positions[std::min(root + 1, rest.offsets[o + 1] - 1)] - positions[root]).normalized();
+          o == g ? t[0]
+                 : (positions[std::min(root + 1, rest.offsets[o + 1] - 1)] - positions[root])
+                       .normalized();
       if (t_anim.allFinite()) cov += lambda * t_anim * t_rest.transpose();
     }
     Eigen::JacobiSVD<Mat3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -556,7 +561,8 @@ void prepare_state(const GuideRest& rest, std::span<const Vec3d> positions, std:
     for (int j = 0; j < pts.size; ++j) r_state.tangents[pts.start + j] = t[j].cast<float>();
     if (frames_only) return;
     tables[g].clear();
-    fit_extension(p, arc, length, rest.max_u[g], params.extrapolation, r_state.extensions[g], tables[g]);
+    fit_extension(p, arc, length, rest.max_u[g], params.extrapolation, r_state.extensions[g],
+                  tables[g]);
   };
   parallel_for(guides_num, 16, [&](int begin, int end) {
     // Guides a few at a time, their frames propagated side by side (propagate_frames_together).
@@ -594,7 +600,9 @@ void prepare_state(const GuideRest& rest, std::span<const Vec3d> positions, std:
           const Vec3f& x = r_state.positions[i];
           r_state.points4[i] = Eigen::Vector4f(x.x(), x.y(), x.z(), rest.u[i]);
           r_state.rotation_dots[i] =
-              i + 1 < pts.one_after_last() ? r_state.rotations[i].coeffs().dot(r_state.rotations[i + 1].coeffs()) : 1.0f;
+              i + 1 < pts.one_after_last()
+                  ? r_state.rotations[i].coeffs().dot(r_state.rotations[i + 1].coeffs())
+                  : 1.0f;
         }
       }
     }
@@ -613,8 +621,10 @@ void prepare_state(const GuideRest& rest, std::span<const Vec3d> positions, std:
       if (flat_neighborhood[g]) flat.push_back(g);
     }
     if (!flat.empty()) {
-      r_warnings->push_back("guides whose neighbourhood gives no rotation (collinear or single "
-                            "roots) use the identity root rotation: " + id_list(flat));
+      r_warnings->push_back(
+          "guides whose neighbourhood gives no rotation (collinear or single "
+          "roots) use the identity root rotation: " +
+          id_list(flat));
     }
   }
 }
@@ -656,7 +666,8 @@ void prepare_guides_anim(const GuideRest& rest, const CurveSet& guides_anim, con
   }
   std::vector<Vec3d>& positions = r_state.input_positions;
   positions.resize(guides_anim.points_num());
-  for (int i = 0; i < guides_anim.points_num(); ++i) positions[i] = guides_anim.positions()[i].cast<double>();
+  for (int i = 0; i < guides_anim.points_num(); ++i)
+    positions[i] = guides_anim.positions()[i].cast<double>();
   prepare_guides_state(rest, positions, orient, twist, params, r_state, r_warnings);
 }
 
@@ -686,9 +697,11 @@ GuideSample sample_guide(const GuideRest& rest, const GuideState& state, int g, 
   out.position = state.positions[a] + f * (state.positions[a + 1] - state.positions[a]);
   const Vec3f t = state.tangents[a] + f * (state.tangents[a + 1] - state.tangents[a]);
   out.tangent = t.normalized();
-  Eigen::Vector4f q = state.rotations[a].coeffs() + f * (state.rotations[a + 1].coeffs() - state.rotations[a].coeffs());
+  Eigen::Vector4f q = state.rotations[a].coeffs() +
+                      f * (state.rotations[a + 1].coeffs() - state.rotations[a].coeffs());
   out.rotation.coeffs() = q.normalized();
-  out.twist = state.twist.empty() ? 0.0f : state.twist[a] + f * (state.twist[a + 1] - state.twist[a]);
+  out.twist =
+      state.twist.empty() ? 0.0f : state.twist[a] + f * (state.twist[a + 1] - state.twist[a]);
   out.extended = false;
   return out;
 }

@@ -19,7 +19,8 @@ std::vector<std::int64_t> read_curve_ids(const CurveSet& groom) {
     throw InputError("prim attribute 'id' must be one integer per curve");
   }
   for (int c = 0; c < groom.curves_num(); ++c) {
-    ids[c] = id->type() == AttrType::Int32 ? id->values<std::int32_t>()[c] : id->values<std::int64_t>()[c];
+    ids[c] = id->type() == AttrType::Int32 ? id->values<std::int32_t>()[c]
+                                           : id->values<std::int64_t>()[c];
   }
   return ids;
 }
@@ -42,7 +43,8 @@ NodeSetup setup_node(const CurveSet& groom_rest, const CurveSet& guides_rest, co
   s.curve_ids = read_curve_ids(groom_rest);
 
   s.capture = capture_guides(groom_rest, guides_rest, params, &s.capture_stats);
-  s.warnings.insert(s.warnings.end(), s.capture_stats.warnings.begin(), s.capture_stats.warnings.end());
+  s.warnings.insert(s.warnings.end(), s.capture_stats.warnings.begin(),
+                    s.capture_stats.warnings.end());
   s.guides = prepare_guides_rest(guides_rest, s.capture, params);
   s.binding = bind_groom(groom_rest, s.capture, s.guides, params);
 
@@ -76,7 +78,8 @@ NodeSetup setup_node(const CurveSet& groom_rest, const CurveSet& guides_rest, co
     annotated.attributes(d).remove("accel");
   }
   s.deformed_template = annotated.subset(s.output_curves);
-  if (params.uncaptured != UncapturedMode::Delete) s.uncaptured_output = annotated.subset(s.uncaptured_curves);
+  if (params.uncaptured != UncapturedMode::Delete)
+    s.uncaptured_output = annotated.subset(s.uncaptured_curves);
 
   if (params.debug != DebugMode::None) {
     std::unordered_map<std::int64_t, int> by_id;
@@ -101,8 +104,9 @@ NodeSetup setup_node(const CurveSet& groom_rest, const CurveSet& guides_rest, co
 }
 
 void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& guides_rest,
-                const CurveSet& guides_anim, const Mesh* skin_rest, std::span<const Vec3f> skin_anim,
-                FrameWorkspace& ws, FrameResult& r, std::span<const Vec3f> skin_velocity) {
+                const CurveSet& guides_anim, const Mesh* skin_rest,
+                std::span<const Vec3f> skin_anim, FrameWorkspace& ws, FrameResult& r,
+                std::span<const Vec3f> skin_velocity) {
   const auto start = std::chrono::steady_clock::now();
   r.warnings.clear();
   check_guides_anim(guides_rest, guides_anim);
@@ -116,10 +120,12 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
   if (ws.skip_velocity) {
     ws.motion.mode = VelocityMode::None;
   } else {
-    compute_guide_motion(s.guides, guides_anim, ws.state, s.params, ws.motion_workspace, ws.motion, &r.warnings);
+    compute_guide_motion(s.guides, guides_anim, ws.state, s.params, ws.motion_workspace, ws.motion,
+                         &r.warnings);
   }
   r.velocity = ws.motion.mode;
-  r.stats.velocity_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - motion_start).count();
+  r.stats.velocity_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - motion_start).count();
   const bool moving = r.velocity != VelocityMode::None;
   const bool accelerating = r.velocity == VelocityMode::Centred;
   ws.positions.resize(groom_rest.points_num());
@@ -132,12 +138,14 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
     targets = ws.root_targets;
   }
   DeformStats stats;
-  deform_groom(groom_rest, s.capture, s.binding, s.guides, ws.state, s.params, targets, ws.positions, &stats,
-               moving ? &ws.motion : nullptr, ws.velocity, ws.acceleration);
+  deform_groom(groom_rest, s.capture, s.binding, s.guides, ws.state, s.params, targets,
+               ws.positions, &stats, moving ? &ws.motion : nullptr, ws.velocity, ws.acceleration);
   if (!s.skin_curves.empty()) {
-    const bool skin_moving = moving && static_cast<int>(skin_velocity.size()) == skin_rest->points_num();
-    skin_deform_curves(groom_rest, *skin_rest, skin_rest->positions(), skin_anim, s.skin, s.skin_curves,
-                       ws.positions, skin_moving ? skin_velocity : std::span<const Vec3f>(),
+    const bool skin_moving =
+        moving && static_cast<int>(skin_velocity.size()) == skin_rest->points_num();
+    skin_deform_curves(groom_rest, *skin_rest, skin_rest->positions(), skin_anim, s.skin,
+                       s.skin_curves, ws.positions,
+                       skin_moving ? skin_velocity : std::span<const Vec3f>(),
                        skin_moving ? std::span<Vec3f>(ws.velocity) : std::span<Vec3f>());
     if (moving && !skin_moving) {
       r.warnings.push_back("curves moved with the skin get v = 0 (the animated skin has no 'v')");
@@ -187,14 +195,16 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
   if (s.params.debug != DebugMode::None) {
     r.debug = build_debug_geometry(s, groom_rest, guides_rest, guides_anim, ws.state, ws.positions);
   }
-  r.stats.deform_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() - r.stats.velocity_s;
+  r.stats.deform_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() -
+      r.stats.velocity_s;
 }
 
 CurveSet build_debug_geometry(const NodeSetup& s, const CurveSet& groom_rest,
                               const CurveSet& guides_rest, const CurveSet& guides_anim,
                               const GuideState& anim, std::span<const Vec3f> deformed) {
-  return build_debug_geometry(s, s.params.debug, s.debug_curves, groom_rest, guides_rest, guides_anim,
-                              anim, deformed);
+  return build_debug_geometry(s, s.params.debug, s.debug_curves, groom_rest, guides_rest,
+                              guides_anim, anim, deformed);
 }
 
 CurveSet build_debug_geometry(const NodeSetup& s, DebugMode mode, std::span<const int> curves,
@@ -222,10 +232,20 @@ CurveSet build_debug_geometry(const NodeSetup& s, DebugMode mode, std::span<cons
       const auto ids = s.capture.guides_of(c);
       const auto weights = s.capture.weights_of(c);
       for (std::size_t i = 0; i < ids.size(); ++i) {
-        pieces.push_back({copy_points(guides_rest.positions(), guides_rest.points(ids[i])), {}, "guide_rest",
-                          id, ids[i], weights[i], Vec3f(0, 0, 0.5f)});
-        pieces.push_back({copy_points(guides_anim.positions(), guides_anim.points(ids[i])), {}, "guide_anim",
-                          id, ids[i], weights[i], Vec3f(0.5f, 0, 0)});
+        pieces.push_back({copy_points(guides_rest.positions(), guides_rest.points(ids[i])),
+                          {},
+                          "guide_rest",
+                          id,
+                          ids[i],
+                          weights[i],
+                          Vec3f(0, 0, 0.5f)});
+        pieces.push_back({copy_points(guides_anim.positions(), guides_anim.points(ids[i])),
+                          {},
+                          "guide_anim",
+                          id,
+                          ids[i],
+                          weights[i],
+                          Vec3f(0.5f, 0, 0)});
       }
     } else {
       if (!s.capture.is_captured(c)) continue;
@@ -250,7 +270,8 @@ CurveSet build_debug_geometry(const NodeSetup& s, DebugMode mode, std::span<cons
     guide_ids.push_back(p.guide);
     weights.push_back(p.weight);
     colors.insert(colors.end(), {p.color.x(), p.color.y(), p.color.z()});
-    for (std::size_t j = 0; j < p.points.size(); ++j) extended.push_back(p.extended.empty() ? 0 : p.extended[j]);
+    for (std::size_t j = 0; j < p.points.size(); ++j)
+      extended.push_back(p.extended.empty() ? 0 : p.extended[j]);
   }
   add_prim_string(out, "debug_role", roles);
   out.curve_attributes().add("debug_curve", AttrType::Int32, 1).set_values(curve_ids);

@@ -17,9 +17,10 @@ struct ChoiceName {
 
 constexpr std::array<ChoiceName<RadiusMode>, 2> kRadiusModes{
     {{RadiusMode::Computed, "computed"}, {RadiusMode::Explicit, "explicit"}}};
-constexpr std::array<ChoiceName<DeformMode>, 3> kDeformModes{{{DeformMode::SwingSlide, "swing_slide"},
-                                                              {DeformMode::SwingPinned, "swing_pinned"},
-                                                              {DeformMode::Translate, "translate"}}};
+constexpr std::array<ChoiceName<DeformMode>, 3> kDeformModes{
+    {{DeformMode::SwingSlide, "swing_slide"},
+     {DeformMode::SwingPinned, "swing_pinned"},
+     {DeformMode::Translate, "translate"}}};
 constexpr std::array<ChoiceName<Extrapolation>, 2> kExtrapolations{
     {{Extrapolation::Polynomial, "polynomial"}, {Extrapolation::Linear, "linear"}}};
 constexpr std::array<ChoiceName<TwistExtension>, 3> kTwistExtensions{
@@ -57,7 +58,9 @@ std::string type_error(std::string_view key, std::string_view expected) {
 
 template <class T>
 Accessor real_key(std::string_view key, T Params::*member) {
-  return {key, ParamKind::Real, [member](const Params& p) { return ParamValue(double(p.*member)); },
+  return {key,
+          ParamKind::Real,
+          [member](const Params& p) { return ParamValue(double(p.*member)); },
           [key, member](Params& p, const ParamValue& v) -> std::string {
             if (const double* d = std::get_if<double>(&v)) {
               p.*member = static_cast<T>(*d);
@@ -72,7 +75,8 @@ Accessor real_key(std::string_view key, T Params::*member) {
 }
 
 Accessor int_key(std::string_view key, int Params::*member) {
-  return {key, ParamKind::Int,
+  return {key,
+          ParamKind::Int,
           [member](const Params& p) { return ParamValue(std::int64_t{p.*member}); },
           [key, member](Params& p, const ParamValue& v) -> std::string {
             const std::int64_t* i = std::get_if<std::int64_t>(&v);
@@ -87,7 +91,9 @@ Accessor int_key(std::string_view key, int Params::*member) {
 }
 
 Accessor bool_key(std::string_view key, bool Params::*member) {
-  return {key, ParamKind::Bool, [member](const Params& p) { return ParamValue(p.*member); },
+  return {key,
+          ParamKind::Bool,
+          [member](const Params& p) { return ParamValue(p.*member); },
           [key, member](Params& p, const ParamValue& v) -> std::string {
             const bool* b = std::get_if<bool>(&v);
             if (b == nullptr) return type_error(key, "true or false");
@@ -111,7 +117,8 @@ Accessor choice_key(std::string_view key, E Params::*member,
           },
           [key, member, &names](Params& p, const ParamValue& v) -> std::string {
             std::string allowed;
-            for (const auto& n : names) allowed += (allowed.empty() ? "" : ", ") + std::string(n.name);
+            for (const auto& n : names)
+              allowed += (allowed.empty() ? "" : ", ") + std::string(n.name);
             const std::string* s = std::get_if<std::string>(&v);
             if (s == nullptr) return type_error(key, "one of " + allowed);
             for (const auto& n : names) {
@@ -153,7 +160,8 @@ const std::vector<Accessor>& accessors() {
     t.push_back(real_key("fps", &Params::fps));
     t.push_back(choice_key("uncaptured", &Params::uncaptured, kUncapturedModes));
     t.push_back(choice_key("debug", &Params::debug, kDebugModes));
-    t.push_back({"debug_ids", ParamKind::IntList,
+    t.push_back({"debug_ids",
+                 ParamKind::IntList,
                  [](const Params& p) { return ParamValue(p.debug_ids); },
                  [](Params& p, const ParamValue& v) -> std::string {
                    if (const auto* list = std::get_if<std::vector<std::int64_t>>(&v)) {
@@ -242,8 +250,8 @@ std::vector<std::string> param_warnings(const Params& p) {
   std::vector<std::string> warnings;
   const auto stricter = [&](std::string_view key, bool is_stricter) {
     if (is_stricter) {
-      warnings.push_back("parameter '" + std::string(key) +
-                         "_relaxed' is stricter than '" + std::string(key) + "'");
+      warnings.push_back("parameter '" + std::string(key) + "_relaxed' is stricter than '" +
+                         std::string(key) + "'");
     }
   };
   stricter("radius_scale", p.radius_scale_relaxed < p.radius_scale);

@@ -15,7 +15,8 @@ namespace {
 
 /// Closest point on triangle abc to p [Ericson, Real-Time Collision Detection, 5.1.5]; returns
 /// barycentric (u, v) with point = (1-u-v) a + u b + v c.
-Eigen::Vector2d closest_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c) {
+Eigen::Vector2d closest_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b,
+                                    const Vec3d& c) {
   const Vec3d ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0 && d2 <= 0) return {0, 0};
@@ -91,9 +92,11 @@ SkinBinding bind_roots(const CurveSet& groom_rest, const Mesh& skin) {
                        " vertices; skin binding supports triangles and quads");
     }
     for (int k = 1; k + 1 < n; ++k) {
-      const Vec3d a = corner_pos(skin, pos, f, 0), b = corner_pos(skin, pos, f, k), c = corner_pos(skin, pos, f, k + 1);
+      const Vec3d a = corner_pos(skin, pos, f, 0), b = corner_pos(skin, pos, f, k),
+                  c = corner_pos(skin, pos, f, k + 1);
       const Vec3d centroid = (a + b + c) / 3.0;
-      reach = std::max({reach, (a - centroid).norm(), (b - centroid).norm(), (c - centroid).norm()});
+      reach =
+          std::max({reach, (a - centroid).norm(), (b - centroid).norm(), (c - centroid).norm()});
       tris.push_back({f, k});
       centroids.push_back(centroid);
     }
@@ -119,7 +122,8 @@ SkinBinding bind_roots(const CurveSet& groom_rest, const Mesh& skin) {
       double best = std::numeric_limits<double>::infinity();
       for (const Neighbor& nb : near) {
         const Triangle& t = tris[nb.index];
-        const Vec3d a = corner_pos(skin, pos, t.prim, 0), b = corner_pos(skin, pos, t.prim, t.corner),
+        const Vec3d a = corner_pos(skin, pos, t.prim, 0),
+                    b = corner_pos(skin, pos, t.prim, t.corner),
                     cc = corner_pos(skin, pos, t.prim, t.corner + 1);
         const Eigen::Vector2d uv = closest_on_triangle(p, a, b, cc);
         best = std::min(best, ((1 - uv.x() - uv.y()) * a + uv.x() * b + uv.y() * cc - p).norm());
@@ -130,7 +134,8 @@ SkinBinding bind_roots(const CurveSet& groom_rest, const Mesh& skin) {
       Eigen::Vector2d best_uv(0, 0);
       for (const Neighbor& nb : near) {
         const Triangle& t = tris[nb.index];
-        const Vec3d a = corner_pos(skin, pos, t.prim, 0), b = corner_pos(skin, pos, t.prim, t.corner),
+        const Vec3d a = corner_pos(skin, pos, t.prim, 0),
+                    b = corner_pos(skin, pos, t.prim, t.corner),
                     cc = corner_pos(skin, pos, t.prim, t.corner + 1);
         const Eigen::Vector2d uv = closest_on_triangle(p, a, b, cc);
         const double d = ((1 - uv.x() - uv.y()) * a + uv.x() * b + uv.y() * cc - p).norm();
@@ -154,8 +159,9 @@ SkinBinding bind_roots(const CurveSet& groom_rest, const Mesh& skin) {
         const double w0 = 1 - best_uv.x() - best_uv.y();
         const Vec3d x = w0 * q[0] + best_uv.x() * q[t.corner] + best_uv.y() * q[t.corner + 1];
         // Start: triangle 0-1-2 covers u >= v, triangle 0-2-3 covers v >= u.
-        const Eigen::Vector2d start = t.corner == 1 ? Eigen::Vector2d(best_uv.x() + best_uv.y(), best_uv.y())
-                                                    : Eigen::Vector2d(best_uv.x(), best_uv.x() + best_uv.y());
+        const Eigen::Vector2d start = t.corner == 1
+                                          ? Eigen::Vector2d(best_uv.x() + best_uv.y(), best_uv.y())
+                                          : Eigen::Vector2d(best_uv.x(), best_uv.x() + best_uv.y());
         binding.uv[c] = invert_bilinear(q, x, start).cast<float>();
       }
     }
@@ -175,26 +181,32 @@ SkinBinding read_skin_binding(const CurveSet& groom, const Mesh& skin) {
       !(prim->type() == AttrType::Int32 || prim->type() == AttrType::Int64)) {
     throw InputError("prim attribute 'skinprim' must be one integer per curve");
   }
-  if (uv->is_array() || uv->tuple_size() < 2 || !(uv->type() == AttrType::Float32 || uv->type() == AttrType::Float64)) {
+  if (uv->is_array() || uv->tuple_size() < 2 ||
+      !(uv->type() == AttrType::Float32 || uv->type() == AttrType::Float64)) {
     throw InputError("prim attribute 'skinprimuv' must be two floats per curve");
   }
   const int curves_num = groom.curves_num();
   binding.prim.resize(curves_num);
   binding.uv.resize(curves_num);
   for (int c = 0; c < curves_num; ++c) {
-    const std::int64_t p = prim->type() == AttrType::Int32 ? prim->values<std::int32_t>()[c] : prim->values<std::int64_t>()[c];
+    const std::int64_t p = prim->type() == AttrType::Int32 ? prim->values<std::int32_t>()[c]
+                                                           : prim->values<std::int64_t>()[c];
     if (p < 0 || p >= skin.faces_num()) {
       throw InputError("curve " + std::to_string(c) + ": 'skinprim' " + std::to_string(p) +
-                       " is not a polygon of the skin (" + std::to_string(skin.faces_num()) + " polygons)");
+                       " is not a polygon of the skin (" + std::to_string(skin.faces_num()) +
+                       " polygons)");
     }
     if (skin.face_corners(static_cast<int>(p)).size > 4) {
-      throw InputError("curve " + std::to_string(c) + ": skin polygon " + std::to_string(p) + " has more than 4 vertices");
+      throw InputError("curve " + std::to_string(c) + ": skin polygon " + std::to_string(p) +
+                       " has more than 4 vertices");
     }
     binding.prim[c] = static_cast<int>(p);
     const int k = uv->tuple_size();
     for (int i = 0; i < 2; ++i) {
-      const double v = uv->type() == AttrType::Float32 ? uv->values<float>()[c * k + i] : uv->values<double>()[c * k + i];
-      if (!std::isfinite(v)) throw InputError("curve " + std::to_string(c) + ": 'skinprimuv' is not finite");
+      const double v = uv->type() == AttrType::Float32 ? uv->values<float>()[c * k + i]
+                                                       : uv->values<double>()[c * k + i];
+      if (!std::isfinite(v))
+        throw InputError("curve " + std::to_string(c) + ": 'skinprimuv' is not finite");
       binding.uv[c][i] = static_cast<float>(v);
     }
   }
@@ -206,7 +218,8 @@ void write_skin_binding(const SkinBinding& binding, CurveSet& r_groom) {
   prims.remove("skinprim");
   prims.remove("skinprimuv");
   prims.add("skinprim", AttrType::Int32, 1)
-      .set_values<std::int32_t>(std::vector<std::int32_t>(binding.prim.begin(), binding.prim.end()));
+      .set_values<std::int32_t>(
+          std::vector<std::int32_t>(binding.prim.begin(), binding.prim.end()));
   std::vector<float> uv;
   uv.reserve(binding.uv.size() * 2);
   for (const auto& v : binding.uv) {
@@ -227,8 +240,8 @@ Vec3f skin_attachment_point(const Mesh& skin, std::span<const Vec3f> pos, const 
     for (int k = 0; k < 4; ++k) q[k] = corner_pos(skin, pos, prim, k);
     return bilinear(q, uv.x(), uv.y()).cast<float>();
   }
-  return ((1 - uv.x() - uv.y()) * corner_pos(skin, pos, prim, 0) + uv.x() * corner_pos(skin, pos, prim, 1) +
-          uv.y() * corner_pos(skin, pos, prim, 2))
+  return ((1 - uv.x() - uv.y()) * corner_pos(skin, pos, prim, 0) +
+          uv.x() * corner_pos(skin, pos, prim, 1) + uv.y() * corner_pos(skin, pos, prim, 2))
       .cast<float>();
 }
 
@@ -259,10 +272,11 @@ void skin_attachment_points(const Mesh& skin, std::span<const Vec3f> pos, const 
   });
 }
 
-void skin_deform_curves(const CurveSet& groom_rest, const Mesh& skin, std::span<const Vec3f> skin_rest,
-                        std::span<const Vec3f> skin_anim, const SkinBinding& b,
-                        std::span<const int> curves, std::span<Vec3f> r_positions,
-                        std::span<const Vec3f> skin_velocity, std::span<Vec3f> r_velocity) {
+void skin_deform_curves(const CurveSet& groom_rest, const Mesh& skin,
+                        std::span<const Vec3f> skin_rest, std::span<const Vec3f> skin_anim,
+                        const SkinBinding& b, std::span<const int> curves,
+                        std::span<Vec3f> r_positions, std::span<const Vec3f> skin_velocity,
+                        std::span<Vec3f> r_velocity) {
   const auto rest = groom_rest.positions();
   const bool moving = !skin_velocity.empty() && !r_velocity.empty();
   parallel_for(static_cast<int>(curves.size()), 256, [&](int begin, int end) {
@@ -271,7 +285,8 @@ void skin_deform_curves(const CurveSet& groom_rest, const Mesh& skin, std::span<
       const SkinFrame from = skin_attachment_frame(skin, skin_rest, b, c);
       const SkinFrame to = skin_attachment_frame(skin, skin_anim, b, c);
       const Eigen::Matrix3f r = to.axes * from.axes.transpose();
-      for (const int p : groom_rest.points(c)) r_positions[p] = to.origin + r * (rest[p] - from.origin);
+      for (const int p : groom_rest.points(c))
+        r_positions[p] = to.origin + r * (rest[p] - from.origin);
       if (!moving) continue;
       // The containing triangle's velocity: its vertices' v, the attachment point's v by the
       // same primuv, and the angular velocity minimising sum |w x r_k - (v_k - v_c)|^2.

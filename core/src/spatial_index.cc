@@ -59,7 +59,8 @@ void SpatialIndex::radius_search(const Vec3d& query, double radius,
   const nanoflann::SearchParams params(32, 0.0f, false);
   // Squared radius, widened by a hair so that points exactly at the radius are included; the
   // exact test follows on the recomputed distance.
-  tree_->index.radiusSearch(query.data(), radius * radius * (1.0 + 1e-12) + 1e-300, matches, params);
+  tree_->index.radiusSearch(query.data(), radius * radius * (1.0 + 1e-12) + 1e-300, matches,
+                            params);
   for (const auto& m : matches) {
     const double d = (points_[m.first] - query).norm();
     if (d <= radius) r_found.push_back({ids_[m.first], d});
@@ -75,7 +76,8 @@ void SpatialIndex::nearest(const Vec3d& query, int k, std::vector<Neighbor>& r_f
   for (;;) {
     std::vector<std::size_t> indices(want);
     std::vector<double> dist2(want);
-    const std::size_t got = tree_->index.knnSearch(query.data(), want, indices.data(), dist2.data());
+    const std::size_t got =
+        tree_->index.knnSearch(query.data(), want, indices.data(), dist2.data());
     r_found.clear();
     for (std::size_t i = 0; i < got; ++i) {
       r_found.push_back({ids_[indices[i]], (points_[indices[i]] - query).norm()});

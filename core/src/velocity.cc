@@ -32,9 +32,12 @@ bool read_vectors(const CurveSet& curves, const char* name, std::vector<Vec3f>& 
 
 const char* velocity_mode_name(VelocityMode mode) {
   switch (mode) {
-    case VelocityMode::None: return "none";
-    case VelocityMode::Backward: return "backward";
-    case VelocityMode::Centred: return "centred";
+    case VelocityMode::None:
+      return "none";
+    case VelocityMode::Backward:
+      return "backward";
+    case VelocityMode::Centred:
+      return "centred";
   }
   return "none";
 }
@@ -125,7 +128,8 @@ void compute_guide_motion(const GuideRest& rest, const CurveSet& guides_anim,
       // The guide's points packed for the blend, and its tip's motion as a linear function of
       // the offset past the tip.
       for (const int i : pts) {
-        m.packed[i] = pack_motion(m.velocity[i], m.acceleration[i], m.angular_velocity[i], m.angular_acceleration[i]);
+        m.packed[i] = pack_motion(m.velocity[i], m.acceleration[i], m.angular_velocity[i],
+                                  m.angular_acceleration[i]);
       }
       if (pts.size == 0) continue;
       const int t = pts.last();
@@ -136,7 +140,8 @@ void compute_guide_motion(const GuideRest& rest, const CurveSet& guides_anim,
       std::copy(constant.begin(), constant.end(), r.begin());
       for (int axis = 0; axis < 3; ++axis) {
         const Vec3f e = Vec3f::Unit(axis);
-        const auto linear = pack_motion(w.cross(e), alpha.cross(e) + w.cross(w.cross(e)), Vec3f::Zero(), Vec3f::Zero());
+        const auto linear = pack_motion(w.cross(e), alpha.cross(e) + w.cross(w.cross(e)),
+                                        Vec3f::Zero(), Vec3f::Zero());
         std::copy(linear.begin(), linear.end(), r.begin() + 3 * (axis + 1));
       }
     }
@@ -150,8 +155,10 @@ void compute_guide_motion(const GuideRest& rest, const CurveSet& guides_anim,
       ++count;
     }
     if (count > 0) {
-      r_warnings->push_back("guides turn by more than pi - 0.1 between neighbouring frames (angular "
-                            "velocity aliases): " + list + (count > 10 ? " and " + std::to_string(count - 10) + " more" : ""));
+      r_warnings->push_back(
+          "guides turn by more than pi - 0.1 between neighbouring frames (angular "
+          "velocity aliases): " +
+          list + (count > 10 ? " and " + std::to_string(count - 10) + " more" : ""));
     }
   }
 }

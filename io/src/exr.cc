@@ -1,15 +1,15 @@
 // OpenEXR writer for preview images: channels as given, standard camera attributes, ZIP.
 #include "hair/io/exr.h"
 
+#include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFloatAttribute.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfIntAttribute.h>
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStandardAttributes.h>
 #include <OpenEXR/ImfStringAttribute.h>
-#include <OpenEXR/ImfFloatAttribute.h>
-#include <OpenEXR/ImfIntAttribute.h>
-#include <Imath/half.h>
 
 #include <cmath>
 
@@ -33,7 +33,8 @@ Imath::M44f to_imath(const Eigen::Matrix4f& m) {
 void write_exr(const std::filesystem::path& path, const ExrImage& image) {
   const std::size_t pixels = static_cast<std::size_t>(image.width) * image.height;
   for (const ExrChannel& c : image.channels) {
-    if (c.values.size() != pixels) throw IoError(path, "channel " + c.name + " has the wrong number of pixels");
+    if (c.values.size() != pixels)
+      throw IoError(path, "channel " + c.name + " has the wrong number of pixels");
   }
   Imf::Header header(image.width, image.height);
   header.compression() = Imf::ZIP_COMPRESSION;
@@ -51,12 +52,15 @@ void write_exr(const std::filesystem::path& path, const ExrImage& image) {
     if (c.half) {
       header.channels().insert(c.name, Imf::Channel(Imf::HALF));
       halves.emplace_back(c.values.begin(), c.values.end());
-      frame_buffer.insert(c.name, Imf::Slice(Imf::HALF, reinterpret_cast<char*>(halves.back().data()), sizeof(half),
-                                             sizeof(half) * image.width));
+      frame_buffer.insert(
+          c.name, Imf::Slice(Imf::HALF, reinterpret_cast<char*>(halves.back().data()), sizeof(half),
+                             sizeof(half) * image.width));
     } else {
       header.channels().insert(c.name, Imf::Channel(Imf::FLOAT));
-      frame_buffer.insert(c.name, Imf::Slice(Imf::FLOAT, const_cast<char*>(reinterpret_cast<const char*>(c.values.data())),
-                                             sizeof(float), sizeof(float) * image.width));
+      frame_buffer.insert(
+          c.name,
+          Imf::Slice(Imf::FLOAT, const_cast<char*>(reinterpret_cast<const char*>(c.values.data())),
+                     sizeof(float), sizeof(float) * image.width));
     }
   }
   write_via_temporary(path, [&](const std::filesystem::path& tmp) {

@@ -1,5 +1,6 @@
 #include "hair/io/file_util.h"
 
+#include <unistd.h>
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
@@ -7,7 +8,6 @@
 #include <fstream>
 #include <mutex>
 #include <random>
-#include <unistd.h>
 
 #include "hair/io/error.h"
 #include "write_buffers.h"
@@ -67,14 +67,16 @@ PooledBytes::~PooledBytes() {
   BufferPool& pool = buffer_pool();
   const std::lock_guard<std::mutex> lock(pool.mutex);
   auto& kept = pool.buffers;
-  const auto at = std::lower_bound(kept.begin(), kept.end(), bytes_.capacity(),
-                                   [](const std::vector<std::uint8_t>& b, std::size_t c) { return b.capacity() < c; });
+  const auto at = std::lower_bound(
+      kept.begin(), kept.end(), bytes_.capacity(),
+      [](const std::vector<std::uint8_t>& b, std::size_t c) { return b.capacity() < c; });
   kept.insert(at, std::move(bytes_));
   std::size_t total = 0;
   for (const auto& b : kept) total += b.capacity();
   while (!kept.empty() && (kept.size() > BufferPool::kKept || total > BufferPool::kKeptBytes)) {
     // The smallest go first, unless the largest alone exceeds the byte bound.
-    const auto drop = kept.back().capacity() > BufferPool::kKeptBytes ? kept.end() - 1 : kept.begin();
+    const auto drop =
+        kept.back().capacity() > BufferPool::kKeptBytes ? kept.end() - 1 : kept.begin();
     total -= drop->capacity();
     kept.erase(drop);
   }
@@ -103,8 +105,7 @@ void ensure_parent(const fs::path& path) {
 
 }  // namespace
 
-void write_via_temporary(const fs::path& path,
-                         const std::function<void(const fs::path&)>& write) {
+void write_via_temporary(const fs::path& path, const std::function<void(const fs::path&)>& write) {
   ensure_parent(path);
   const fs::path tmp = temporary_beside(path);
   try {

@@ -20,13 +20,15 @@ void write_vtp(const std::filesystem::path& path, const Geometry&, double, Warni
 
 #if !HAIR_IO_WITH_OPENEXR
 void write_exr(const std::filesystem::path& path, const ExrImage&) {
-  throw IoError(path, "cannot write .exr: this hair::io was built without OpenEXR (HAIR_WITH_OPENEXR=OFF)");
+  throw IoError(
+      path, "cannot write .exr: this hair::io was built without OpenEXR (HAIR_WITH_OPENEXR=OFF)");
 }
 #endif
 
 bool can_read_geometry(const std::filesystem::path& path) {
   const std::string s = format_suffix(path);
-  return is_houdini(s) || s == ".obj" || s == ".tfx" || s == ".hair" || s == ".tfxmesh" || s == ".usda";
+  return is_houdini(s) || s == ".obj" || s == ".tfx" || s == ".hair" || s == ".tfxmesh" ||
+         s == ".usda";
 }
 
 bool can_write_geometry(const std::filesystem::path& path) {
@@ -36,7 +38,8 @@ bool can_write_geometry(const std::filesystem::path& path) {
 
 std::string readable_suffixes() { return ".geo .bgeo .bgeo.sc .obj .usda .tfx .hair .tfxmesh"; }
 std::string writable_suffixes() {
-  return HAIR_IO_WITH_VTK ? ".geo .bgeo .bgeo.sc .obj .vtp .usda" : ".geo .bgeo .bgeo.sc .obj .usda";
+  return HAIR_IO_WITH_VTK ? ".geo .bgeo .bgeo.sc .obj .vtp .usda"
+                          : ".geo .bgeo .bgeo.sc .obj .usda";
 }
 
 Geometry read_geometry(const std::filesystem::path& path, Warnings* r_warnings) {
@@ -47,8 +50,12 @@ Geometry read_geometry(const std::filesystem::path& path, Warnings* r_warnings) 
   if (s == ".hair") return read_cyhair(path);
   if (s == ".tfxmesh") return read_tfxmesh(path, r_warnings);
   if (s == ".usda") return read_usda(path, std::nullopt, r_warnings);
-  if (is_point_cache(path)) throw IoError(path, "a .pc2 point cache holds positions only; it is read as skin animation (--skin-anim)");
-  throw IoError(path, "unknown geometry format '" + s + "' (readable: " + readable_suffixes() + ")");
+  if (is_point_cache(path))
+    throw IoError(
+        path,
+        "a .pc2 point cache holds positions only; it is read as skin animation (--skin-anim)");
+  throw IoError(path,
+                "unknown geometry format '" + s + "' (readable: " + readable_suffixes() + ")");
 }
 
 void write_geometry(const std::filesystem::path& path, const Geometry& geometry,
@@ -64,7 +71,9 @@ void write_geometry(const std::filesystem::path& path, const Geometry& geometry,
 }
 
 CurveSet read_curves(const std::filesystem::path& path, Warnings* r_warnings) {
-  return to_curves(read_geometry(path, r_warnings), path, r_warnings);
+  Geometry geometry = read_geometry(path, r_warnings);
+  if (drop_unknown_attributes()) drop_index_pairs(geometry, path, r_warnings);
+  return to_curves(geometry, path, r_warnings);
 }
 
 Mesh read_mesh(const std::filesystem::path& path, Warnings* r_warnings) {

@@ -88,7 +88,8 @@ std::vector<int> parse_frame_range(std::string_view text) {
   if (const std::size_t x = body.find('x'); x != std::string_view::npos) {
     step = parse_int(body.substr(x + 1), text);
     body = body.substr(0, x);
-    if (step <= 0) throw std::invalid_argument("frame step in '" + std::string(text) + "' must be > 0");
+    if (step <= 0)
+      throw std::invalid_argument("frame step in '" + std::string(text) + "' must be > 0");
   }
   // The separating '-' is the first one after the first character (which may be a sign).
   const std::size_t dash = body.size() > 1 ? body.find('-', 1) : std::string_view::npos;
@@ -98,7 +99,8 @@ std::vector<int> parse_frame_range(std::string_view text) {
     throw std::invalid_argument("frame range '" + std::string(text) + "' ends before it starts");
   }
   if ((static_cast<long long>(last) - first) / step > 1000000) {
-    throw std::invalid_argument("frame range '" + std::string(text) + "' has over a million frames");
+    throw std::invalid_argument("frame range '" + std::string(text) +
+                                "' has over a million frames");
   }
   std::vector<int> frames;
   for (long long f = first; f <= last; f += step) frames.push_back(static_cast<int>(f));

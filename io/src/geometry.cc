@@ -7,10 +7,14 @@ namespace hair::io {
 
 const AttributeSet& Geometry::attributes(AttrDomain domain) const {
   switch (domain) {
-    case AttrDomain::Point: return points;
-    case AttrDomain::Vertex: return vertices;
-    case AttrDomain::Primitive: return prims;
-    case AttrDomain::Detail: return detail;
+    case AttrDomain::Point:
+      return points;
+    case AttrDomain::Vertex:
+      return vertices;
+    case AttrDomain::Primitive:
+      return prims;
+    case AttrDomain::Detail:
+      return detail;
   }
   return detail;
 }
@@ -42,11 +46,20 @@ std::vector<Vec3f> positions_of(const Geometry& geometry, const std::filesystem:
     }
   };
   switch (p->type()) {
-    case AttrType::Float32: fill(p->values<float>()); break;
-    case AttrType::Float64: fill(p->values<double>()); break;
-    case AttrType::Int32: fill(p->values<std::int32_t>()); break;
-    case AttrType::Int64: fill(p->values<std::int64_t>()); break;
-    case AttrType::String: break;
+    case AttrType::Float32:
+      fill(p->values<float>());
+      break;
+    case AttrType::Float64:
+      fill(p->values<double>());
+      break;
+    case AttrType::Int32:
+      fill(p->values<std::int32_t>());
+      break;
+    case AttrType::Int64:
+      fill(p->values<std::int64_t>());
+      break;
+    case AttrType::String:
+      break;
   }
   return positions;
 }
@@ -54,10 +67,16 @@ std::vector<Vec3f> positions_of(const Geometry& geometry, const std::filesystem:
 CurveSet to_curves(const Geometry& geometry, const std::filesystem::path& path,
                    Warnings* r_warnings) {
   validate_geometry(geometry, path);
+  if (!geometry.index_pairs.empty()) {
+    const IndexPairAttribute& a = geometry.index_pairs.front();
+    throw IoError(path, std::string(domain_name(a.domain)) + " attribute '" + a.name +
+                            "' is a Houdini indexpair, which curves cannot carry through the "
+                            "deformer (--drop-unknown-attributes drops it)");
+  }
   for (int prim = 0; prim < geometry.prims_num(); ++prim) {
     if (geometry.prim_closed[prim]) {
-      throw IoError(path, "primitive " + std::to_string(prim) +
-                              " is a closed polygon; expected open curves");
+      throw IoError(
+          path, "primitive " + std::to_string(prim) + " is a closed polygon; expected open curves");
     }
   }
   const std::vector<Vec3f> point_positions = positions_of(geometry, path);
@@ -190,6 +209,40 @@ void validate_geometry(const Geometry& g, const std::filesystem::path& path) {
   if (g.vertices.size() != g.vertices_num() || g.prims.size() != g.prims_num() ||
       g.detail.size() != 1) {
     fail("attribute sizes do not match the element counts");
+  }
+  for (const IndexPairAttribute& a : g.index_pairs) {
+    const std::int64_t n = g.attributes(a.domain).size();
+    if (a.entries < 1 || a.value_size < 1 || a.index.size() != n || a.value.size() != n ||
+        a.index.tuple_size() != a.entries || a.value.tuple_size() != a.entries * a.value_size) {
+      fail("indexpair attribute '" + a.name + "' does not match its element count or entries");
+    }
+    for (const IndexPairProperty& p : a.properties) {
+      if (p.values.size() != a.objects) {
+        fail("indexpair attribute '" + a.name + "' property '" + p.values.name() +
+             "' does not hold one value per object");
+      }
+    }
+  }
+}
+
+void drop_index_pairs(Geometry& geometry, const std::filesystem::path& path, Warnings* r_warnings) {
+  for (const IndexPairAttribute& a : geometry.index_pairs) {
+    if (r_warnings != nullptr) {
+      r_warnings->push_back(path.string() + ": " + std::string(domain_name(a.domain)) +
+                            " attribute '" + a.name +
+                            "' (Houdini indexpair) dropped (--drop-unknown-attributes)");
+    }
+  }
+  geometry.index_pairs.clear();
+}
+
+void warn_index_pairs_not_written(const Geometry& geometry, const std::filesystem::path& path,
+                                  Warnings* r_warnings) {
+  if (r_warnings == nullptr) return;
+  for (const IndexPairAttribute& a : geometry.index_pairs) {
+    r_warnings->push_back(path.string() + ": " + std::string(domain_name(a.domain)) +
+                          " attribute '" + a.name +
+                          "' (Houdini indexpair) not written: only Houdini files hold it");
   }
 }
 

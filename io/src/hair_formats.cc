@@ -16,7 +16,8 @@ Geometry open_curves(std::int64_t strands, std::int64_t points_per_strand) {
   g.vertex_points.resize(points);
   for (std::int64_t i = 0; i < points; ++i) g.vertex_points[i] = static_cast<int>(i);
   g.prim_offsets.resize(strands + 1);
-  for (std::int64_t s = 0; s <= strands; ++s) g.prim_offsets[s] = static_cast<int>(s * points_per_strand);
+  for (std::int64_t s = 0; s <= strands; ++s)
+    g.prim_offsets[s] = static_cast<int>(s * points_per_strand);
   g.prim_closed.assign(strands, 0);
   g.points = AttributeSet(points);
   g.vertices = AttributeSet(points);
@@ -109,7 +110,8 @@ Geometry read_tressfx(const std::filesystem::path& path, Warnings* r_warnings) {
 Geometry read_cyhair_bytes(std::span<const std::uint8_t> bytes, const std::filesystem::path& path) {
   const BinaryCursor in(bytes, path);
   in.require(0, 128, "the 128-byte header");
-  if (std::memcmp(bytes.data(), "HAIR", 4) != 0) throw IoError(path, "not a cyHair file (no HAIR signature)");
+  if (std::memcmp(bytes.data(), "HAIR", 4) != 0)
+    throw IoError(path, "not a cyHair file (no HAIR signature)");
   const std::uint32_t strands = in.at<std::uint32_t>(4, "strand count");
   const std::uint32_t points = in.at<std::uint32_t>(8, "point count");
   const std::uint32_t flags = in.at<std::uint32_t>(12, "flags");
@@ -198,7 +200,8 @@ PointCache read_pc2_bytes(std::span<const std::uint8_t> bytes, const std::filesy
     throw IoError(path, "implausible header: " + std::to_string(cache.points_num) + " points, " +
                             std::to_string(cache.samples_num) + " samples");
   }
-  const std::uint64_t values = std::uint64_t(cache.points_num) * std::uint64_t(cache.samples_num) * 3;
+  const std::uint64_t values =
+      std::uint64_t(cache.points_num) * std::uint64_t(cache.samples_num) * 3;
   in.require(32, values * 4, "the samples");
   if (32 + values * 4 != bytes.size()) {
     throw IoError(path, "file has " + std::to_string(bytes.size()) + " bytes, the header implies " +

@@ -4,8 +4,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -53,14 +53,22 @@ const Value* Value::find(std::string_view key) const {
 
 std::string_view Value::kind_name() const {
   switch (storage_.index()) {
-    case 0: return "null";
-    case 1: return "a boolean";
-    case 2: return "an integer";
-    case 3: return "a real number";
-    case 4: return "a string";
-    case 5: return "an array";
-    case 6: return "a map";
-    default: return "a numeric array";
+    case 0:
+      return "null";
+    case 1:
+      return "a boolean";
+    case 2:
+      return "an integer";
+    case 3:
+      return "a real number";
+    case 4:
+      return "a string";
+    case 5:
+      return "an array";
+    case 6:
+      return "a map";
+    default:
+      return "a numeric array";
   }
 }
 
@@ -273,14 +281,17 @@ class BinaryParser {
     const std::uint8_t b = read<std::uint8_t>();
     if (b < 0xf1) return b;
     switch (b) {
-      case 0xf2: return read<std::uint16_t>();
-      case 0xf4: return read<std::uint32_t>();
+      case 0xf2:
+        return read<std::uint16_t>();
+      case 0xf4:
+        return read<std::uint32_t>();
       case 0xf8: {
         const auto v = read<std::int64_t>();
         if (v < 0) fail("negative length");
         return static_cast<std::uint64_t>(v);
       }
-      default: fail("bad length prefix 0x" + hex(b));
+      default:
+        fail("bad length prefix 0x" + hex(b));
     }
   }
 
@@ -345,21 +356,36 @@ class BinaryParser {
   Value parse_value(std::uint8_t t, std::size_t depth) {
     if (depth > kMaxDepth) fail("nesting deeper than 256 levels");
     switch (t) {
-      case kNull: return Value();
-      case kFalse: return Value(false);
-      case kTrue: return Value(true);
-      case kBool: return Value(read<std::uint8_t>() != 0);
-      case kInt8: return Value(std::int64_t{read<std::int8_t>()});
-      case kInt16: return Value(std::int64_t{read<std::int16_t>()});
-      case kInt32: return Value(std::int64_t{read<std::int32_t>()});
-      case kInt64: return Value(read<std::int64_t>());
-      case kUint8: return Value(std::int64_t{read<std::uint8_t>()});
-      case kUint16: return Value(std::int64_t{read<std::uint16_t>()});
-      case kReal16: return Value(double{half_to_float(read<std::uint16_t>())});
-      case kReal32: return Value(double{read<float>()});
-      case kReal64: return Value(read<double>());
-      case kString: return Value(read_string_body());
-      case kTokenRef: return Value(std::string(token(read_length())));
+      case kNull:
+        return Value();
+      case kFalse:
+        return Value(false);
+      case kTrue:
+        return Value(true);
+      case kBool:
+        return Value(read<std::uint8_t>() != 0);
+      case kInt8:
+        return Value(std::int64_t{read<std::int8_t>()});
+      case kInt16:
+        return Value(std::int64_t{read<std::int16_t>()});
+      case kInt32:
+        return Value(std::int64_t{read<std::int32_t>()});
+      case kInt64:
+        return Value(read<std::int64_t>());
+      case kUint8:
+        return Value(std::int64_t{read<std::uint8_t>()});
+      case kUint16:
+        return Value(std::int64_t{read<std::uint16_t>()});
+      case kReal16:
+        return Value(double{half_to_float(read<std::uint16_t>())});
+      case kReal32:
+        return Value(double{read<float>()});
+      case kReal64:
+        return Value(read<double>());
+      case kString:
+        return Value(read_string_body());
+      case kTokenRef:
+        return Value(std::string(token(read_length())));
       case kArrayBegin: {
         Array items;
         for (;;) {
@@ -379,8 +405,10 @@ class BinaryParser {
         }
         return Value(std::move(entries));
       }
-      case kUniformArray: return parse_uniform();
-      default: fail("unknown binary JSON token 0x" + hex(t));
+      case kUniformArray:
+        return parse_uniform();
+      default:
+        fail("unknown binary JSON token 0x" + hex(t));
     }
   }
 
@@ -405,14 +433,22 @@ class BinaryParser {
     // Bools take a bit each; everything else at least a byte.
     if ((type == kBool ? n / 8 : n) > bytes_.size()) fail("uniform array longer than the file");
     switch (type) {
-      case kInt8: return packed<std::int8_t, std::int32_t>(n);
-      case kInt16: return packed<std::int16_t, std::int32_t>(n);
-      case kInt32: return packed<std::int32_t, std::int32_t>(n);
-      case kInt64: return packed<std::int64_t, std::int64_t>(n);
-      case kUint8: return packed<std::uint8_t, std::int32_t>(n);
-      case kUint16: return packed<std::uint16_t, std::int32_t>(n);
-      case kReal32: return packed<float, float>(n);
-      case kReal64: return packed<double, double>(n);
+      case kInt8:
+        return packed<std::int8_t, std::int32_t>(n);
+      case kInt16:
+        return packed<std::int16_t, std::int32_t>(n);
+      case kInt32:
+        return packed<std::int32_t, std::int32_t>(n);
+      case kInt64:
+        return packed<std::int64_t, std::int64_t>(n);
+      case kUint8:
+        return packed<std::uint8_t, std::int32_t>(n);
+      case kUint16:
+        return packed<std::uint16_t, std::int32_t>(n);
+      case kReal32:
+        return packed<float, float>(n);
+      case kReal64:
+        return packed<double, double>(n);
       case kReal16: {
         need(n * 2);
         std::vector<float> out(n);
@@ -452,7 +488,8 @@ class BinaryParser {
         for (std::uint64_t i = 0; i < n; ++i) items.emplace_back(std::string(token(read_length())));
         return Value(std::move(items));
       }
-      default: fail("unsupported uniform array element type 0x" + hex(type));
+      default:
+        fail("unsupported uniform array element type 0x" + hex(type));
     }
   }
 
@@ -463,11 +500,11 @@ class BinaryParser {
 
 }  // namespace
 
-bool is_binary(std::span<const std::uint8_t> bytes) {
-  return !bytes.empty() && bytes[0] == kMagic;
-}
+bool is_binary(std::span<const std::uint8_t> bytes) { return !bytes.empty() && bytes[0] == kMagic; }
 
-Value parse_binary(std::span<const std::uint8_t> bytes) { return BinaryParser(bytes).parse_document(); }
+Value parse_binary(std::span<const std::uint8_t> bytes) {
+  return BinaryParser(bytes).parse_document();
+}
 
 // ---------------------------------------------------------------------------------------------
 // Emitters
@@ -478,11 +515,21 @@ void append_escaped(std::string& out, std::string_view s) {
   out.push_back('"');
   for (const char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buf[8];

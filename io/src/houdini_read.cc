@@ -2,6 +2,7 @@
 // hjson::Value tree (packed numeric arrays), then interpreted here. Every failure names the
 // file and the element: attribute, primitive or vertex.
 #include <algorithm>
+#include <atomic>
 #include <numeric>
 #include <optional>
 
@@ -78,6 +79,11 @@ class Reader {
                    const std::string& where);
   void read_arraydata(const Value& data, const std::string& name, const std::string& qualifier,
                       bool strings, AttributeSet& r_set, const std::string& where);
+  void read_indexpair(const Value& def, const Value& data, const std::string& name,
+                      AttrDomain domain, std::int64_t n, const std::string& where);
+  /// A numeric attribute of `n` elements of `k` components of `storage` from a values block.
+  Attribute numeric_block(const Value& block, const std::string& name, const std::string& storage,
+                          std::int64_t n, int k, const std::string& where) const;
 
   void read_primitives(const Value& list, std::int64_t vertex_count);
   void read_groups(const Value& list, AttrDomain domain, std::int64_t count);
@@ -189,7 +195,8 @@ std::vector<T> Reader::decode_values(const Value& block, std::int64_t n, int k,
     std::vector<int> packing{k};
     if (const Value* pk = block.find("packing")) {
       packing = numbers_of<int>(*pk, where + " packing");
-      if (packing.empty() || std::any_of(packing.begin(), packing.end(), [](int p) { return p <= 0; }) ||
+      if (packing.empty() ||
+          std::any_of(packing.begin(), packing.end(), [](int p) { return p <= 0; }) ||
           std::accumulate(packing.begin(), packing.end(), 0) != k) {
         fail(where + ": 'packing' does not add up to the tuple size " + std::to_string(k));
       }
@@ -225,7 +232,8 @@ std::vector<T> Reader::decode_values(const Value& block, std::int64_t n, int k,
     }
     out.resize(static_cast<std::size_t>(n) * k);
     std::size_t cursor = 0;
-    std::vector<T> scratch(static_cast<std::size_t>(std::min(page_size, std::max<std::int64_t>(n, 1))) * k);
+    std::vector<T> scratch(
+        static_cast<std::size_t>(std::min(page_size, std::max<std::int64_t>(n, 1))) * k);
     for (std::int64_t page = 0; page < pages; ++page) {
       const std::int64_t e0 = page * page_size;
       const std::int64_t m = std::min(page_size, n - e0);
@@ -277,19 +285,25 @@ void Reader::read_numeric(const Value& data, const std::string& name, const std:
   Attribute attr(name, type, static_cast<int>(k), false, r_set.size());
   attr.set_qualifier(qualifier);
   if (const Value* defaults = data.find("defaults")) {
-    if (const Value* dv = defaults->find("values")) attr.set_defaults(numbers_of<double>(*dv, where));
+    if (const Value* dv = defaults->find("values"))
+      attr.set_defaults(numbers_of<double>(*dv, where));
   }
   const std::int64_t n = r_set.size();
   switch (type) {
-    case AttrType::Float32: attr.set_values(decode_values<float>(values, n, int(k), where)); break;
-    case AttrType::Float64: attr.set_values(decode_values<double>(values, n, int(k), where)); break;
+    case AttrType::Float32:
+      attr.set_values(decode_values<float>(values, n, int(k), where));
+      break;
+    case AttrType::Float64:
+      attr.set_values(decode_values<double>(values, n, int(k), where));
+      break;
     case AttrType::Int32:
       attr.set_values(decode_values<std::int32_t>(values, n, int(k), where));
       break;
     case AttrType::Int64:
       attr.set_values(decode_values<std::int64_t>(values, n, int(k), where));
       break;
-    case AttrType::String: break;
+    case AttrType::String:
+      break;
   }
   r_set.add(std::move(attr));
 }
@@ -335,8 +349,8 @@ void Reader::read_arraydata(const Value& data, const std::string& name,
   // "strings" and per element an array of indices into it under "indices".
   const Value& values = need(data, strings ? "indices" : "values", where);
   if (!values.is_array() || static_cast<std::int64_t>(values.sequence_size()) != n) {
-    fail(where + ": '" + (strings ? "indices" : "values") +
-         "' must hold one array per element (" + std::to_string(n) + ")");
+    fail(where + ": '" + (strings ? "indices" : "values") + "' must hold one array per element (" +
+         std::to_string(n) + ")");
   }
   std::vector<std::int64_t> offsets{0};
   offsets.reserve(n + 1);
@@ -389,11 +403,20 @@ void Reader::read_arraydata(const Value& data, const std::string& name,
   const AttrType type = storage_type(storage, ok);
   if (!ok) fail(where + ": unsupported storage '" + storage + "'");
   switch (type) {
-    case AttrType::Float32: add(gather(float{})); break;
-    case AttrType::Float64: add(gather(double{})); break;
-    case AttrType::Int32: add(gather(std::int32_t{})); break;
-    case AttrType::Int64: add(gather(std::int64_t{})); break;
-    case AttrType::String: break;
+    case AttrType::Float32:
+      add(gather(float{}));
+      break;
+    case AttrType::Float64:
+      add(gather(double{}));
+      break;
+    case AttrType::Int32:
+      add(gather(std::int32_t{}));
+      break;
+    case AttrType::Int64:
+      add(gather(std::int64_t{}));
+      break;
+    case AttrType::String:
+      break;
   }
 }
 
@@ -408,7 +431,8 @@ void Reader::read_attribute(const Value& entry, AttrDomain domain, AttributeSet&
   std::string qualifier;
   if (const Value* options = def.find("options")) {
     if (const Value* t = options->find("type")) {
-      if (const Value* v = t->find("value"); v != nullptr && v->is_string()) qualifier = v->as_string();
+      if (const Value* v = t->find("value"); v != nullptr && v->is_string())
+        qualifier = v->as_string();
     }
   }
   if (r_set.contains(name)) fail(where + ": defined twice");
@@ -420,9 +444,193 @@ void Reader::read_attribute(const Value& entry, AttrDomain domain, AttributeSet&
     read_arraydata(data, name, qualifier, false, r_set, where);
   } else if (type == "stringarray") {
     read_arraydata(data, name, qualifier, true, r_set, where);
+  } else if (type == "indexpair") {
+    read_indexpair(def, data, name, domain, r_set.size(), where);
+  } else if (drop_unknown_attributes()) {
+    warn(where + " has type '" + type + "', which hairdeform does not read; dropped");
   } else {
-    warn(where + " has type '" + type + "', which hairdeform does not read; skipped");
+    fail(where + " has type '" + type +
+         "', which hairdeform does not read (--drop-unknown-attributes drops it)");
   }
+}
+
+Attribute Reader::numeric_block(const Value& block, const std::string& name,
+                                const std::string& storage, std::int64_t n, int k,
+                                const std::string& where) const {
+  bool ok = false;
+  const AttrType type = storage_type(storage, ok);
+  if (!ok) fail(where + ": unsupported storage '" + storage + "'");
+  Attribute attr(name, type, k, false, n);
+  switch (type) {
+    case AttrType::Float32:
+      attr.set_values(decode_values<float>(block, n, k, where));
+      break;
+    case AttrType::Float64:
+      attr.set_values(decode_values<double>(block, n, k, where));
+      break;
+    case AttrType::Int32:
+      attr.set_values(decode_values<std::int32_t>(block, n, k, where));
+      break;
+    case AttrType::Int64:
+      attr.set_values(decode_values<std::int64_t>(block, n, k, where));
+      break;
+    case AttrType::String:
+      break;
+  }
+  return attr;
+}
+
+// An indexpair attribute: a definition with "idefault"/"vdefault", "istorage"/"vstorage",
+// "vsize" and "entries"; the indices as one paged block of `entries` components ("index");
+// the values as one block per entry ("value"); and the objects the indices name
+// ("objectsets": one set of "entries" objects, each property a list of per-component arrays).
+void Reader::read_indexpair(const Value& def, const Value& data, const std::string& name,
+                            AttrDomain domain, std::int64_t n, const std::string& where) {
+  IndexPairAttribute a;
+  a.domain = domain;
+  a.name = name;
+  if (const Value* scope = def.find("scope"); scope != nullptr && scope->is_string()) {
+    a.scope = scope->as_string();
+  }
+  const std::int64_t entries = need_count(data, "entries", where);
+  const std::int64_t vsize = need_count(data, "vsize", where);
+  if (entries < 1 || entries > 4096) fail(where + ": bad entry count " + std::to_string(entries));
+  if (vsize < 1 || vsize > 4096) fail(where + ": bad value size " + std::to_string(vsize));
+  a.entries = static_cast<int>(entries);
+  a.value_size = static_cast<int>(vsize);
+  const auto single_default = [&](const char* key) {
+    const Value& block = need(data, key, where);
+    const std::vector<double> v =
+        numbers_of<double>(need(block, "values", where), where + " " + key);
+    if (v.size() != 1) fail(where + ": '" + key + "' must hold one value");
+    return v[0];
+  };
+  a.index_default = static_cast<std::int64_t>(single_default("idefault"));
+  a.value_default = single_default("vdefault");
+  const std::string istorage = need_string(data, "istorage", where);
+  const std::string vstorage = need_string(data, "vstorage", where);
+  if (istorage != "int32" && istorage != "int64")
+    fail(where + ": index storage '" + istorage + "'");
+  if (vstorage != "fpreal32" && vstorage != "fpreal64")
+    fail(where + ": value storage '" + vstorage + "'");
+  a.index =
+      numeric_block(need(data, "index", where), name, istorage, n, a.entries, where + " index");
+
+  const Value& value = need(data, "value", where);
+  if (!value.is_array() || static_cast<std::int64_t>(value.sequence_size()) != entries) {
+    fail(where + ": 'value' must hold one block per entry (" + std::to_string(entries) + ")");
+  }
+  a.value = Attribute(name, vstorage == "fpreal64" ? AttrType::Float64 : AttrType::Float32,
+                      a.entries * a.value_size, false, n);
+  const auto interleave = [&](auto tag) {
+    using T = decltype(tag);
+    std::vector<T> all(static_cast<std::size_t>(n) * a.entries * a.value_size);
+    for (int e = 0; e < a.entries; ++e) {
+      const Value& block = value.as_array()[e];
+      const std::string at = where + " value " + std::to_string(e);
+      const std::vector<T> one = decode_values<T>(block, n, a.value_size, at);
+      for (std::int64_t i = 0; i < n; ++i) {
+        for (int c = 0; c < a.value_size; ++c) {
+          all[(i * a.entries + e) * a.value_size + c] = one[i * a.value_size + c];
+        }
+      }
+    }
+    a.value.set_values(std::move(all));
+  };
+  if (vstorage == "fpreal64") {
+    interleave(double{});
+  } else {
+    interleave(float{});
+  }
+
+  const Value& sets = need(data, "objectsets", where);
+  if (!sets.is_array() || sets.sequence_size() != 1) {
+    fail(where + ": expected one object set, found " + std::to_string(sets.sequence_size()));
+  }
+  const Value& set = sets.as_array()[0];
+  a.objects = need_count(set, "entries", where + " object set");
+  if (static_cast<std::size_t>(a.objects) > max_elements_)
+    fail(where + ": implausible object count");
+  const Value& properties = need(set, "properties", where + " object set");
+  if (!properties.is_array()) fail(where + ": object set properties must be a list");
+  for (const Value& prop : properties.as_array()) {
+    const std::string pname = need_string(prop, "name", where + " property");
+    const std::string pwhere = where + " property '" + pname + "'";
+    const std::string storage = need_string(prop, "storage", pwhere);
+    const std::int64_t k = need_count(prop, "size", pwhere);
+    if (k < 1 || k > 4096) fail(pwhere + ": bad tuple size " + std::to_string(k));
+    const Value& columns = need(prop, "value", pwhere);
+    if (!columns.is_array() || static_cast<std::int64_t>(columns.sequence_size()) != k) {
+      fail(pwhere + ": 'value' must hold one array per component (" + std::to_string(k) + ")");
+    }
+    for (const Value& column : columns.as_array()) {
+      if (!column.is_sequence() || static_cast<std::int64_t>(column.sequence_size()) != a.objects) {
+        fail(pwhere + ": a component must hold one value per object (" + std::to_string(a.objects) +
+             ")");
+      }
+    }
+    const Value* defaults = prop.find("defaults");
+    IndexPairProperty p;
+    if (storage == "string") {
+      std::vector<std::string> values(static_cast<std::size_t>(a.objects * k));
+      for (std::int64_t c = 0; c < k; ++c) {
+        const Value& column = columns.as_array()[c];
+        if (!column.is_array()) fail(pwhere + ": expected strings");
+        for (std::int64_t o = 0; o < a.objects; ++o) {
+          const Value& x = column.as_array()[o];
+          if (!x.is_string()) fail(pwhere + ": expected strings");
+          values[o * k + c] = x.as_string();
+        }
+      }
+      if (defaults != nullptr && defaults->is_array()) {
+        for (const Value& d : defaults->as_array()) {
+          if (!d.is_string()) fail(pwhere + ": string defaults must be strings");
+          p.string_defaults.push_back(d.as_string());
+        }
+      }
+      p.values = Attribute(pname, AttrType::String, static_cast<int>(k), false, a.objects);
+      p.values.set_values(std::move(values));
+    } else {
+      bool ok = false;
+      const AttrType type = storage_type(storage, ok);
+      if (!ok) fail(pwhere + ": unsupported storage '" + storage + "'");
+      p.values = Attribute(pname, type, static_cast<int>(k), false, a.objects);
+      const auto gather = [&](auto tag) {
+        using T = decltype(tag);
+        std::vector<T> values(static_cast<std::size_t>(a.objects * k));
+        std::vector<T> column_values(static_cast<std::size_t>(a.objects));
+        for (std::int64_t c = 0; c < k; ++c) {
+          copy_numbers(columns.as_array()[c], 0, column_values.size(), column_values.data(),
+                       pwhere);
+          for (std::int64_t o = 0; o < a.objects; ++o) values[o * k + c] = column_values[o];
+        }
+        p.values.set_values(std::move(values));
+      };
+      switch (type) {
+        case AttrType::Float32:
+          gather(float{});
+          break;
+        case AttrType::Float64:
+          gather(double{});
+          break;
+        case AttrType::Int32:
+          gather(std::int32_t{});
+          break;
+        case AttrType::Int64:
+          gather(std::int64_t{});
+          break;
+        case AttrType::String:
+          break;
+      }
+      if (defaults != nullptr)
+        p.values.set_defaults(numbers_of<double>(*defaults, pwhere + " defaults"));
+    }
+    a.properties.push_back(std::move(p));
+  }
+  for (const IndexPairAttribute& other : geometry_.index_pairs) {
+    if (other.domain == domain && other.name == name) fail(where + ": defined twice");
+  }
+  geometry_.index_pairs.push_back(std::move(a));
 }
 
 void Reader::read_attributes(const Value& list, AttrDomain domain, AttributeSet& r_set) {
@@ -448,7 +656,8 @@ void Reader::read_primitives(const Value& list, std::int64_t vertex_count) {
       p.count = c;
       p.closed = closed;
       at += c;
-      if (at > vertex_count) fail(where + ": uses vertices past the vertex count " + std::to_string(vertex_count));
+      if (at > vertex_count)
+        fail(where + ": uses vertices past the vertex count " + std::to_string(vertex_count));
       prims_.push_back(std::move(p));
     }
   };
@@ -457,7 +666,8 @@ void Reader::read_primitives(const Value& list, std::int64_t vertex_count) {
     p.is_explicit = true;
     p.explicit_vertices = numbers_of<std::int64_t>(vertices, where + " vertex");
     for (const std::int64_t v : p.explicit_vertices) {
-      if (v < 0 || v >= vertex_count) fail(where + ": vertex " + std::to_string(v) + " out of range");
+      if (v < 0 || v >= vertex_count)
+        fail(where + ": vertex " + std::to_string(v) + " out of range");
     }
     p.count = static_cast<std::int64_t>(p.explicit_vertices.size());
     p.closed = closed;
@@ -474,13 +684,15 @@ void Reader::read_primitives(const Value& list, std::int64_t vertex_count) {
       const bool closed = type == "Polygon_run" || type == "p_r";
       const Value* start = find_either(body, "startvertex", "s_v");
       const Value* count = find_either(body, "nprimitives", "n_p");
-      if (start == nullptr || !start->is_int() || start->as_int() < 0) fail(where + ": bad 'startvertex'");
+      if (start == nullptr || !start->is_int() || start->as_int() < 0)
+        fail(where + ": bad 'startvertex'");
       std::vector<std::int64_t> counts;
       if (const Value* rle = find_either(body, "nvertices_rle", "r_v")) {
         const auto pairs = numbers_of<std::int64_t>(*rle, where + " nvertices_rle");
         if (pairs.size() % 2 != 0) fail(where + ": 'nvertices_rle' must hold count/repeat pairs");
         for (std::size_t i = 0; i < pairs.size(); i += 2) {
-          if (pairs[i + 1] < 0 || pairs[i + 1] > vertex_count + 1) fail(where + ": bad repeat count");
+          if (pairs[i + 1] < 0 || pairs[i + 1] > vertex_count + 1)
+            fail(where + ": bad repeat count");
           counts.insert(counts.end(), pairs[i + 1], pairs[i]);
         }
       } else if (const Value* nv = find_either(body, "nvertices", "n_v")) {
@@ -488,14 +700,16 @@ void Reader::read_primitives(const Value& list, std::int64_t vertex_count) {
       } else {
         fail(where + ": run has neither 'nvertices_rle' nor 'nvertices'");
       }
-      if (count != nullptr && (!count->is_int() || count->as_int() != static_cast<std::int64_t>(counts.size()))) {
+      if (count != nullptr &&
+          (!count->is_int() || count->as_int() != static_cast<std::int64_t>(counts.size()))) {
         fail(where + ": 'nprimitives' disagrees with the vertex counts");
       }
       add_run(start->as_int(), counts, closed, where);
     } else if (type == "run") {
       const std::string runtype = need_string(head, "runtype", where);
       if (runtype != "Poly") {
-        fail(where + ": run of '" + runtype + "' primitives is not supported (only polygons and polylines)");
+        fail(where + ": run of '" + runtype +
+             "' primitives is not supported (only polygons and polylines)");
       }
       std::vector<std::string> fields;
       if (const Value* vf = head.find("varyingfields"); vf != nullptr && vf->is_array()) {
@@ -503,17 +717,20 @@ void Reader::read_primitives(const Value& list, std::int64_t vertex_count) {
       }
       bool uniform_closed = false;
       if (const Value* uf = head.find("uniformfields")) {
-        if (const Value* c = uf->find("closed"); c != nullptr && c->is_bool()) uniform_closed = c->as_bool();
+        if (const Value* c = uf->find("closed"); c != nullptr && c->is_bool())
+          uniform_closed = c->as_bool();
       }
       if (!body.is_array()) fail(where + ": run data must be a list");
       for (const Value& prim : body.as_array()) {
         const std::string pwhere = "primitive " + std::to_string(prims_.size());
-        if (!prim.is_array() || prim.as_array().size() != fields.size()) fail(pwhere + ": malformed run entry");
+        if (!prim.is_array() || prim.as_array().size() != fields.size())
+          fail(pwhere + ": malformed run entry");
         bool closed = uniform_closed;
         const Value* vertices = nullptr;
         for (std::size_t f = 0; f < fields.size(); ++f) {
           if (fields[f] == "vertex") vertices = &prim.as_array()[f];
-          if (fields[f] == "closed" && prim.as_array()[f].is_bool()) closed = prim.as_array()[f].as_bool();
+          if (fields[f] == "closed" && prim.as_array()[f].is_bool())
+            closed = prim.as_array()[f].as_bool();
         }
         if (vertices == nullptr) fail(pwhere + ": run entry without vertices");
         add_explicit(*vertices, closed, pwhere);
@@ -555,7 +772,8 @@ void Reader::read_groups(const Value& list, AttrDomain domain, std::int64_t coun
                 break;
               }
               const std::int64_t n = items[i].as_int();
-              const bool on = items[i + 1].is_bool() ? items[i + 1].as_bool() : items[i + 1].as_int() != 0;
+              const bool on =
+                  items[i + 1].is_bool() ? items[i + 1].as_bool() : items[i + 1].as_int() != 0;
               if (n < 0 || at + n > count) {
                 parsed = false;
                 break;
@@ -602,13 +820,14 @@ void Reader::read_groups(const Value& list, AttrDomain domain, std::int64_t coun
 }
 
 Geometry Reader::read(const Value& root) {
-  if (!root.is_array()) fail("not a Houdini geometry file (top level is " + std::string(root.kind_name()) + ")");
+  if (!root.is_array())
+    fail("not a Houdini geometry file (top level is " + std::string(root.kind_name()) + ")");
   const std::int64_t point_count = need_count(root, "pointcount", "file");
   const std::int64_t vertex_count = need_count(root, "vertexcount", "file");
   const std::int64_t prim_count = need_count(root, "primitivecount", "file");
-  for (const auto& [key, count] : {std::pair{"pointcount", point_count},
-                                   std::pair{"vertexcount", vertex_count},
-                                   std::pair{"primitivecount", prim_count}}) {
+  for (const auto& [key, count] :
+       {std::pair{"pointcount", point_count}, std::pair{"vertexcount", vertex_count},
+        std::pair{"primitivecount", prim_count}}) {
     if (static_cast<std::size_t>(count) > max_elements_) {
       fail(std::string("'") + key + "' " + std::to_string(count) +
            " is implausible for a file of this size (corrupt header?)");
@@ -642,10 +861,14 @@ Geometry Reader::read(const Value& root) {
   AttributeSet vertex_attrs(vertex_count);
   geometry_.prims = AttributeSet(prim_count);
   if (const Value* attributes = root.find("attributes")) {
-    if (const Value* a = attributes->find("pointattributes")) read_attributes(*a, AttrDomain::Point, geometry_.points);
-    if (const Value* a = attributes->find("vertexattributes")) read_attributes(*a, AttrDomain::Vertex, vertex_attrs);
-    if (const Value* a = attributes->find("primitiveattributes")) read_attributes(*a, AttrDomain::Primitive, geometry_.prims);
-    if (const Value* a = attributes->find("globalattributes")) read_attributes(*a, AttrDomain::Detail, geometry_.detail);
+    if (const Value* a = attributes->find("pointattributes"))
+      read_attributes(*a, AttrDomain::Point, geometry_.points);
+    if (const Value* a = attributes->find("vertexattributes"))
+      read_attributes(*a, AttrDomain::Vertex, vertex_attrs);
+    if (const Value* a = attributes->find("primitiveattributes"))
+      read_attributes(*a, AttrDomain::Primitive, geometry_.prims);
+    if (const Value* a = attributes->find("globalattributes"))
+      read_attributes(*a, AttrDomain::Detail, geometry_.detail);
   }
 
   if (const Value* primitives = root.find("primitives")) read_primitives(*primitives, vertex_count);
@@ -682,12 +905,21 @@ Geometry Reader::read(const Value& root) {
     geometry_.prim_closed.push_back(p.closed ? 1 : 0);
   }
   geometry_.vertex_points.resize(order.size());
-  for (std::size_t i = 0; i < order.size(); ++i) geometry_.vertex_points[i] = static_cast<int>(vertex_points[order[i]]);
+  for (std::size_t i = 0; i < order.size(); ++i)
+    geometry_.vertex_points[i] = static_cast<int>(vertex_points[order[i]]);
   const bool vertex_identity = in_order && static_cast<std::int64_t>(order.size()) == vertex_count;
   geometry_.vertices = vertex_identity ? std::move(vertex_attrs) : vertex_attrs.gather(order);
+  if (!vertex_identity) {
+    for (IndexPairAttribute& a : geometry_.index_pairs) {
+      if (a.domain != AttrDomain::Vertex) continue;
+      a.index = a.index.gather(order);
+      a.value = a.value.gather(order);
+    }
+  }
 
   if (const Value* g = root.find("pointgroups")) read_groups(*g, AttrDomain::Point, point_count);
-  if (const Value* g = root.find("primitivegroups")) read_groups(*g, AttrDomain::Primitive, prim_count);
+  if (const Value* g = root.find("primitivegroups"))
+    read_groups(*g, AttrDomain::Primitive, prim_count);
   if (const Value* g = root.find("vertexgroups")) {
     if (vertex_identity) {
       read_groups(*g, AttrDomain::Vertex, vertex_count);
@@ -726,6 +958,13 @@ Geometry read_houdini_bytes(std::span<const std::uint8_t> bytes, const std::file
   }
   return Reader(path, r_warnings, json.size()).read(root);
 }
+
+namespace {
+std::atomic<bool> drop_unknown{false};
+}  // namespace
+
+void set_drop_unknown_attributes(bool drop) { drop_unknown = drop; }
+bool drop_unknown_attributes() { return drop_unknown; }
 
 Geometry read_houdini(const std::filesystem::path& path, Warnings* r_warnings) {
   const std::vector<std::uint8_t> bytes = read_file_bytes(path);

@@ -20,11 +20,16 @@ constexpr const char* kFileVersion = "18.5.506";
 
 std::string_view storage_name(AttrType type) {
   switch (type) {
-    case AttrType::Float32: return "fpreal32";
-    case AttrType::Float64: return "fpreal64";
-    case AttrType::Int32: return "int32";
-    case AttrType::Int64: return "int64";
-    case AttrType::String: return "int32";
+    case AttrType::Float32:
+      return "fpreal32";
+    case AttrType::Float64:
+      return "fpreal64";
+    case AttrType::Int32:
+      return "int32";
+    case AttrType::Int64:
+      return "int64";
+    case AttrType::String:
+      return "int32";
   }
   return "fpreal32";
 }
@@ -34,7 +39,8 @@ struct StringTable {
   explicit StringTable(std::span<const std::string> values) : indices(values.size()) {
     std::unordered_map<std::string, std::int32_t> lookup;
     for (std::size_t i = 0; i < values.size(); ++i) {
-      const auto [it, inserted] = lookup.emplace(values[i], static_cast<std::int32_t>(strings.size()));
+      const auto [it, inserted] =
+          lookup.emplace(values[i], static_cast<std::int32_t>(strings.size()));
       if (inserted) strings.push_back(values[i]);
       indices[i] = it->second;
     }
@@ -54,16 +60,21 @@ class Writer {
 
   template <class T>
   void scalar(T v) {
-    if constexpr (std::is_same_v<T, float>) out_.real32(v);
-    else if constexpr (std::is_same_v<T, double>) out_.real64(v);
-    else out_.integer(v);
+    if constexpr (std::is_same_v<T, float>)
+      out_.real32(v);
+    else if constexpr (std::is_same_v<T, double>)
+      out_.real64(v);
+    else
+      out_.integer(v);
   }
 
   /// A values block for `n` elements of `k` components of type T.
   template <class T>
   void values_block(std::span<const T> values, std::int64_t n, int k, std::string_view storage);
   void attribute(const Attribute& a);
-  void attribute_list(std::string_view key, const AttributeSet& set);
+  void attribute_list(std::string_view key, const AttributeSet& set, const Geometry& g,
+                      AttrDomain domain);
+  void index_pair(const IndexPairAttribute& a);
   void primitives(const Geometry& g);
   void groups(std::string_view key, const Geometry& g, AttrDomain domain);
 
@@ -122,7 +133,8 @@ void Writer::values_block(std::span<const T> values, std::int64_t n, int k,
     out_.end_array();
   }
   pair_key("rawpagedata");
-  out_.uniform(any_constant ? std::span<const T>(raw) : values.first(static_cast<std::size_t>(n * k)));
+  out_.uniform(any_constant ? std::span<const T>(raw)
+                            : values.first(static_cast<std::size_t>(n * k)));
   out_.end_array();
 }
 
@@ -173,7 +185,8 @@ void Writer::attribute(const Attribute& a) {
       pair_key("indices");
       out_.begin_array();
       for (std::int64_t e = 0; e < n; ++e) {
-        out_.uniform(std::span<const std::int32_t>(table.indices).subspan(offsets[e], offsets[e + 1] - offsets[e]));
+        out_.uniform(std::span<const std::int32_t>(table.indices)
+                         .subspan(offsets[e], offsets[e + 1] - offsets[e]));
       }
       out_.end_array();
       out_.end_array();
@@ -188,11 +201,20 @@ void Writer::attribute(const Attribute& a) {
       }
     };
     switch (a.type()) {
-      case AttrType::Float32: each(a.values<float>()); break;
-      case AttrType::Float64: each(a.values<double>()); break;
-      case AttrType::Int32: each(a.values<std::int32_t>()); break;
-      case AttrType::Int64: each(a.values<std::int64_t>()); break;
-      case AttrType::String: break;
+      case AttrType::Float32:
+        each(a.values<float>());
+        break;
+      case AttrType::Float64:
+        each(a.values<double>());
+        break;
+      case AttrType::Int32:
+        each(a.values<std::int32_t>());
+        break;
+      case AttrType::Int64:
+        each(a.values<std::int64_t>());
+        break;
+      case AttrType::String:
+        break;
     }
     out_.end_array();
   } else if (a.type() == AttrType::String) {
@@ -214,7 +236,8 @@ void Writer::attribute(const Attribute& a) {
     out_.string(storage_name(a.type()));
     pair_key("defaults");
     out_.begin_array();
-    const std::vector<double> defaults = a.defaults().empty() ? std::vector<double>{0.0} : a.defaults();
+    const std::vector<double> defaults =
+        a.defaults().empty() ? std::vector<double>{0.0} : a.defaults();
     pair_key("size");
     out_.integer(static_cast<std::int64_t>(defaults.size()));
     pair_key("storage");
@@ -224,22 +247,179 @@ void Writer::attribute(const Attribute& a) {
     out_.end_array();
     pair_key("values");
     switch (a.type()) {
-      case AttrType::Float32: values_block(a.values<float>(), n, k, "fpreal32"); break;
-      case AttrType::Float64: values_block(a.values<double>(), n, k, "fpreal64"); break;
-      case AttrType::Int32: values_block(a.values<std::int32_t>(), n, k, "int32"); break;
-      case AttrType::Int64: values_block(a.values<std::int64_t>(), n, k, "int64"); break;
-      case AttrType::String: break;
+      case AttrType::Float32:
+        values_block(a.values<float>(), n, k, "fpreal32");
+        break;
+      case AttrType::Float64:
+        values_block(a.values<double>(), n, k, "fpreal64");
+        break;
+      case AttrType::Int32:
+        values_block(a.values<std::int32_t>(), n, k, "int32");
+        break;
+      case AttrType::Int64:
+        values_block(a.values<std::int64_t>(), n, k, "int64");
+        break;
+      case AttrType::String:
+        break;
     }
   }
   out_.end_array();
   out_.end_array();
 }
 
-void Writer::attribute_list(std::string_view key, const AttributeSet& set) {
-  if (set.empty()) return;
+void Writer::attribute_list(std::string_view key, const AttributeSet& set, const Geometry& g,
+                            AttrDomain domain) {
+  const bool pairs = std::any_of(g.index_pairs.begin(), g.index_pairs.end(),
+                                 [&](const IndexPairAttribute& a) { return a.domain == domain; });
+  if (set.empty() && !pairs) return;
   pair_key(key);
   out_.begin_array();
   for (const Attribute& a : set.all()) attribute(a);
+  for (const IndexPairAttribute& a : g.index_pairs) {
+    if (a.domain == domain) index_pair(a);
+  }
+  out_.end_array();
+}
+
+// The layout read_indexpair reads (houdini_read.cc): the indices as one block of `entries`
+// components, the values as one block per entry, the object table component by component.
+void Writer::index_pair(const IndexPairAttribute& a) {
+  out_.begin_array();
+  out_.begin_array();
+  pair_key("scope");
+  out_.string(a.scope);
+  pair_key("type");
+  out_.string("indexpair");
+  pair_key("name");
+  out_.string(a.name);
+  pair_key("options");
+  out_.begin_map();
+  out_.key("type");
+  out_.begin_map();
+  out_.key("type");
+  out_.string("string");
+  out_.key("value");
+  out_.string("indexpair");
+  out_.end_map();
+  out_.end_map();
+  out_.end_array();
+
+  const std::int64_t n = a.index.size();
+  const auto single = [&](std::string_view key, std::string_view storage, auto value) {
+    pair_key(key);
+    out_.begin_array();
+    pair_key("size");
+    out_.integer(1);
+    pair_key("storage");
+    out_.string(storage);
+    pair_key("values");
+    out_.uniform(std::span<const decltype(value)>(&value, 1));
+    out_.end_array();
+  };
+  out_.begin_array();
+  single("idefault", "int64", a.index_default);
+  single("vdefault", "fpreal64", a.value_default);
+  pair_key("objectsets");
+  out_.begin_array();
+  out_.begin_array();
+  pair_key("entries");
+  out_.integer(a.objects);
+  pair_key("properties");
+  out_.begin_array();
+  for (const IndexPairProperty& p : a.properties) {
+    const Attribute& v = p.values;
+    const int k = v.tuple_size();
+    out_.begin_array();
+    pair_key("name");
+    out_.string(v.name());
+    pair_key("storage");
+    out_.string(v.type() == AttrType::String ? "string" : storage_name(v.type()));
+    pair_key("size");
+    out_.integer(k);
+    pair_key("defaults");
+    out_.begin_array();
+    if (v.type() == AttrType::String) {
+      for (const std::string& d : p.string_defaults) out_.string(d);
+    } else {
+      for (const double d : v.defaults()) scalar(d);
+    }
+    out_.end_array();
+    pair_key("value");
+    out_.begin_array();
+    const auto columns = [&](auto values) {
+      using T = typename decltype(values)::value_type;
+      std::vector<std::remove_const_t<T>> column(static_cast<std::size_t>(a.objects));
+      for (int c = 0; c < k; ++c) {
+        for (std::int64_t o = 0; o < a.objects; ++o) column[o] = values[o * k + c];
+        if constexpr (std::is_same_v<std::remove_const_t<T>, std::string>) {
+          out_.begin_array();
+          for (const std::string& x : column) out_.string(x);
+          out_.end_array();
+        } else {
+          out_.uniform(std::span<const std::remove_const_t<T>>(column));
+        }
+      }
+    };
+    switch (v.type()) {
+      case AttrType::Float32:
+        columns(v.values<float>());
+        break;
+      case AttrType::Float64:
+        columns(v.values<double>());
+        break;
+      case AttrType::Int32:
+        columns(v.values<std::int32_t>());
+        break;
+      case AttrType::Int64:
+        columns(v.values<std::int64_t>());
+        break;
+      case AttrType::String:
+        columns(v.values<std::string>());
+        break;
+    }
+    out_.end_array();
+    out_.end_array();
+  }
+  out_.end_array();
+  out_.end_array();
+  out_.end_array();
+  const bool wide_index = a.index.type() == AttrType::Int64;
+  const bool wide_value = a.value.type() == AttrType::Float64;
+  pair_key("istorage");
+  out_.string(wide_index ? "int64" : "int32");
+  pair_key("vsize");
+  out_.integer(a.value_size);
+  pair_key("vstorage");
+  out_.string(wide_value ? "fpreal64" : "fpreal32");
+  pair_key("entries");
+  out_.integer(a.entries);
+  pair_key("index");
+  if (wide_index) {
+    values_block(a.index.values<std::int64_t>(), n, a.entries, "int64");
+  } else {
+    values_block(a.index.values<std::int32_t>(), n, a.entries, "int32");
+  }
+  pair_key("value");
+  out_.begin_array();
+  const auto per_entry = [&](auto values, std::string_view storage) {
+    using T = std::remove_const_t<typename decltype(values)::value_type>;
+    std::vector<T> one(static_cast<std::size_t>(n) * a.value_size);
+    for (int e = 0; e < a.entries; ++e) {
+      for (std::int64_t i = 0; i < n; ++i) {
+        for (int c = 0; c < a.value_size; ++c) {
+          one[i * a.value_size + c] = values[(i * a.entries + e) * a.value_size + c];
+        }
+      }
+      values_block(std::span<const T>(one), n, a.value_size, storage);
+    }
+  };
+  if (wide_value) {
+    per_entry(a.value.values<double>(), "fpreal64");
+  } else {
+    per_entry(a.value.values<float>(), "fpreal32");
+  }
+  out_.end_array();
+  out_.end_array();
   out_.end_array();
 }
 
@@ -356,10 +536,10 @@ void Writer::write(const Geometry& g) {
   out_.newline();
   pair_key("attributes");
   out_.begin_array();
-  attribute_list("vertexattributes", g.vertices);
-  attribute_list("pointattributes", g.points);
-  attribute_list("primitiveattributes", g.prims);
-  attribute_list("globalattributes", g.detail);
+  attribute_list("vertexattributes", g.vertices, g, AttrDomain::Vertex);
+  attribute_list("pointattributes", g.points, g, AttrDomain::Point);
+  attribute_list("primitiveattributes", g.prims, g, AttrDomain::Primitive);
+  attribute_list("globalattributes", g.detail, g, AttrDomain::Detail);
   out_.end_array();
   out_.newline();
   pair_key("primitives");

@@ -93,23 +93,33 @@ void apply_param_override(std::string_view assignment, Params& params) {
   ParamValue value;
   switch (kind) {
     case ParamKind::Bool:
-      if (text == "true" || text == "1") value = true;
-      else if (text == "false" || text == "0") value = false;
-      else throw ParamError(where + "parameter '" + key + "' expects true or false, got '" + std::string(text) + "'");
+      if (text == "true" || text == "1")
+        value = true;
+      else if (text == "false" || text == "0")
+        value = false;
+      else
+        throw ParamError(where + "parameter '" + key + "' expects true or false, got '" +
+                         std::string(text) + "'");
       break;
     case ParamKind::Int: {
       std::int64_t i = 0;
-      if (!parse_whole(text, i)) throw ParamError(where + "parameter '" + key + "' expects an integer, got '" + std::string(text) + "'");
+      if (!parse_whole(text, i))
+        throw ParamError(where + "parameter '" + key + "' expects an integer, got '" +
+                         std::string(text) + "'");
       value = i;
       break;
     }
     case ParamKind::Real: {
       double d = 0.0;
-      if (!parse_whole(text, d)) throw ParamError(where + "parameter '" + key + "' expects a number, got '" + std::string(text) + "'");
+      if (!parse_whole(text, d))
+        throw ParamError(where + "parameter '" + key + "' expects a number, got '" +
+                         std::string(text) + "'");
       value = d;
       break;
     }
-    case ParamKind::Choice: value = std::string(text); break;
+    case ParamKind::Choice:
+      value = std::string(text);
+      break;
     case ParamKind::IntList: {
       std::vector<std::int64_t> list;
       std::string_view rest = text;
@@ -117,7 +127,9 @@ void apply_param_override(std::string_view assignment, Params& params) {
         const std::size_t comma = rest.find(',');
         const std::string_view item = rest.substr(0, comma);
         std::int64_t i = 0;
-        if (!parse_whole(item, i)) throw ParamError(where + "parameter '" + key + "' expects comma-separated integers, got '" + std::string(text) + "'");
+        if (!parse_whole(item, i))
+          throw ParamError(where + "parameter '" + key +
+                           "' expects comma-separated integers, got '" + std::string(text) + "'");
         list.push_back(i);
         if (comma == std::string_view::npos) break;
         rest.remove_prefix(comma + 1);
@@ -136,7 +148,8 @@ Params load_params(const std::filesystem::path& file, std::span<const std::strin
   Params params;
   if (!file.empty()) {
     apply_params_file(file, params);
-    if (const std::string error = validate(params); !error.empty()) throw ParamError(file.string() + ": " + error);
+    if (const std::string error = validate(params); !error.empty())
+      throw ParamError(file.string() + ": " + error);
   }
   for (const std::string& assignment : overrides) {
     apply_param_override(assignment, params);

@@ -53,10 +53,12 @@ std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes) {
   const std::size_t index_begin = size - 12 - index_len;
   const std::size_t entries = index_len / 8;
   std::vector<std::uint64_t> index(entries);
-  for (std::size_t i = 0; i < entries; ++i) index[i] = read_be64(bytes.data() + index_begin + 8 * i);
+  for (std::size_t i = 0; i < entries; ++i)
+    index[i] = read_be64(bytes.data() + index_begin + 8 * i);
   const std::uint64_t block_size = index[entries - 2];
   const std::uint64_t last_size = index[entries - 1];
-  const std::size_t blocks = entries - 1;  // compressed sizes of all blocks but the last, then the two sizes
+  const std::size_t blocks =
+      entries - 1;  // compressed sizes of all blocks but the last, then the two sizes
   if (block_size == 0 || block_size > (std::uint64_t{1} << 34) || last_size > block_size) {
     fail(index_begin, "implausible block sizes in the index");
   }
@@ -84,8 +86,8 @@ std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes) {
       fail(pos, "corrupt compressed block " + std::to_string(b));
     }
     if (b + 1 < blocks && index[b] != cbytes) {
-      fail(index_begin, "block index disagrees with the compressed size of block " +
-                            std::to_string(b));
+      fail(index_begin,
+           "block index disagrees with the compressed size of block " + std::to_string(b));
     }
     const std::size_t old = out.size();
     out.resize(old + nbytes);
@@ -99,14 +101,16 @@ std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes) {
   return out;
 }
 
-void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& r_out, Codec codec) {
+void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& r_out,
+              Codec codec) {
   const char* const codec_name = codec == Codec::Zstd ? "zstd" : "lz4";
   // Every block is compressed on its own (as Houdini reads them), so the blocks go in parallel
   // into slots of `r_out` as large as a block can grow, and are then moved down one after
   // another: the same bytes as one block after another on one thread.
   constexpr std::size_t kStart = 12;  // header and metadata length
   constexpr std::size_t kSlot = kBlockSize + BLOSC_MAX_OVERHEAD;
-  const std::size_t blocks = std::max<std::size_t>(1, (payload.size() + kBlockSize - 1) / kBlockSize);
+  const std::size_t blocks =
+      std::max<std::size_t>(1, (payload.size() + kBlockSize - 1) / kBlockSize);
   const std::size_t index_size = 8 * (blocks + 2) + 4;
   // (Grown by resize only past what the buffer already holds, so that a reused buffer is not
   // zeroed again.)
@@ -114,14 +118,15 @@ void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& 
   if (r_out.size() < need) r_out.resize(need);
   std::uint8_t* const data = r_out.data();
   std::vector<int> sizes(blocks, 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t b = r.begin(); b < r.end(); ++b) {
-      const std::size_t begin = b * kBlockSize;
-      const std::size_t n = std::min(kBlockSize, payload.size() - begin);
-      sizes[b] = blosc_compress_ctx(9, BLOSC_SHUFFLE, 4, n, payload.data() + begin, data + kStart + b * kSlot, kSlot,
-                                    codec_name, 0, 1);
-    }
-  });
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t b = r.begin(); b < r.end(); ++b) {
+          const std::size_t begin = b * kBlockSize;
+          const std::size_t n = std::min(kBlockSize, payload.size() - begin);
+          sizes[b] = blosc_compress_ctx(9, BLOSC_SHUFFLE, 4, n, payload.data() + begin,
+                                        data + kStart + b * kSlot, kSlot, codec_name, 0, 1);
+        }
+      });
   if (std::any_of(sizes.begin(), sizes.end(), [](int c) { return c <= 0; })) {
     throw std::runtime_error("blosc compression failed");
   }
@@ -137,7 +142,8 @@ void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& 
   // The index: the compressed sizes of every block but the last, the block size, the last
   // block's size, the index's own length.
   const std::size_t index_begin = r_out.size();
-  for (std::size_t b = 0; b + 1 < blocks; ++b) append_be64(r_out, static_cast<std::uint64_t>(sizes[b]));
+  for (std::size_t b = 0; b + 1 < blocks; ++b)
+    append_be64(r_out, static_cast<std::uint64_t>(sizes[b]));
   append_be64(r_out, kBlockSize);
   append_be64(r_out, payload.size() - (blocks - 1) * kBlockSize);
   append_be64(r_out, r_out.size() - index_begin);

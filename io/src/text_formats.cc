@@ -122,14 +122,16 @@ Geometry read_obj(const std::filesystem::path& path, Warnings* r_warnings) {
         }
         const std::int64_t point = index > 0 ? index - 1 : points_so_far + index;
         if (point < 0 || point >= points_so_far) {
-          fail("vertex reference " + std::to_string(index) + " names a vertex not defined before it (" +
-               std::to_string(points_so_far) + " so far)");
+          fail("vertex reference " + std::to_string(index) +
+               " names a vertex not defined before it (" + std::to_string(points_so_far) +
+               " so far)");
         }
         if (w.find('/') != std::string_view::npos) ignored_attributes = true;
         vertex_points.push_back(static_cast<int>(point));
         ++n;
       }
-      if (is_face && n < 3) fail("face with " + std::to_string(n) + " vertices; at least 3 are needed");
+      if (is_face && n < 3)
+        fail("face with " + std::to_string(n) + " vertices; at least 3 are needed");
       if (!is_face && n < 1) fail("line without vertices");
       offsets.push_back(offsets.back() + n);
       closed.push_back(is_face ? 1 : 0);
@@ -141,12 +143,14 @@ Geometry read_obj(const std::filesystem::path& path, Warnings* r_warnings) {
   if (ignored_attributes && r_warnings != nullptr) {
     r_warnings->push_back(path.string() + ": OBJ texture coordinates and normals are not read");
   }
-  return finish(std::move(positions), std::move(vertex_points), std::move(offsets), std::move(closed));
+  return finish(std::move(positions), std::move(vertex_points), std::move(offsets),
+                std::move(closed));
 }
 
 std::string encode_obj(const Geometry& geometry, const std::filesystem::path& path,
                        Warnings* r_warnings) {
   const std::vector<Vec3f> positions = positions_of(geometry, path);
+  warn_index_pairs_not_written(geometry, path, r_warnings);
   std::string out = "# written by hairdeform " HAIR_VERSION "\n";
   out.reserve(positions.size() * 30 + geometry.vertex_points.size() * 8);
   for (const Vec3f& p : positions) {
@@ -168,7 +172,8 @@ std::string encode_obj(const Geometry& geometry, const std::filesystem::path& pa
     out += '\n';
   }
   std::size_t dropped = 0;
-  for (AttrDomain d : {AttrDomain::Point, AttrDomain::Vertex, AttrDomain::Primitive, AttrDomain::Detail}) {
+  for (AttrDomain d :
+       {AttrDomain::Point, AttrDomain::Vertex, AttrDomain::Primitive, AttrDomain::Detail}) {
     for (const Attribute& a : geometry.attributes(d).all()) dropped += a.name() != "P";
   }
   if (dropped > 0 && r_warnings != nullptr) {
@@ -192,7 +197,8 @@ Geometry read_tfxmesh(const std::filesystem::path& path, Warnings* r_warnings) {
     return false;
   };
   const auto read_count = [&](std::string_view key) {
-    if (!next_content(line)) throw IoError(path, "missing '" + std::string(key) + "' (file truncated?)");
+    if (!next_content(line))
+      throw IoError(path, "missing '" + std::string(key) + "' (file truncated?)");
     const LineError fail(path, lines.line());
     std::string_view rest = line;
     if (next_word(rest) != key) fail("expected '" + std::string(key) + "'");
@@ -210,11 +216,13 @@ Geometry read_tfxmesh(const std::filesystem::path& path, Warnings* r_warnings) {
   std::vector<std::int32_t> joints(vertices * 4);
   std::vector<float> weights(vertices * 4);
   for (std::int64_t v = 0; v < vertices; ++v) {
-    if (!next_content(line)) throw IoError(path, "file ends inside the vertex list (vertex " + std::to_string(v) + ")");
+    if (!next_content(line))
+      throw IoError(path, "file ends inside the vertex list (vertex " + std::to_string(v) + ")");
     const LineError fail(path, lines.line());
     std::string_view rest = line;
     std::int64_t index = 0;
-    if (!parse_number(next_word(rest), index) || index != v) fail("expected vertex " + std::to_string(v));
+    if (!parse_number(next_word(rest), index) || index != v)
+      fail("expected vertex " + std::to_string(v));
     for (int c = 0; c < 3; ++c) {
       if (!parse_number(next_word(rest), positions[v * 3 + c])) fail("bad vertex position");
     }
@@ -235,7 +243,9 @@ Geometry read_tfxmesh(const std::filesystem::path& path, Warnings* r_warnings) {
   std::vector<int> corners(triangles * 3);
   std::vector<int> offsets(triangles + 1);
   for (std::int64_t t = 0; t < triangles; ++t) {
-    if (!next_content(line)) throw IoError(path, "file ends inside the triangle list (triangle " + std::to_string(t) + ")");
+    if (!next_content(line))
+      throw IoError(path,
+                    "file ends inside the triangle list (triangle " + std::to_string(t) + ")");
     const LineError fail(path, lines.line());
     std::string_view rest = line;
     std::int64_t index = 0;
@@ -243,7 +253,8 @@ Geometry read_tfxmesh(const std::filesystem::path& path, Warnings* r_warnings) {
     for (int c = 0; c < 3; ++c) {
       std::int64_t v = 0;
       if (!parse_number(next_word(rest), v) || v < 0 || v >= vertices) {
-        fail("triangle " + std::to_string(t) + " names a vertex outside 0.." + std::to_string(vertices - 1));
+        fail("triangle " + std::to_string(t) + " names a vertex outside 0.." +
+             std::to_string(vertices - 1));
       }
       corners[t * 3 + c] = static_cast<int>(v);
     }
@@ -272,11 +283,20 @@ void write_pvd(const std::filesystem::path& path, std::span<const PvdEntry> entr
     std::string file;
     for (const char c : e.file) {
       switch (c) {
-        case '&': file += "&amp;"; break;
-        case '<': file += "&lt;"; break;
-        case '>': file += "&gt;"; break;
-        case '"': file += "&quot;"; break;
-        default: file += c;
+        case '&':
+          file += "&amp;";
+          break;
+        case '<':
+          file += "&lt;";
+          break;
+        case '>':
+          file += "&gt;";
+          break;
+        case '"':
+          file += "&quot;";
+          break;
+        default:
+          file += c;
       }
     }
     out << "    <DataSet timestep=\"" << e.time << "\" group=\"\" part=\"0\" file=\"" << file

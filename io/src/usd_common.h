@@ -20,11 +20,21 @@ inline std::string number_text(double value) {
 template <class Fn>
 void dispatch_type(AttrType type, Fn&& fn) {
   switch (type) {
-    case AttrType::Float32: fn(float{}); break;
-    case AttrType::Float64: fn(double{}); break;
-    case AttrType::Int32: fn(std::int32_t{}); break;
-    case AttrType::Int64: fn(std::int64_t{}); break;
-    case AttrType::String: fn(std::string{}); break;
+    case AttrType::Float32:
+      fn(float{});
+      break;
+    case AttrType::Float64:
+      fn(double{});
+      break;
+    case AttrType::Int32:
+      fn(std::int32_t{});
+      break;
+    case AttrType::Int64:
+      fn(std::int64_t{});
+      break;
+    case AttrType::String:
+      fn(std::string{});
+      break;
   }
 }
 

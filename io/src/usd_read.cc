@@ -27,7 +27,8 @@ struct Value {
   std::vector<std::string> strings;
 
   std::int64_t elements() const {
-    const std::int64_t n = kind == Kind::Numbers ? std::int64_t(numbers.size()) : std::int64_t(strings.size());
+    const std::int64_t n =
+        kind == Kind::Numbers ? std::int64_t(numbers.size()) : std::int64_t(strings.size());
     return tuple > 0 ? n / tuple : 0;
   }
 };
@@ -82,7 +83,8 @@ class Parser {
     throw IoError(path_, "line " + std::to_string(line_at(pos_)) + ": " + what);
   }
   int line_at(std::size_t pos) const {
-    return 1 + static_cast<int>(std::count(s_.begin(), s_.begin() + std::min(pos, s_.size()), '\n'));
+    return 1 +
+           static_cast<int>(std::count(s_.begin(), s_.begin() + std::min(pos, s_.size()), '\n'));
   }
   bool at_end() const { return pos_ >= s_.size(); }
   char peek() const { return at_end() ? '\0' : s_[pos_]; }
@@ -125,7 +127,8 @@ class Parser {
   }
 
   static bool word_char(char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == ':' || c == '.' || c == '-' || c == '+';
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == ':' || c == '.' ||
+           c == '-' || c == '+';
   }
   /// An identifier, keyword or namespaced name (may contain ':' and '.').
   std::string_view word() {
@@ -183,7 +186,8 @@ class Parser {
   bool number_ahead() {
     skip_space();
     const char c = peek();
-    if (std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.') return true;
+    if (std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.')
+      return true;
     return s_.substr(pos_, 3) == "inf" || s_.substr(pos_, 3) == "nan";
   }
 
@@ -286,7 +290,8 @@ class Parser {
 
   /// `( key = value ... )`. Layer metadata go to `r_layer`; property metadata set
   /// interpolation / elementSize.
-  void parse_metadata(std::map<std::string, Value>* r_layer, std::string* r_interpolation, int* r_element_size) {
+  void parse_metadata(std::map<std::string, Value>* r_layer, std::string* r_interpolation,
+                      int* r_element_size) {
     expect('(');
     while (!accept(')')) {
       skip_space();
@@ -295,7 +300,9 @@ class Parser {
         continue;
       }
       std::string_view key = word();
-      if (key == "prepend" || key == "append" || key == "add" || key == "delete" || key == "reorder") key = word();
+      if (key == "prepend" || key == "append" || key == "add" || key == "delete" ||
+          key == "reorder")
+        key = word();
       if (accept(';')) continue;
       expect('=');
       skip_space();
@@ -306,10 +313,12 @@ class Parser {
       }
       Value v = value();
       if (r_layer != nullptr) (*r_layer)[std::string(key)] = v;
-      if (key == "interpolation" && r_interpolation != nullptr && v.kind == Value::Kind::Strings && !v.strings.empty()) {
+      if (key == "interpolation" && r_interpolation != nullptr && v.kind == Value::Kind::Strings &&
+          !v.strings.empty()) {
         *r_interpolation = v.strings.front();
       }
-      if (key == "elementSize" && r_element_size != nullptr && v.kind == Value::Kind::Numbers && !v.numbers.empty()) {
+      if (key == "elementSize" && r_element_size != nullptr && v.kind == Value::Kind::Numbers &&
+          !v.numbers.empty()) {
         *r_element_size = static_cast<int>(v.numbers.front());
         if (*r_element_size < 1) fail("elementSize must be at least 1");
       }
@@ -424,7 +433,9 @@ struct TypeInfo {
 TypeInfo type_info(const std::string& t) {
   TypeInfo r;
   r.ok = true;
-  const auto tail = [&](const char* prefix) { return t.rfind(prefix, 0) == 0 ? t.substr(std::strlen(prefix)) : std::string("#"); };
+  const auto tail = [&](const char* prefix) {
+    return t.rfind(prefix, 0) == 0 ? t.substr(std::strlen(prefix)) : std::string("#");
+  };
   const auto precision = [&](const std::string& suffix) {
     r.type = suffix == "d" ? AttrType::Float64 : AttrType::Float32;
     return suffix == "f" || suffix == "d" || suffix == "h";
@@ -434,12 +445,15 @@ TypeInfo type_info(const std::string& t) {
   for (const char* base : {"float", "half", "double"}) {
     for (int n = 2; n <= 4; ++n) {
       if (t == std::string(base) + std::to_string(n)) {
-        return {std::strcmp(base, "double") == 0 ? AttrType::Float64 : AttrType::Float32, n, "", false, true};
+        return {std::strcmp(base, "double") == 0 ? AttrType::Float64 : AttrType::Float32, n, "",
+                false, true};
       }
     }
   }
-  const std::pair<const char*, const char*> vec3[] = {{"point3", "point"}, {"vector3", "vector"},
-                                                      {"normal3", "normal"}, {"color3", "color"},
+  const std::pair<const char*, const char*> vec3[] = {{"point3", "point"},
+                                                      {"vector3", "vector"},
+                                                      {"normal3", "normal"},
+                                                      {"color3", "color"},
                                                       {"texCoord3", "texturecoord"}};
   for (const auto& [prefix, qualifier] : vec3) {
     if (precision(tail(prefix))) {
@@ -490,7 +504,8 @@ std::optional<Value> value_at(const PropertySpec& p, std::optional<double> time,
     }
     Value r = a;
     const double f = (t - lo->first) / (hi->first - lo->first);
-    for (std::size_t i = 0; i < r.numbers.size(); ++i) r.numbers[i] = a.numbers[i] + f * (b.numbers[i] - a.numbers[i]);
+    for (std::size_t i = 0; i < r.numbers.size(); ++i)
+      r.numbers[i] = a.numbers[i] + f * (b.numbers[i] - a.numbers[i]);
     return r;
   }
   if (p.default_value) return p.default_value;
@@ -498,8 +513,8 @@ std::optional<Value> value_at(const PropertySpec& p, std::optional<double> time,
 }
 
 /// A property converted to an attribute of one domain.
-Attribute make_attribute(const std::string& name, const TypeInfo& info, int element_size, const Value& v,
-                         std::int64_t elements) {
+Attribute make_attribute(const std::string& name, const TypeInfo& info, int element_size,
+                         const Value& v, std::int64_t elements) {
   const int tuple = info.tuple * element_size;
   Attribute a(name, info.type, tuple, false, elements);
   a.set_qualifier(info.qualifier);
@@ -509,7 +524,8 @@ Attribute make_attribute(const std::string& name, const TypeInfo& info, int elem
       std::vector<float> out(n);
       for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<float>(v.numbers[i]);
       if (info.quaternion) {  // USD (real, i, j, k) -> Houdini (i, j, k, real)
-        for (std::size_t e = 0; e + 3 < n; e += 4) std::rotate(out.begin() + e, out.begin() + e + 1, out.begin() + e + 4);
+        for (std::size_t e = 0; e + 3 < n; e += 4)
+          std::rotate(out.begin() + e, out.begin() + e + 1, out.begin() + e + 4);
       }
       a.set_values(std::move(out));
       break;
@@ -517,7 +533,8 @@ Attribute make_attribute(const std::string& name, const TypeInfo& info, int elem
     case AttrType::Float64: {
       std::vector<double> out(v.numbers.begin(), v.numbers.begin() + n);
       if (info.quaternion) {
-        for (std::size_t e = 0; e + 3 < n; e += 4) std::rotate(out.begin() + e, out.begin() + e + 1, out.begin() + e + 4);
+        for (std::size_t e = 0; e + 3 < n; e += 4)
+          std::rotate(out.begin() + e, out.begin() + e + 1, out.begin() + e + 4);
       }
       a.set_values(std::move(out));
       break;
@@ -567,7 +584,8 @@ UsdLayer::UsdLayer(const fs::path& path) : data_(std::make_unique<Data>()) {
   const std::vector<std::uint8_t> bytes = read_file_bytes(path);
   const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   if (text.substr(0, 8) == "PXR-USDC") {
-    throw IoError(path, "a binary USD crate file; only USD ASCII (.usda) is read (convert it with usdcat)");
+    throw IoError(
+        path, "a binary USD crate file; only USD ASCII (.usda) is read (convert it with usdcat)");
   }
   Parser(text, path).parse(data_->prims, data_->metadata);
 }
@@ -578,7 +596,8 @@ UsdLayer& UsdLayer::operator=(UsdLayer&&) noexcept = default;
 
 double UsdLayer::metadata_number(const std::string& key) const {
   const auto it = data_->metadata.find(key);
-  if (it == data_->metadata.end() || it->second.kind != Value::Kind::Numbers || it->second.numbers.empty()) {
+  if (it == data_->metadata.end() || it->second.kind != Value::Kind::Numbers ||
+      it->second.numbers.empty()) {
     return std::numeric_limits<double>::quiet_NaN();
   }
   return it->second.numbers.front();
@@ -597,10 +616,14 @@ std::vector<double> UsdLayer::time_codes() const {
   return times;
 }
 
-Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> time, Warnings* r_warnings) const {
+Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> time,
+                                   Warnings* r_warnings) const {
   const std::string where = "prim <" + prim.path + ">";
   const auto fail = [&](const PropertySpec* p, const std::string& what) {
-    throw IoError(path, where + (p != nullptr ? " property '" + p->name + "' (line " + std::to_string(p->line) + ")" : "") +
+    throw IoError(path, where +
+                            (p != nullptr ? " property '" + p->name + "' (line " +
+                                                std::to_string(p->line) + ")"
+                                          : "") +
                             ": " + what);
   };
   const auto warn = [&](const std::string& w) {
@@ -611,7 +634,10 @@ Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> t
     if (const PropertySpec* order = prims[i].find("xformOpOrder")) {
       const auto v = value_at(*order, time, false);
       if (v && !v->strings.empty()) {
-        throw IoError(path, "prim <" + prims[i].path + "> has a transform (xformOpOrder); transforms are not applied, flatten them first");
+        throw IoError(
+            path,
+            "prim <" + prims[i].path +
+                "> has a transform (xformOpOrder); transforms are not applied, flatten them first");
       }
     }
   }
@@ -624,22 +650,27 @@ Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> t
   const std::string type = token("type", "cubic");
   const std::string wrap = token("wrap", "nonperiodic");
   if (wrap == "periodic") fail(prim.find("wrap"), "periodic (closed) curves are not supported");
-  if (type != "linear") warn(type + " " + token("basis", "bezier") + " curves are read as their control points");
+  if (type != "linear")
+    warn(type + " " + token("basis", "bezier") + " curves are read as their control points");
 
   const PropertySpec* counts_spec = prim.find("curveVertexCounts");
   const PropertySpec* points_spec = prim.find("points");
-  if (counts_spec == nullptr || points_spec == nullptr) fail(nullptr, "BasisCurves without curveVertexCounts or points");
+  if (counts_spec == nullptr || points_spec == nullptr)
+    fail(nullptr, "BasisCurves without curveVertexCounts or points");
   const auto counts = value_at(*counts_spec, time, false);
   const auto points = value_at(*points_spec, time, true);
   if (!counts || counts->kind != Value::Kind::Numbers) fail(counts_spec, "has no value");
-  if (!points || points->kind != Value::Kind::Numbers || points->tuple != 3) fail(points_spec, "has no 3-component value");
+  if (!points || points->kind != Value::Kind::Numbers || points->tuple != 3)
+    fail(points_spec, "has no 3-component value");
 
   Geometry g;
   const std::int64_t points_num = points->elements();
   std::int64_t total = 0;
   for (std::size_t c = 0; c < counts->numbers.size(); ++c) {
     const double n = counts->numbers[c];
-    if (!(n >= 1) || n != std::floor(n)) fail(counts_spec, "curve " + std::to_string(c) + " has " + usd_detail::number_text(n) + " vertices");
+    if (!(n >= 1) || n != std::floor(n))
+      fail(counts_spec,
+           "curve " + std::to_string(c) + " has " + usd_detail::number_text(n) + " vertices");
     total += static_cast<std::int64_t>(n);
     if (total > points_num) break;
     g.prim_offsets.push_back(static_cast<int>(total));
@@ -655,16 +686,20 @@ Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> t
   g.points.resize(points_num);
   g.vertices.resize(points_num);
   g.prims.resize(curves_num);
-  g.points.add(make_attribute("P", {AttrType::Float32, 3, "point", false, true}, 1, *points, points_num));
+  g.points.add(
+      make_attribute("P", {AttrType::Float32, 3, "point", false, true}, 1, *points, points_num));
 
   static const std::map<std::string, std::string> renamed = {
-      {"velocities", "v"}, {"accelerations", "accel"}, {"widths", "width"}, {"normals", "N"},
-      {"primvars:displayColor", "Cd"}, {"primvars:displayOpacity", "Alpha"}, {"primvars:st", "uv"}};
-  static const char* ignored[] = {"type", "basis", "wrap", "curveVertexCounts", "points", "extent",
-                                  "visibility", "purpose", "orientation", "doubleSided", "proxyPrim",
-                                  "xformOpOrder"};
+      {"velocities", "v"},  {"accelerations", "accel"},      {"widths", "width"},
+      {"normals", "N"},     {"primvars:displayColor", "Cd"}, {"primvars:displayOpacity", "Alpha"},
+      {"primvars:st", "uv"}};
+  static const char* ignored[] = {"type",        "basis",       "wrap",       "curveVertexCounts",
+                                  "points",      "extent",      "visibility", "purpose",
+                                  "orientation", "doubleSided", "proxyPrim",  "xformOpOrder"};
   for (const PropertySpec& p : prim.properties) {
-    if (p.is_relationship || std::find(std::begin(ignored), std::end(ignored), p.name) != std::end(ignored)) continue;
+    if (p.is_relationship ||
+        std::find(std::begin(ignored), std::end(ignored), p.name) != std::end(ignored))
+      continue;
     if (p.name.size() > 8 && p.name.compare(p.name.size() - 8, 8, ":indices") == 0) continue;
     std::string name;
     if (const auto it = renamed.find(p.name); it != renamed.end()) {
@@ -678,16 +713,20 @@ Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> t
     }
     const TypeInfo info = type_info(p.type);
     if (!info.ok) {
-      warn("property '" + p.name + "' has type " + p.type + ", which has no attribute equivalent; not read");
+      warn("property '" + p.name + "' has type " + p.type +
+           ", which has no attribute equivalent; not read");
       continue;
     }
-    auto value = value_at(p, time, info.type == AttrType::Float32 || info.type == AttrType::Float64);
+    auto value =
+        value_at(p, time, info.type == AttrType::Float32 || info.type == AttrType::Float64);
     if (!value || value->kind == Value::Kind::None || value->kind == Value::Kind::Empty) continue;
-    if ((info.type == AttrType::String) != (value->kind == Value::Kind::Strings) && value->elements() > 0) {
+    if ((info.type == AttrType::String) != (value->kind == Value::Kind::Strings) &&
+        value->elements() > 0) {
       fail(&p, "the value does not match the type " + p.type);
     }
     if (value->tuple != info.tuple) {
-      fail(&p, "elements have " + std::to_string(value->tuple) + " components, " + p.type + " has " + std::to_string(info.tuple));
+      fail(&p, "elements have " + std::to_string(value->tuple) + " components, " + p.type +
+                   " has " + std::to_string(info.tuple));
     }
     // Indexed primvars are expanded.
     if (const PropertySpec* idx = prim.find(p.name + ":indices")) {
@@ -699,21 +738,28 @@ Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> t
         const std::int64_t available = value->elements();
         for (const double d : indices->numbers) {
           const auto k = static_cast<std::int64_t>(d);
-          if (k < 0 || k >= available) fail(idx, "index " + std::to_string(k) + " is outside the " + std::to_string(available) + " values");
+          if (k < 0 || k >= available)
+            fail(idx, "index " + std::to_string(k) + " is outside the " +
+                          std::to_string(available) + " values");
           for (int c = 0; c < value->tuple; ++c) {
-            if (value->kind == Value::Kind::Numbers) expanded.numbers.push_back(value->numbers[k * value->tuple + c]);
-            else expanded.strings.push_back(value->strings[k * value->tuple + c]);
+            if (value->kind == Value::Kind::Numbers)
+              expanded.numbers.push_back(value->numbers[k * value->tuple + c]);
+            else
+              expanded.strings.push_back(value->strings[k * value->tuple + c]);
           }
         }
         value = std::move(expanded);
       }
     }
-    const bool per_vertex_default = p.name == "widths" || p.name == "normals" || p.name == "velocities" ||
-                                    p.name == "accelerations";
-    const std::string interpolation = !p.interpolation.empty() ? p.interpolation : per_vertex_default ? "vertex" : "constant";
+    const bool per_vertex_default = p.name == "widths" || p.name == "normals" ||
+                                    p.name == "velocities" || p.name == "accelerations";
+    const std::string interpolation = !p.interpolation.empty() ? p.interpolation
+                                      : per_vertex_default     ? "vertex"
+                                                               : "constant";
     AttrDomain domain = AttrDomain::Detail;
     std::int64_t expected = 1;
-    if (interpolation == "vertex" || interpolation == "faceVarying" || (interpolation == "varying" && type == "linear")) {
+    if (interpolation == "vertex" || interpolation == "faceVarying" ||
+        (interpolation == "varying" && type == "linear")) {
       domain = AttrDomain::Point;
       expected = points_num;
     } else if (interpolation == "uniform") {
@@ -732,7 +778,8 @@ Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> t
     if (name == "v" || name == "accel") mapped.qualifier = "vector";
     AttributeSet& set = g.attributes(domain);
     if (set.contains(name)) {
-      warn("property '" + p.name + "' maps to attribute '" + name + "', which another property already filled; not read");
+      warn("property '" + p.name + "' maps to attribute '" + name +
+           "', which another property already filled; not read");
       continue;
     }
     set.add(make_attribute(name, mapped, p.element_size, *value, expected));
@@ -743,19 +790,22 @@ Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> t
     std::vector<std::string> counted;
     for (const Attribute& a : set.all()) {
       const Attribute* count = set.find(a.name() + "_count");
-      if (count != nullptr && count->type() == AttrType::Int32 && count->tuple_size() == 1) counted.push_back(a.name());
+      if (count != nullptr && count->type() == AttrType::Int32 && count->tuple_size() == 1)
+        counted.push_back(a.name());
     }
     for (const std::string& name : counted) {
       const Attribute padded = *set.find(name);
       const auto tuples = set.find(name + "_count")->values<std::int32_t>();
-      const PropertySpec* spec = prim.find(name == "Cd" ? "primvars:displayColor" : "primvars:" + name);
+      const PropertySpec* spec =
+          prim.find(name == "Cd" ? "primvars:displayColor" : "primvars:" + name);
       const TypeInfo info = spec != nullptr ? type_info(spec->type) : TypeInfo{};
       const int tuple = info.ok ? info.tuple : 1;
       std::vector<std::int64_t> offsets{0};
       for (std::int64_t e = 0; e < padded.size(); ++e) {
         if (tuples[e] < 0 || std::int64_t(tuples[e]) * tuple > padded.tuple_size()) {
-          fail(spec, "element " + std::to_string(e) + " has count " + std::to_string(tuples[e]) + " in '" + name +
-                         "_count', more than its " + std::to_string(padded.tuple_size() / tuple) + " values");
+          fail(spec, "element " + std::to_string(e) + " has count " + std::to_string(tuples[e]) +
+                         " in '" + name + "_count', more than its " +
+                         std::to_string(padded.tuple_size() / tuple) + " values");
         }
         offsets.push_back(offsets.back() + std::int64_t(tuples[e]) * tuple);
       }
@@ -801,13 +851,16 @@ Geometry UsdLayer::geometry(std::optional<double> time, Warnings* r_warnings) co
         if (same && d == AttrDomain::Detail) same = have[i].same_values(add[i]);
       }
       if (!same) {
-        throw IoError(data_->path, "prims <" + first_path + "> and <" + prim.path + "> have different " +
-                                       std::string(domain_name(d)) + " primvars; they cannot be read as one curve set");
+        throw IoError(data_->path, "prims <" + first_path + "> and <" + prim.path +
+                                       "> have different " + std::string(domain_name(d)) +
+                                       " primvars; they cannot be read as one curve set");
       }
     }
     const int base = static_cast<int>(out->points_num());
-    for (std::size_t i = 0; i < out->points.all().size(); ++i) append_values(out->points.all_for_write()[i], g.points.all()[i]);
-    for (std::size_t i = 0; i < out->prims.all().size(); ++i) append_values(out->prims.all_for_write()[i], g.prims.all()[i]);
+    for (std::size_t i = 0; i < out->points.all().size(); ++i)
+      append_values(out->points.all_for_write()[i], g.points.all()[i]);
+    for (std::size_t i = 0; i < out->prims.all().size(); ++i)
+      append_values(out->prims.all_for_write()[i], g.prims.all()[i]);
     out->points.resize(base + g.points_num());
     out->prims.resize(out->prims_num() + g.prims_num());
     for (int c = 0; c < g.prims_num(); ++c) {

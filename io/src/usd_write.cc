@@ -30,7 +30,7 @@ void append_number(std::string& out, double value) {
 }
 
 template <class T>
-  requires std::is_integral_v<T>
+requires std::is_integral_v<T>
 void append_number(std::string& out, T value) {
   char buffer[24];
   const auto r = std::to_chars(buffer, buffer + sizeof buffer, value);
@@ -41,11 +41,20 @@ void append_quoted(std::string& out, const std::string& s) {
   out += '"';
   for (const char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default: out += c;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        out += c;
     }
   }
   out += '"';
@@ -72,8 +81,8 @@ struct Elements {
 /// Writes the values of a plain attribute as a USD array: each element's components in
 /// parenthesised groups of `group` (1: bare scalars, as elementSize arrays are written).
 template <class T>
-void append_array(std::string& out, const Attribute& a, const Elements& elements, int group, bool quaternion,
-                  double scale) {
+void append_array(std::string& out, const Attribute& a, const Elements& elements, int group,
+                  bool quaternion, double scale) {
   const auto values = a.values<T>();
   const int n = a.tuple_size();
   out.reserve(out.size() + static_cast<std::size_t>(elements.count) * n * 12);
@@ -99,16 +108,26 @@ void append_array(std::string& out, const Attribute& a, const Elements& elements
 }
 
 /// Value text of `a` over `elements` (numbers scaled by `scale`, for pscale -> widths).
-std::string array_text(const Attribute& a, const Elements& elements, bool quaternion, double scale = 1.0,
-                       int group = -1) {
+std::string array_text(const Attribute& a, const Elements& elements, bool quaternion,
+                       double scale = 1.0, int group = -1) {
   if (group < 0) group = a.tuple_size();
   std::string out;
   switch (a.type()) {
-    case AttrType::Float32: append_array<float>(out, a, elements, group, quaternion, scale); break;
-    case AttrType::Float64: append_array<double>(out, a, elements, group, quaternion, scale); break;
-    case AttrType::Int32: append_array<std::int32_t>(out, a, elements, group, false, 1.0); break;
-    case AttrType::Int64: append_array<std::int64_t>(out, a, elements, group, false, 1.0); break;
-    case AttrType::String: append_array<std::string>(out, a, elements, group, false, 1.0); break;
+    case AttrType::Float32:
+      append_array<float>(out, a, elements, group, quaternion, scale);
+      break;
+    case AttrType::Float64:
+      append_array<double>(out, a, elements, group, quaternion, scale);
+      break;
+    case AttrType::Int32:
+      append_array<std::int32_t>(out, a, elements, group, false, 1.0);
+      break;
+    case AttrType::Int64:
+      append_array<std::int64_t>(out, a, elements, group, false, 1.0);
+      break;
+    case AttrType::String:
+      append_array<std::string>(out, a, elements, group, false, 1.0);
+      break;
   }
   return out;
 }
@@ -119,7 +138,8 @@ Attribute padded_array(const Attribute& a, Attribute& r_count) {
   const auto offsets = a.array_offsets();
   const int n = a.tuple_size();
   std::int64_t longest = 1;
-  for (std::int64_t e = 0; e < a.size(); ++e) longest = std::max(longest, (offsets[e + 1] - offsets[e]) / n);
+  for (std::int64_t e = 0; e < a.size(); ++e)
+    longest = std::max(longest, (offsets[e + 1] - offsets[e]) / n);
   const int width = static_cast<int>(longest) * n;
   Attribute out(a.name(), a.type(), width, false, a.size());
   const auto fill = [&]<class T>(T pad) {
@@ -127,7 +147,8 @@ Attribute padded_array(const Attribute& a, Attribute& r_count) {
     std::vector<T> flat(static_cast<std::size_t>(a.size()) * width, pad);
     auto counts = r_count.values_for_write<std::int32_t>();
     for (std::int64_t e = 0; e < a.size(); ++e) {
-      std::copy(values.begin() + offsets[e], values.begin() + offsets[e + 1], flat.begin() + e * width);
+      std::copy(values.begin() + offsets[e], values.begin() + offsets[e + 1],
+                flat.begin() + e * width);
       counts[e] = static_cast<std::int32_t>((offsets[e + 1] - offsets[e]) / n);
     }
     out.set_values(std::move(flat));
@@ -181,8 +202,10 @@ UsdType usd_type_of(const Attribute& a) {
       if (n == 1) return {"int"};
       if (n <= 4) return {"int" + std::to_string(n)};
       return {"int", true};
-    case AttrType::Int64: return {"int64", n > 1};
-    case AttrType::String: return {"string", n > 1};
+    case AttrType::Int64:
+      return {"int64", n > 1};
+    case AttrType::String:
+      return {"string", n > 1};
   }
   return {};
 }
@@ -190,9 +213,12 @@ UsdType usd_type_of(const Attribute& a) {
 std::string interpolation_of(AttrDomain domain) {
   switch (domain) {
     case AttrDomain::Point:
-    case AttrDomain::Vertex: return "vertex";
-    case AttrDomain::Primitive: return "uniform";
-    case AttrDomain::Detail: return "constant";
+    case AttrDomain::Vertex:
+      return "vertex";
+    case AttrDomain::Primitive:
+      return "uniform";
+    case AttrDomain::Detail:
+      return "constant";
   }
   return "constant";
 }
@@ -205,18 +231,20 @@ bool is_identifier(const std::string& name) {
 }
 
 /// The properties of the curves prim for one frame.
-std::vector<Property> curve_properties(const Geometry& g, const UsdOptions& options, const fs::path& path,
-                                       Warnings* r_warnings) {
+std::vector<Property> curve_properties(const Geometry& g, const UsdOptions& options,
+                                       const fs::path& path, Warnings* r_warnings) {
   const auto warn = [&](const std::string& w) {
     if (r_warnings != nullptr) r_warnings->push_back(path.string() + ": " + w);
   };
   validate_geometry(g, path);
+  warn_index_pairs_not_written(g, path, r_warnings);
   const int curves = g.prims_num();
   std::string counts = "[";
   for (int c = 0; c < curves; ++c) {
     if (g.prim_closed[c]) {
       throw IoError(path, "primitive " + std::to_string(c) +
-                              " is a closed polygon; USD output holds open curves only (write meshes to .obj or .bgeo)");
+                              " is a closed polygon; USD output holds open curves only (write "
+                              "meshes to .obj or .bgeo)");
     }
     const int n = g.prim_offsets[c + 1] - g.prim_offsets[c];
     if (n < 2) {
@@ -228,16 +256,21 @@ std::vector<Property> curve_properties(const Geometry& g, const UsdOptions& opti
   }
   counts += ']';
 
-  const Elements vertex_points{g.vertices_num(), g.has_identity_topology() ? nullptr : &g.vertex_points};
+  const Elements vertex_points{g.vertices_num(),
+                               g.has_identity_topology() ? nullptr : &g.vertex_points};
   const Elements vertices{g.vertices_num(), nullptr};
   const Elements prims{curves, nullptr};
   const Elements detail{1, nullptr};
   const auto elements_of = [&](AttrDomain d) -> const Elements& {
     switch (d) {
-      case AttrDomain::Point: return vertex_points;
-      case AttrDomain::Vertex: return vertices;
-      case AttrDomain::Primitive: return prims;
-      case AttrDomain::Detail: return detail;
+      case AttrDomain::Point:
+        return vertex_points;
+      case AttrDomain::Vertex:
+        return vertices;
+      case AttrDomain::Primitive:
+        return prims;
+      case AttrDomain::Detail:
+        return detail;
     }
     return detail;
   };
@@ -261,9 +294,11 @@ std::vector<Property> curve_properties(const Geometry& g, const UsdOptions& opti
   AttrDomain width_domain = AttrDomain::Point;
   double width_scale = 1.0;
   for (const char* name : {"width", "pscale"}) {
-    for (const AttrDomain d : {AttrDomain::Point, AttrDomain::Vertex, AttrDomain::Primitive, AttrDomain::Detail}) {
+    for (const AttrDomain d :
+         {AttrDomain::Point, AttrDomain::Vertex, AttrDomain::Primitive, AttrDomain::Detail}) {
       const Attribute* a = g.attributes(d).find(name);
-      if (width == nullptr && a != nullptr && a->is_numeric() && !a->is_array() && a->tuple_size() == 1) {
+      if (width == nullptr && a != nullptr && a->is_numeric() && !a->is_array() &&
+          a->tuple_size() == 1) {
         width = a;
         width_domain = d;
         width_scale = std::strcmp(name, "pscale") == 0 ? 2.0 : 1.0;
@@ -276,13 +311,15 @@ std::vector<Property> curve_properties(const Geometry& g, const UsdOptions& opti
     for (std::int64_t i = 0; i < e.count; ++i) {
       const double w = width->type() == AttrType::Float32   ? width->values<float>()[e.at(i)]
                        : width->type() == AttrType::Float64 ? width->values<double>()[e.at(i)]
-                       : width->type() == AttrType::Int32   ? width->values<std::int32_t>()[e.at(i)]
-                                                            : double(width->values<std::int64_t>()[e.at(i)]);
+                       : width->type() == AttrType::Int32
+                           ? width->values<std::int32_t>()[e.at(i)]
+                           : double(width->values<std::int64_t>()[e.at(i)]);
       max_width = std::max(max_width, std::abs(w * width_scale));
     }
     const std::string type = width->type() == AttrType::Float64 ? "double[]" : "float[]";
     if (width->type() == AttrType::Float32 || width->type() == AttrType::Float64) {
-      props.push_back({"float[] widths", "interpolation = \"" + interpolation_of(width_domain) + "\"",
+      props.push_back({"float[] widths",
+                       "interpolation = \"" + interpolation_of(width_domain) + "\"",
                        array_text(*width, e, false, width_scale), false, false});
     } else {
       Attribute f(width->name(), AttrType::Float32, 1, false, width->size());
@@ -292,7 +329,8 @@ std::vector<Property> curve_properties(const Geometry& g, const UsdOptions& opti
                                                      : float(width->values<std::int64_t>()[i]);
       }
       f.set_values(std::move(values));
-      props.push_back({"float[] widths", "interpolation = \"" + interpolation_of(width_domain) + "\"",
+      props.push_back({"float[] widths",
+                       "interpolation = \"" + interpolation_of(width_domain) + "\"",
                        array_text(f, e, false, width_scale), false, false});
     }
   } else {
@@ -329,14 +367,16 @@ std::vector<Property> curve_properties(const Geometry& g, const UsdOptions& opti
   }
 
   // Every other attribute: schema properties for the well-known names, primvars for the rest.
-  for (const AttrDomain d : {AttrDomain::Detail, AttrDomain::Primitive, AttrDomain::Point, AttrDomain::Vertex}) {
+  for (const AttrDomain d :
+       {AttrDomain::Detail, AttrDomain::Primitive, AttrDomain::Point, AttrDomain::Vertex}) {
     for (const Attribute& a : g.attributes(d).all()) {
       const std::string& name = a.name();
       const bool per_point = d == AttrDomain::Point || d == AttrDomain::Vertex;
       if (name == "P" && d == AttrDomain::Point) continue;
       if (&a == width) continue;
       if (!is_identifier(name)) {
-        warn(std::string(domain_name(d)) + " attribute '" + name + "' is not a USD identifier; not written");
+        warn(std::string(domain_name(d)) + " attribute '" + name +
+             "' is not a USD identifier; not written");
         continue;
       }
       const Elements& e = elements_of(d);
@@ -352,9 +392,11 @@ std::vector<Property> curve_properties(const Geometry& g, const UsdOptions& opti
         const int element_size = padded.tuple_size() / (type.element_size ? 1 : a.tuple_size());
         const std::string interpolation = "interpolation = \"" + interpolation_of(d) + "\"";
         props.push_back({type.name + "[] primvars:" + name,
-                         interpolation + "\n" + std::string(kIndent) + "    elementSize = " + std::to_string(element_size),
+                         interpolation + "\n" + std::string(kIndent) +
+                             "    elementSize = " + std::to_string(element_size),
                          array_text(padded, e, type.quaternion, 1.0, group), false, false});
-        props.push_back({"int[] primvars:" + name + "_count", interpolation, array_text(count, e, false), false, false});
+        props.push_back({"int[] primvars:" + name + "_count", interpolation,
+                         array_text(count, e, false), false, false});
         continue;
       }
       const bool vec3 = a.is_numeric() && a.tuple_size() == 3;
@@ -376,30 +418,40 @@ std::vector<Property> curve_properties(const Geometry& g, const UsdOptions& opti
       } else if (name == "uv" && a.is_numeric() && (a.tuple_size() == 2 || a.tuple_size() == 3) &&
                  a.type() != AttrType::Int32 && a.type() != AttrType::Int64) {
         usd_name = "primvars:st";
-        type.name = std::string("texCoord") + (a.tuple_size() == 2 ? "2" : "3") + (a.type() == AttrType::Float64 ? "d" : "f");
+        type.name = std::string("texCoord") + (a.tuple_size() == 2 ? "2" : "3") +
+                    (a.type() == AttrType::Float64 ? "d" : "f");
       }
       std::string metadata = "interpolation = \"" + interpolation_of(d) + "\"";
-      if (type.element_size) metadata += "\n" + std::string(kIndent) + "    elementSize = " + std::to_string(a.tuple_size());
-      props.push_back({type.name + "[] " + usd_name, metadata,
-                       array_text(a, e, type.quaternion, 1.0, type.element_size ? 1 : a.tuple_size()), false, false});
+      if (type.element_size)
+        metadata +=
+            "\n" + std::string(kIndent) + "    elementSize = " + std::to_string(a.tuple_size());
+      props.push_back(
+          {type.name + "[] " + usd_name, metadata,
+           array_text(a, e, type.quaternion, 1.0, type.element_size ? 1 : a.tuple_size()), false,
+           false});
     }
   }
   for (const Group& group : g.groups) {
-    warn(std::string(domain_name(group.domain)) + " group '" + group.name + "' is not written to USD");
+    warn(std::string(domain_name(group.domain)) + " group '" + group.name +
+         "' is not written to USD");
   }
   return props;
 }
 
 std::string header_text(const UsdOptions& options, std::optional<std::pair<double, double>> range) {
   using usd_detail::append_metadata_line;
-  std::string out = "#usda 1.0\n(\n    defaultPrim = \"hair\"\n    doc = \"Written by hairdeform " HAIR_VERSION "\"\n";
+  std::string out =
+      "#usda 1.0\n(\n    defaultPrim = \"hair\"\n    doc = \"Written by hairdeform " HAIR_VERSION
+      "\"\n";
   if (range) append_metadata_line(out, "endTimeCode", range->second);
   append_metadata_line(out, "framesPerSecond", options.fps);
   append_metadata_line(out, "metersPerUnit", options.meters_per_unit);
   if (range) append_metadata_line(out, "startTimeCode", range->first);
   append_metadata_line(out, "timeCodesPerSecond", options.fps);
   out += "    upAxis = \"" + options.up_axis + "\"\n)\n\n";
-  out += "def Xform \"hair\" (\n    kind = \"component\"\n)\n{\n    def BasisCurves \"curves\"\n    {\n";
+  out +=
+      "def Xform \"hair\" (\n    kind = \"component\"\n)\n{\n    def BasisCurves \"curves\"\n    "
+      "{\n";
   return out;
 }
 
@@ -444,7 +496,8 @@ std::string encode_usda(const Geometry& geometry, const UsdOptions& options, con
   return out;
 }
 
-void write_usda(const fs::path& path, const Geometry& geometry, const UsdOptions& options, Warnings* r_warnings) {
+void write_usda(const fs::path& path, const Geometry& geometry, const UsdOptions& options,
+                Warnings* r_warnings) {
   write_file_atomic(path, encode_usda(geometry, options, path, r_warnings));
 }
 
@@ -471,8 +524,10 @@ struct UsdSequenceWriter::State {
     append_number(line, time);
     line += ": ";
     if (std::fwrite(line.data(), 1, line.size(), t.file) != line.size() ||
-        std::fwrite(value.data(), 1, value.size(), t.file) != value.size() || std::fputs(",\n", t.file) < 0) {
-      throw IoError(path, std::string("cannot write the temporary time samples: ") + std::strerror(errno));
+        std::fwrite(value.data(), 1, value.size(), t.file) != value.size() ||
+        std::fputs(",\n", t.file) < 0) {
+      throw IoError(
+          path, std::string("cannot write the temporary time samples: ") + std::strerror(errno));
     }
   }
 
@@ -498,7 +553,8 @@ struct UsdSequenceWriter::State {
   }
 };
 
-UsdSequenceWriter::UsdSequenceWriter(fs::path path, UsdOptions options) : state_(std::make_unique<State>()) {
+UsdSequenceWriter::UsdSequenceWriter(fs::path path, UsdOptions options)
+    : state_(std::make_unique<State>()) {
   check_options(options, path);
   state_->path = std::move(path);
   state_->options = std::move(options);
@@ -510,7 +566,8 @@ UsdSequenceWriter::~UsdSequenceWriter() { state_->close_all(); }
 
 const fs::path& UsdSequenceWriter::path() const { return state_->path; }
 
-void UsdSequenceWriter::add_frame(const Geometry& geometry, double time_code, Warnings* r_warnings) {
+void UsdSequenceWriter::add_frame(const Geometry& geometry, double time_code,
+                                  Warnings* r_warnings) {
   State& s = *state_;
   HAIR_CHECK(!s.finished);
   if (!s.times.empty() && !(time_code > s.times.back())) {
@@ -533,10 +590,14 @@ void UsdSequenceWriter::add_frame(const Geometry& geometry, double time_code, Wa
     return;
   }
   for (std::size_t i = 0; i < std::max(props.size(), s.tracks.size()); ++i) {
-    if (i >= props.size() || i >= s.tracks.size() || props[i].declaration != s.tracks[i].first.declaration ||
+    if (i >= props.size() || i >= s.tracks.size() ||
+        props[i].declaration != s.tracks[i].first.declaration ||
         props[i].metadata != s.tracks[i].first.metadata) {
-      const std::string name = i < props.size() ? props[i].declaration : s.tracks[i].first.declaration;
-      throw IoError(s.path, at + "'" + name + "' differs from the first frame's properties; every frame must have the same attributes");
+      const std::string name =
+          i < props.size() ? props[i].declaration : s.tracks[i].first.declaration;
+      throw IoError(s.path, at + "'" + name +
+                                "' differs from the first frame's properties; every frame must "
+                                "have the same attributes");
     }
   }
   for (std::size_t i = 0; i < props.size(); ++i) {
@@ -544,7 +605,8 @@ void UsdSequenceWriter::add_frame(const Geometry& geometry, double time_code, Wa
     Property& p = props[i];
     if (t.first.topology) {
       if (p.value != t.first.value) {
-        throw IoError(s.path, at + "the curve topology (" + p.declaration + ") differs from the first frame's");
+        throw IoError(s.path, at + "the curve topology (" + p.declaration +
+                                  ") differs from the first frame's");
       }
       continue;
     }
@@ -564,7 +626,8 @@ void UsdSequenceWriter::finish() {
   if (s.times.empty()) throw IoError(s.path, "no frames to write");
   for (State::Track& t : s.tracks) {
     if (t.file != nullptr && std::fflush(t.file) != 0) {
-      throw IoError(s.path, std::string("cannot write the temporary time samples: ") + std::strerror(errno));
+      throw IoError(
+          s.path, std::string("cannot write the temporary time samples: ") + std::strerror(errno));
     }
   }
   write_via_temporary(s.path, [&](const fs::path& tmp) {

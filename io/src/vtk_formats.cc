@@ -33,7 +33,9 @@ bool is_identity(std::span<const std::int64_t> order) {
 }
 
 template <class VtkArray, class T>
-vtkSmartPointer<vtkAbstractArray> numeric_array(const Attribute& a, std::span<const std::int64_t> order, bool identity) {
+vtkSmartPointer<vtkAbstractArray> numeric_array(const Attribute& a,
+                                                std::span<const std::int64_t> order,
+                                                bool identity) {
   auto array = vtkSmartPointer<VtkArray>::New();
   array->SetName(a.name().c_str());
   const auto values = a.values<T>();
@@ -43,7 +45,8 @@ vtkSmartPointer<vtkAbstractArray> numeric_array(const Attribute& a, std::span<co
     array->SetNumberOfTuples(static_cast<vtkIdType>(order.size()));
     auto* const out = array->GetPointer(0);
     if (identity) {
-      std::copy(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(order.size()) * k, out);
+      std::copy(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(order.size()) * k,
+                out);
     } else {
       for (std::size_t i = 0; i < order.size(); ++i) {
         for (int c = 0; c < k; ++c) out[i * k + c] = values[order[i] * k + c];
@@ -56,8 +59,10 @@ vtkSmartPointer<vtkAbstractArray> numeric_array(const Attribute& a, std::span<co
   std::int64_t width = 1;
   for (std::int64_t e = 0; e < a.size(); ++e) width = std::max(width, offsets[e + 1] - offsets[e]);
   T pad;
-  if constexpr (std::is_floating_point_v<T>) pad = std::numeric_limits<T>::quiet_NaN();
-  else pad = T(-1);
+  if constexpr (std::is_floating_point_v<T>)
+    pad = std::numeric_limits<T>::quiet_NaN();
+  else
+    pad = T(-1);
   array->SetNumberOfComponents(static_cast<int>(width));
   array->SetNumberOfTuples(static_cast<vtkIdType>(order.size()));
   for (std::size_t i = 0; i < order.size(); ++i) {
@@ -73,12 +78,19 @@ vtkSmartPointer<vtkAbstractArray> numeric_array(const Attribute& a, std::span<co
 /// Converts one attribute, its elements in `order` (`identity`: is_identity(order)); returns
 /// the array(s) to add (two for array attributes).
 std::vector<vtkSmartPointer<vtkAbstractArray>> to_vtk(const Attribute& a,
-                                                      std::span<const std::int64_t> order, bool identity) {
+                                                      std::span<const std::int64_t> order,
+                                                      bool identity) {
   std::vector<vtkSmartPointer<vtkAbstractArray>> out;
   switch (a.type()) {
-    case AttrType::Float32: out.push_back(numeric_array<vtkFloatArray, float>(a, order, identity)); break;
-    case AttrType::Float64: out.push_back(numeric_array<vtkDoubleArray, double>(a, order, identity)); break;
-    case AttrType::Int32: out.push_back(numeric_array<vtkIntArray, std::int32_t>(a, order, identity)); break;
+    case AttrType::Float32:
+      out.push_back(numeric_array<vtkFloatArray, float>(a, order, identity));
+      break;
+    case AttrType::Float64:
+      out.push_back(numeric_array<vtkDoubleArray, double>(a, order, identity));
+      break;
+    case AttrType::Int32:
+      out.push_back(numeric_array<vtkIntArray, std::int32_t>(a, order, identity));
+      break;
     case AttrType::Int64:
       out.push_back(numeric_array<vtkTypeInt64Array, std::int64_t>(a, order, identity));
       break;
@@ -101,7 +113,8 @@ std::vector<vtkSmartPointer<vtkAbstractArray>> to_vtk(const Attribute& a,
         array->SetNumberOfComponents(k);
         array->SetNumberOfTuples(static_cast<vtkIdType>(order.size()));
         for (std::size_t i = 0; i < order.size(); ++i) {
-          for (int c = 0; c < k; ++c) array->SetValue(vtkIdType(i * k + c), values[order[i] * k + c]);
+          for (int c = 0; c < k; ++c)
+            array->SetValue(vtkIdType(i * k + c), values[order[i] * k + c]);
         }
       }
       out.push_back(array);
@@ -114,7 +127,8 @@ std::vector<vtkSmartPointer<vtkAbstractArray>> to_vtk(const Attribute& a,
     count->SetNumberOfTuples(static_cast<vtkIdType>(order.size()));
     const auto offsets = a.array_offsets();
     for (std::size_t i = 0; i < order.size(); ++i) {
-      count->SetValue(vtkIdType(i), static_cast<int>((offsets[order[i] + 1] - offsets[order[i]]) / a.tuple_size()));
+      count->SetValue(vtkIdType(i), static_cast<int>((offsets[order[i] + 1] - offsets[order[i]]) /
+                                                     a.tuple_size()));
     }
     out.push_back(count);
   }
@@ -126,6 +140,7 @@ std::vector<vtkSmartPointer<vtkAbstractArray>> to_vtk(const Attribute& a,
 void write_vtp(const std::filesystem::path& path, const Geometry& g, double time,
                Warnings* r_warnings) {
   validate_geometry(g, path);
+  warn_index_pairs_not_written(g, path, r_warnings);
   // One VTK pipeline at a time: outputs of a frame are written side by side, and VTK does not
   // promise that two writers on different threads share nothing.
   static std::mutex vtk_mutex;
@@ -166,7 +181,8 @@ void write_vtp(const std::filesystem::path& path, const Geometry& g, double time
     *offset++ = 0;
     for (int prim = 0; prim < g.prims_num(); ++prim) {
       if ((g.prim_closed[prim] != 0) != closed) continue;
-      for (int v = g.prim_offsets[prim]; v < g.prim_offsets[prim + 1]; ++v) *corner++ = g.vertex_points[v];
+      for (int v = g.prim_offsets[prim]; v < g.prim_offsets[prim + 1]; ++v)
+        *corner++ = g.vertex_points[v];
       at += g.prim_offsets[prim + 1] - g.prim_offsets[prim];
       *offset++ = at;
       cell_order.push_back(prim);

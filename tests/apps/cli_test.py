@@ -68,6 +68,25 @@ class Convert(unittest.TestCase):
                 info = json.loads(run("info", "--json", os.path.join(d, "spiral." + ext)).stdout)
                 self.assertEqual((info["points"], info["primitives"]), (188, 4), ext)
 
+    def test_indexpair_attributes_round_trip_and_are_named_where_they_cannot_go(self):
+        # boneCapture (a Houdini indexpair) survives .bgeo.sc -> .geo -> .bgeo.sc byte for byte;
+        # a .vtp cannot hold it, and the warning names it.
+        with tempfile.TemporaryDirectory() as d:
+            a, geo, b = (os.path.join(d, n) for n in ("a.bgeo.sc", "a.geo", "b.bgeo.sc"))
+            for src, dst in ((fixture("repair.1.bgeo.sc"), a), (a, geo), (geo, b)):
+                r = run("convert", src, dst)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                self.assertNotIn("boneCapture", r.stderr)
+            with open(a, "rb") as f, open(b, "rb") as g:
+                self.assertEqual(f.read(), g.read())
+            info = json.loads(run("info", "--json", b).stdout)
+            capture = [x for x in info["attributes"] if x["name"] == "boneCapture"]
+            self.assertEqual(capture, [{"domain": "point", "name": "boneCapture", "type": "indexpair",
+                                        "size": 9, "array": False, "qualifier": "52 objects"}])
+            r = run("convert", fixture("skinning_converter.10.bgeo.sc"), os.path.join(d, "s.vtp"))
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("'boneCapture' (Houdini indexpair) not written", r.stderr)
+
     def test_identical_input_gives_identical_bytes(self):
         with tempfile.TemporaryDirectory() as d:
             for name in ("a", "b"):

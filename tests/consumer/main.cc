@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
   hair::CurveSet groom(counts);
   const auto p = groom.positions_for_write();
   for (int c = 0; c < groom.curves_num(); ++c) {
-    for (int j = 0; j < 8; ++j) p[c * 8 + j] = hair::Vec3f(float(c % 10), float(c / 10), 0.5f * float(j));
+    for (int j = 0; j < 8; ++j)
+      p[c * 8 + j] = hair::Vec3f(float(c % 10), float(c / 10), 0.5f * float(j));
   }
   std::vector<int> guide_ids;
   for (int c = 0; c < groom.curves_num(); c += 3) guide_ids.push_back(c);

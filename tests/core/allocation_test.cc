@@ -42,8 +42,8 @@ namespace {
 
 /// Guides moved by a translation t, with v and accel.
 CurveSet moved(const CurveSet& guides, float t) {
-  CurveSet out = test::transformed(guides, Eigen::AngleAxisf(0.3f * t, Vec3f::UnitZ()).toRotationMatrix(),
-                                   Vec3f(t, 0, 0));
+  CurveSet out = test::transformed(
+      guides, Eigen::AngleAxisf(0.3f * t, Vec3f::UnitZ()).toRotationMatrix(), Vec3f(t, 0, 0));
   std::vector<float> v(3 * out.points_num(), 0.5f), a(3 * out.points_num(), 0.1f);
   out.point_attributes().add("v", AttrType::Float32, 3).set_values(std::move(v));
   out.point_attributes().add("accel", AttrType::Float32, 3).set_values(std::move(a));
@@ -53,7 +53,8 @@ CurveSet moved(const CurveSet& guides, float t) {
 TEST(Allocation, NoneInTheFramePathAfterTheFirstFrame) {
   const CurveSet guides = test::patch_guides(6, 16, 4.0f, 3);
   const CurveSet groom = test::patch_groom(6, 3000, 24, 4.0f, 4);
-  for (const DeformMode mode : {DeformMode::Translate, DeformMode::SwingPinned, DeformMode::SwingSlide}) {
+  for (const DeformMode mode :
+       {DeformMode::Translate, DeformMode::SwingPinned, DeformMode::SwingSlide}) {
     Params p;
     p.mode = mode;
     p.tightening = 0.5;

@@ -42,9 +42,8 @@ Params one_pass() {
 }
 
 TEST(Capture, RadiusCriterionIncludesTheBoundaryAndExcludesBeyond) {
-  const CurveSet guides = straight_curves({{{0, 0, 0}, {0, 0, 1}},
-                                           {{1, 0, 0}, {1, 0, 1}},
-                                           {{1.01f, 0, 0}, {1.01f, 0, 1}}});
+  const CurveSet guides = straight_curves(
+      {{{0, 0, 0}, {0, 0, 1}}, {{1, 0, 0}, {1, 0, 1}}, {{1.01f, 0, 0}, {1.01f, 0, 1}}});
   const CurveSet groom = straight_curves({{{0, 0, 0}, {0, 0, 1}}});
   const Capture capture = capture_guides(groom, guides, one_pass());
   EXPECT_EQ(guides_of(capture, 0), (std::vector<int>{0, 1}));
@@ -97,7 +96,8 @@ TEST(Capture, NearestFirstUpToMaxGuidesWithTiesByIndex) {
 TEST(Capture, WeightsSumToOneAndFavourTheNearest) {
   const CurveSet guides = test::patch_guides(6, 12, 4.0f, 7);
   const CurveSet groom = test::patch_groom(6, 500, 16, 4.0f, 11);
-  for (const WeightKernel kernel : {WeightKernel::Shepard, WeightKernel::Gaussian, WeightKernel::Uniform}) {
+  for (const WeightKernel kernel :
+       {WeightKernel::Shepard, WeightKernel::Gaussian, WeightKernel::Uniform}) {
     Params p;
     p.weight_kernel = kernel;
     CaptureStats stats;
@@ -146,9 +146,10 @@ TEST(Capture, ACurveOnAGuideTakesOnlyThatGuide) {
 TEST(Capture, LaterPassesCaptureWhatTheStrictPassMissed) {
   // Guide 0 is within the strict radius; guide 1 only within the relaxed one; curve 1 leans 1 rad.
   const CurveSet guides = straight_curves({{{0, 0, 0}, {0, 0, 1}}, {{5, 0, 0}, {5, 0, 1}}});
-  const CurveSet groom = straight_curves({{{0.2f, 0, 0}, {0.2f, 0, 1}},
-                                          {{-0.2f, 0, 0}, {-0.2f + std::sin(1.0f), 0, std::cos(1.0f)}},
-                                          {{2.5f, 2.5f, 0}, {2.5f, 2.5f, 1}}});
+  const CurveSet groom =
+      straight_curves({{{0.2f, 0, 0}, {0.2f, 0, 1}},
+                       {{-0.2f, 0, 0}, {-0.2f + std::sin(1.0f), 0, std::cos(1.0f)}},
+                       {{2.5f, 2.5f, 0}, {2.5f, 2.5f, 1}}});
   Params p;
   p.radius_mode = RadiusMode::Explicit;
   p.radius = 1.0;
@@ -203,9 +204,11 @@ TEST(Capture, DegenerateCurvesAndGuides) {
 TEST(Capture, ExistingAttributesAreHonouredAndValidated) {
   const CurveSet guides = test::patch_guides(3, 6, 2.0f, 5);
   CurveSet groom = test::patch_groom(3, 3, 6, 2.0f, 9);
-  groom.curve_attributes().add("guides", AttrType::Int32, 1, true)
+  groom.curve_attributes()
+      .add("guides", AttrType::Int32, 1, true)
       .set_arrays<std::int32_t>({0, 2, 2, 4}, {4, 4, 1, 2});
-  groom.curve_attributes().add("weights", AttrType::Float32, 1, true)
+  groom.curve_attributes()
+      .add("weights", AttrType::Float32, 1, true)
       .set_arrays<float>({0, 2, 2, 4}, {0.5f, 1.5f, 3.0f, 1.0f});
   CaptureStats stats;
   const Capture capture = capture_guides(groom, guides, Params(), &stats);
@@ -219,7 +222,8 @@ TEST(Capture, ExistingAttributesAreHonouredAndValidated) {
   EXPECT_FALSE(stats.warnings.empty());
 
   CurveSet bad = groom;
-  bad.curve_attributes().find_for_write("guides")->set_arrays<std::int32_t>({0, 2, 2, 4}, {4, 9, 1, 2});
+  bad.curve_attributes().find_for_write("guides")->set_arrays<std::int32_t>({0, 2, 2, 4},
+                                                                            {4, 9, 1, 2});
   try {
     capture_guides(bad, guides, Params());
     FAIL();
@@ -228,7 +232,8 @@ TEST(Capture, ExistingAttributesAreHonouredAndValidated) {
     EXPECT_NE(std::string(e.what()).find("guide 9"), std::string::npos) << e.what();
   }
   bad = groom;
-  bad.curve_attributes().find_for_write("weights")->set_arrays<float>({0, 2, 2, 4}, {0.5f, 0.5f, -1.0f, 1.0f});
+  bad.curve_attributes().find_for_write("weights")->set_arrays<float>({0, 2, 2, 4},
+                                                                      {0.5f, 0.5f, -1.0f, 1.0f});
   EXPECT_THROW(capture_guides(bad, guides, Params()), InputError);
 }
 

@@ -37,7 +37,8 @@ struct Rig {
 };
 
 Rig patch_rig(Params p, std::uint32_t seed = 3) {
-  return Rig(test::patch_guides(6, 16, 4.0f, seed), test::patch_groom(6, 400, 24, 4.0f, seed + 100), p);
+  return Rig(test::patch_guides(6, 16, 4.0f, seed), test::patch_groom(6, 400, 24, 4.0f, seed + 100),
+             p);
 }
 
 double max_error(std::span<const Vec3f> a, std::span<const Vec3f> b) {
@@ -46,7 +47,8 @@ double max_error(std::span<const Vec3f> a, std::span<const Vec3f> b) {
   return e;
 }
 
-const DeformMode kModes[] = {DeformMode::Translate, DeformMode::SwingPinned, DeformMode::SwingSlide};
+const DeformMode kModes[] = {DeformMode::Translate, DeformMode::SwingPinned,
+                             DeformMode::SwingSlide};
 
 CurveSet bent(const CurveSet& guides, float amount);
 
@@ -84,7 +86,9 @@ TEST(Binding, BoundSegmentsAreTheSegmentsAndGiveTheBitsOfTheLookup) {
             }
             const double t = double(b.arc_length[v.first + j]) / rig.rest.length[g];
             EXPECT_LE(u[a], t + 1e-6) << "curve " << v.curve << " guide " << g << " point " << j;
-            if (a + 1 < last) EXPECT_GT(u[a + 1], t - 1e-6) << "curve " << v.curve << " guide " << g << " point " << j;
+            if (a + 1 < last)
+              EXPECT_GT(u[a + 1], t - 1e-6)
+                  << "curve " << v.curve << " guide " << g << " point " << j;
             ++checked;
           }
         }
@@ -97,7 +101,8 @@ TEST(Binding, BoundSegmentsAreTheSegmentsAndGiveTheBitsOfTheLookup) {
         if (!use_blend_kernel(kernel)) continue;
         const std::vector<Vec3f> bound = rig.deform(anim);
         const std::vector<Vec3f> per_frame = looked_up.deform(anim);
-        EXPECT_EQ(std::memcmp(bound.data(), per_frame.data(), bound.size() * sizeof(Vec3f)), 0) << kernel << " " << int(mode);
+        EXPECT_EQ(std::memcmp(bound.data(), per_frame.data(), bound.size() * sizeof(Vec3f)), 0)
+            << kernel << " " << int(mode);
       }
       use_blend_kernel("auto");
     }
@@ -146,7 +151,8 @@ TEST(Binding, VisitOrderIsAPermutationAlongTheScalp) {
     const IndexRange pts = rig.groom.points(c);
     double arc = 0.0;
     for (int j = 1; j < pts.size; ++j) {
-      arc += (rig.groom.positions()[pts.start + j] - rig.groom.positions()[pts.start + j - 1]).norm();
+      arc +=
+          (rig.groom.positions()[pts.start + j] - rig.groom.positions()[pts.start + j - 1]).norm();
       ASSERT_NEAR(b.arc_lengths(c)[j], arc, 1e-4) << "curve " << c << " point " << j;
     }
   }
@@ -163,8 +169,10 @@ Binding reversed_visits(const Binding& b) {
   for (Binding::Visit& v : r.visits) {
     const int first = static_cast<int>(r.arc_length.size());
     const int guides_first = static_cast<int>(r.guide_ids.size());
-    r.arc_length.insert(r.arc_length.end(), b.arc_length.begin() + v.first, b.arc_length.begin() + v.first + v.points);
-    r.offset.insert(r.offset.end(), b.offset.begin() + v.first, b.offset.begin() + v.first + v.points);
+    r.arc_length.insert(r.arc_length.end(), b.arc_length.begin() + v.first,
+                        b.arc_length.begin() + v.first + v.points);
+    r.offset.insert(r.offset.end(), b.offset.begin() + v.first,
+                    b.offset.begin() + v.first + v.points);
     r.guide_ids.insert(r.guide_ids.end(), b.guide_ids.begin() + v.guides_first,
                        b.guide_ids.begin() + v.guides_first + v.guides);
     r.guide_weights.insert(r.guide_weights.end(), b.guide_weights.begin() + v.guides_first,
@@ -182,7 +190,8 @@ TEST(Deform, ResultDoesNotDependOnTheVisitOrder) {
     p.mode = mode;
     p.tightening = mode == DeformMode::SwingPinned ? 0.5 : 0.0;
     const Rig rig = patch_rig(p);
-    const Eigen::Matrix3f turn = Eigen::AngleAxisf(0.4f, Vec3f(0.3f, 1.0f, 0.2f).normalized()).toRotationMatrix();
+    const Eigen::Matrix3f turn =
+        Eigen::AngleAxisf(0.4f, Vec3f(0.3f, 1.0f, 0.2f).normalized()).toRotationMatrix();
     const CurveSet anim = test::transformed(rig.guides, turn, Vec3f(0.5f, -1.0f, 2.0f));
     GuideState state;
     prepare_guides_anim(rig.rest, anim, rig.params, state);
@@ -209,7 +218,8 @@ TEST(Deform, RestGuidesGiveTheRestGroom) {
 
 TEST(Deform, RigidMotionMovesTheGroomRigidlyInSwingModes) {
   // A rotation about a tilted axis, and a roll about the guides' own axis (z), plus translation.
-  const Eigen::Matrix3f tilt = Eigen::AngleAxisf(0.9f, Vec3f(0.3f, -0.5f, 0.8f).normalized()).toRotationMatrix();
+  const Eigen::Matrix3f tilt =
+      Eigen::AngleAxisf(0.9f, Vec3f(0.3f, -0.5f, 0.8f).normalized()).toRotationMatrix();
   const Eigen::Matrix3f roll = Eigen::AngleAxisf(1.3f, Vec3f::UnitZ()).toRotationMatrix();
   for (const Eigen::Matrix3f& r : {tilt, roll}) {
     for (const DeformMode mode : {DeformMode::SwingPinned, DeformMode::SwingSlide}) {
@@ -247,7 +257,8 @@ CurveSet bent(const CurveSet& guides, float amount) {
     for (const int i : pts) {
       const Vec3f d = p[i] - root;
       const float a = amount * d.z() * 0.25f;
-      p[i] = root + Eigen::AngleAxisf(a, Vec3f::UnitY()).toRotationMatrix() * d + Vec3f(0.2f * float(g % 3), 0, 0);
+      p[i] = root + Eigen::AngleAxisf(a, Vec3f::UnitY()).toRotationMatrix() * d +
+             Vec3f(0.2f * float(g % 3), 0, 0);
     }
   }
   return out;
@@ -305,7 +316,8 @@ TEST(Deform, ARepeatedRootStaysARepeatedRootUnderLengthPreservation) {
     for (int c = 0; c < groom.curves_num(); ++c) {
       const IndexRange pts = groom.points(c);
       for (int j = pts.start; j < pts.one_after_last(); ++j) {
-        ASSERT_TRUE(out[j].allFinite()) << int(mode) << " curve " << c << " point " << j - pts.start;
+        ASSERT_TRUE(out[j].allFinite())
+            << int(mode) << " curve " << c << " point " << j - pts.start;
         if (j == pts.start) continue;
         const float l = (rest[j] - rest[j - 1]).norm();
         if (l == 0.0f) {
@@ -355,7 +367,8 @@ TEST(Deform, TighteningOnlyPullsPointsThatDrifted) {
   int moved = 0;
   for (int c = 0; c < tight.groom.curves_num(); ++c) {
     if (!tight.capture.is_captured(c)) continue;
-    const BlendedGuide blend = blended_guide(tight.capture, tight.binding, tight.rest, state, tight.groom, c);
+    const BlendedGuide blend =
+        blended_guide(tight.capture, tight.binding, tight.rest, state, tight.groom, c);
     const IndexRange pts = tight.groom.points(c);
     for (int j = 0; j < pts.size; ++j) {
       const float d_rest = tight.binding.offsets(c)[j].norm();
@@ -380,9 +393,11 @@ TEST(Deform, TwistModesGiveTheSpecifiedAngles) {
   for (int j = 0; j < 11; ++j) guide.positions_for_write()[j] = Vec3f(0, 0, 0.1f * j);  // L_B = 1
   std::vector<int> ccount{21};
   CurveSet curve(ccount);
-  for (int j = 0; j < 21; ++j) curve.positions_for_write()[j] = Vec3f(0.1f, 0, 0.1f * j);  // L_c = 2
+  for (int j = 0; j < 21; ++j)
+    curve.positions_for_write()[j] = Vec3f(0.1f, 0, 0.1f * j);  // L_c = 2
   const float twist = 0.8f;
-  for (const TwistExtension ext : {TwistExtension::Extrapolate, TwistExtension::Hold, TwistExtension::Normalize}) {
+  for (const TwistExtension ext :
+       {TwistExtension::Extrapolate, TwistExtension::Hold, TwistExtension::Normalize}) {
     Params p;
     p.mode = DeformMode::SwingPinned;
     p.use_twist = true;
@@ -395,9 +410,15 @@ TEST(Deform, TwistModesGiveTheSpecifiedAngles) {
       const float s = 0.1f * j;
       float f = 0.0f;
       switch (ext) {
-        case TwistExtension::Extrapolate: f = s / 1.0f; break;
-        case TwistExtension::Hold: f = std::min(s, 1.0f); break;
-        case TwistExtension::Normalize: f = s / 2.0f; break;
+        case TwistExtension::Extrapolate:
+          f = s / 1.0f;
+          break;
+        case TwistExtension::Hold:
+          f = std::min(s, 1.0f);
+          break;
+        case TwistExtension::Normalize:
+          f = s / 2.0f;
+          break;
       }
       const float angle = std::atan2(out[j].y(), out[j].x());
       float expected = std::remainder(twist * f, 2.0f * std::numbers::pi_v<float>);
@@ -417,7 +438,8 @@ TEST(Deform, SerialAndParallelAreBitIdentical) {
   const Capture serial_capture = capture_guides(rig.groom, rig.guides, p);
   parallel_serial_flag() = false;
   ASSERT_EQ(parallel_out.size(), serial_out.size());
-  EXPECT_EQ(std::memcmp(parallel_out.data(), serial_out.data(), parallel_out.size() * sizeof(Vec3f)), 0);
+  EXPECT_EQ(
+      std::memcmp(parallel_out.data(), serial_out.data(), parallel_out.size() * sizeof(Vec3f)), 0);
   EXPECT_EQ(serial_capture.guide_ids, rig.capture.guide_ids);
   EXPECT_EQ(serial_capture.weights, rig.capture.weights);
 }

@@ -116,7 +116,8 @@ TEST(Guides, AnimatedGuidesAreCheckedAgainstRest) {
   const std::vector<int> pick{0, 1, 2};
   EXPECT_THROW(check_guides_anim(guides, guides.subset(pick)), InputError);
   CurveSet with_v = guides;
-  with_v.point_attributes().add("v", AttrType::Float32, 3).values_for_write<float>()[3 * 13 + 1] = INFINITY;
+  with_v.point_attributes().add("v", AttrType::Float32, 3).values_for_write<float>()[3 * 13 + 1] =
+      INFINITY;
   try {
     check_guides_anim(guides, with_v);
     FAIL();

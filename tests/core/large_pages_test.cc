@@ -21,7 +21,8 @@ TEST(LargePages, LargeBlocksStartOnALargePageAndSmallOnesAreOrdinary) {
     EXPECT_EQ(block[bytes - 1], 0xab);
     free_large(block);
   }
-  for (const std::size_t bytes : {std::size_t(0), std::size_t(1), std::size_t(4096), kLargePageBytes - 1}) {
+  for (const std::size_t bytes :
+       {std::size_t(0), std::size_t(1), std::size_t(4096), kLargePageBytes - 1}) {
     auto* block = static_cast<unsigned char*>(allocate_large(bytes));
     ASSERT_NE(block, nullptr) << bytes << " bytes";
     if (bytes > 0) block[bytes - 1] = 1;

@@ -51,7 +51,8 @@ TEST(Params, SetParamRoundTripsEveryKey) {
   EXPECT_EQ(set_param(p, "debug_ids", std::vector<std::int64_t>{3, 17}), "");
   EXPECT_EQ(p.debug_ids.size(), 2u);
   Params copy;
-  for (const ParamEntry& e : param_entries(p)) EXPECT_EQ(set_param(copy, e.key, e.value), "") << e.key;
+  for (const ParamEntry& e : param_entries(p))
+    EXPECT_EQ(set_param(copy, e.key, e.value), "") << e.key;
   EXPECT_EQ(copy.mode, DeformMode::Translate);
   EXPECT_EQ(copy.radius, 2.0);
 }
@@ -69,18 +70,25 @@ TEST(Params, ValidateRejectsEachOutOfRangeValue) {
     const char* key;
     ParamValue value;
   };
-  const Case cases[] = {{"radius", 0.0},           {"radius_scale", -1.0},
-                        {"max_angle", 3.2},        {"max_angle_relaxed", -0.1},
-                        {"min_length_ratio", -1.0}, {"max_length_ratio", 0.0},
-                        {"tightening", 1.5},       {"fps", 0.0},
-                        {"max_guides", std::int64_t{0}}, {"iterations", std::int64_t{0}},
-                        {"frame_neighbors", std::int64_t{2}}, {"spacing_neighbors", std::int64_t{0}},
+  const Case cases[] = {{"radius", 0.0},
+                        {"radius_scale", -1.0},
+                        {"max_angle", 3.2},
+                        {"max_angle_relaxed", -0.1},
+                        {"min_length_ratio", -1.0},
+                        {"max_length_ratio", 0.0},
+                        {"tightening", 1.5},
+                        {"fps", 0.0},
+                        {"max_guides", std::int64_t{0}},
+                        {"iterations", std::int64_t{0}},
+                        {"frame_neighbors", std::int64_t{2}},
+                        {"spacing_neighbors", std::int64_t{0}},
                         {"twist", std::numeric_limits<double>::infinity()}};
   for (const Case& c : cases) {
     Params p;
     ASSERT_EQ(set_param(p, c.key, c.value), "") << c.key;
     const std::string error = validate(p);
-    EXPECT_NE(error.find(std::string("'") + c.key + "'"), std::string::npos) << c.key << ": " << error;
+    EXPECT_NE(error.find(std::string("'") + c.key + "'"), std::string::npos)
+        << c.key << ": " << error;
   }
 }
 

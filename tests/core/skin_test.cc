@@ -37,7 +37,8 @@ CurveSet strands_at(const std::vector<Vec3f>& roots) {
   std::vector<int> counts(roots.size(), 5);
   CurveSet c(counts);
   for (std::size_t i = 0; i < roots.size(); ++i) {
-    for (int j = 0; j < 5; ++j) c.positions_for_write()[i * 5 + j] = roots[i] + Vec3f(0.1f * j, 0, 0.5f * j);
+    for (int j = 0; j < 5; ++j)
+      c.positions_for_write()[i * 5 + j] = roots[i] + Vec3f(0.1f * j, 0, 0.5f * j);
   }
   return c;
 }
@@ -49,24 +50,28 @@ TEST(Skin, BindsRootsToTheClosestPointWithHoudiniPrimuv) {
   EXPECT_EQ(b.prim[0], 2 * 4 + 1);  // row 2, column 1
   EXPECT_NEAR(b.uv[0].x(), 0.25f, 1e-5f);
   EXPECT_NEAR(b.uv[0].y(), 0.5f, 1e-5f);
-  EXPECT_LT((skin_attachment_point(quads, quads.positions(), b, 1) - Vec3f(3.9f, 0.2f, 0)).norm(), 1e-5f);
+  EXPECT_LT((skin_attachment_point(quads, quads.positions(), b, 1) - Vec3f(3.9f, 0.2f, 0)).norm(),
+            1e-5f);
   const Mesh tris = grid(4, true);
   const SkinBinding t = bind_roots(groom, tris);
   for (int c = 0; c < 2; ++c) {
     const Vec3f root = groom.positions()[groom.points(c).start];
-    EXPECT_LT((skin_attachment_point(tris, tris.positions(), t, c) - Vec3f(root.x(), root.y(), 0)).norm(), 1e-5f);
+    EXPECT_LT(
+        (skin_attachment_point(tris, tris.positions(), t, c) - Vec3f(root.x(), root.y(), 0)).norm(),
+        1e-5f);
   }
 }
 
 TEST(Skin, UncapturedCurvesRideARigidlySpinningSkinWithItsVelocity) {
   const Mesh skin = grid(6, true);
   // Guides far away: no curve is captured, all ride the skin.
-  const CurveSet guides = test::transformed(test::patch_guides(2, 6, 2.0f, 1), Eigen::Matrix3f::Identity(),
-                                            Vec3f(100, 100, 0));
+  const CurveSet guides = test::transformed(test::patch_guides(2, 6, 2.0f, 1),
+                                            Eigen::Matrix3f::Identity(), Vec3f(100, 100, 0));
   const CurveSet groom = strands_at({{1.3f, 2.2f, 0.0f}, {4.5f, 5.1f, 0.0f}, {2.5f, 0.5f, 0.0f}});
   Params p;
   p.uncaptured = UncapturedMode::Skin;
-  p.radius_mode = RadiusMode::Explicit;  // the computed radius grows with the distance to the guides
+  p.radius_mode =
+      RadiusMode::Explicit;  // the computed radius grows with the distance to the guides
   p.radius = 1.0;
   const NodeSetup setup = setup_node(groom, guides, &skin, p);
   ASSERT_EQ(setup.skin_curves.size(), 3u);

@@ -29,7 +29,8 @@ CurveSet spun(const CurveSet& rest, const Vec3f& centre, float omega, float t, b
     a.insert(a.end(), {acc.x(), acc.y(), acc.z()});
   }
   out.point_attributes().add("v", AttrType::Float32, 3).set_values(std::move(v));
-  if (with_accel) out.point_attributes().add("accel", AttrType::Float32, 3).set_values(std::move(a));
+  if (with_accel)
+    out.point_attributes().add("accel", AttrType::Float32, 3).set_values(std::move(a));
   return out;
 }
 
@@ -38,7 +39,8 @@ struct VelocityRun {
   VelocityMode mode;
 };
 
-VelocityRun run(const CurveSet& groom, const CurveSet& guides, const CurveSet& anim, const Params& p) {
+VelocityRun run(const CurveSet& groom, const CurveSet& guides, const CurveSet& anim,
+                const Params& p) {
   const Capture capture = capture_guides(groom, guides, p);
   const GuideRest rest = prepare_guides_rest(guides, capture, p);
   const Binding binding = bind_groom(groom, capture, rest, p);
@@ -52,8 +54,8 @@ VelocityRun run(const CurveSet& groom, const CurveSet& guides, const CurveSet& a
   out.positions.resize(groom.points_num());
   out.velocity.resize(groom.points_num());
   out.acceleration.resize(groom.points_num());
-  deform_groom(groom, capture, binding, rest, state, p, {}, out.positions, nullptr, &motion, out.velocity,
-               out.acceleration);
+  deform_groom(groom, capture, binding, rest, state, p, {}, out.positions, nullptr, &motion,
+               out.velocity, out.acceleration);
   return out;
 }
 
@@ -79,7 +81,8 @@ TEST(Velocity, RigidSpinMatchesTheAnalyticMotion) {
   for (const float omega : {2.0f, 0.5f}) {
     const double phi = omega / p.fps;
     for (const bool centred : {true, false}) {
-      SCOPED_TRACE(std::string(centred ? "centred" : "backward") + ", omega " + std::to_string(omega));
+      SCOPED_TRACE(std::string(centred ? "centred" : "backward") + ", omega " +
+                   std::to_string(omega));
       const VelocityRun r = run(groom, guides, spun(guides, centre, omega, 0.3f, centred), p);
       ASSERT_EQ(r.mode, centred ? VelocityMode::Centred : VelocityMode::Backward);
       std::vector<Vec3f> v_expected, a_expected;
@@ -93,7 +96,8 @@ TEST(Velocity, RigidSpinMatchesTheAnalyticMotion) {
                   centred ? "centred" : "backward", v_error);
       if (centred) {
         const double a_error = relative_error(r.acceleration, a_expected);
-        std::printf("  omega %.1f (phi %.4f) centred: relative accel error %.3g\n", omega, phi, a_error);
+        std::printf("  omega %.1f (phi %.4f) centred: relative accel error %.3g\n", omega, phi,
+                    a_error);
         EXPECT_LT(v_error, phi * phi / 6.0);
         if (phi * phi / 6.0 < 1e-4) {
           EXPECT_LT(v_error, 1e-4);
@@ -146,7 +150,8 @@ TEST(Velocity, TranslateUsesTheBlendedGuideVelocity) {
         expected += weights[i] * (va + f * (vb - va));
       }
       if (!expected.allFinite()) continue;  // extension readings are covered by the spin test
-      EXPECT_LT((r.velocity[j] - expected).norm(), 1e-5f * (1.0f + expected.norm())) << "curve " << c;
+      EXPECT_LT((r.velocity[j] - expected).norm(), 1e-5f * (1.0f + expected.norm()))
+          << "curve " << c;
     }
   }
 }
@@ -199,10 +204,11 @@ TEST(Velocity, AgreesWithFiniteDifferencesOfTheDemoAnimation) {
   rigid.extrapolation = Extrapolation::Linear;
   const auto [rigid_rms, rigid_max] = demo_velocity_error(s, rigid);
   const auto [default_rms, default_max] = demo_velocity_error(s, Params());
-  std::printf("  demo frame 3, v vs centred difference of deformed positions (%d curves):\n"
-              "    swing_pinned, linear extension: RMS relative %.4f, max relative %.4f\n"
-              "    defaults (swing_slide, polynomial): RMS relative %.4f, max relative %.4f\n",
-              s.groom.curves_num(), rigid_rms, rigid_max, default_rms, default_max);
+  std::printf(
+      "  demo frame 3, v vs centred difference of deformed positions (%d curves):\n"
+      "    swing_pinned, linear extension: RMS relative %.4f, max relative %.4f\n"
+      "    defaults (swing_slide, polynomial): RMS relative %.4f, max relative %.4f\n",
+      s.groom.curves_num(), rigid_rms, rigid_max, default_rms, default_max);
   EXPECT_LT(rigid_rms, 0.01);
   EXPECT_LT(rigid_max, 0.1);
   EXPECT_LT(default_rms, 0.15);
@@ -222,12 +228,14 @@ std::vector<const char*> wide_kernels() {
 }
 
 /// Every mode and extrapolation, each wide kernel against the generic one.
-void expect_same_bits_in_every_kernel(const CurveSet& groom, const CurveSet& guides, const CurveSet& anim,
+void expect_same_bits_in_every_kernel(const CurveSet& groom, const CurveSet& guides,
+                                      const CurveSet& anim,
                                       const std::vector<const char*>& kernels) {
   const auto same = [](std::span<const Vec3f> a, std::span<const Vec3f> b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3f)) == 0;
   };
-  for (const DeformMode mode : {DeformMode::Translate, DeformMode::SwingPinned, DeformMode::SwingSlide}) {
+  for (const DeformMode mode :
+       {DeformMode::Translate, DeformMode::SwingPinned, DeformMode::SwingSlide}) {
     for (const Extrapolation ex : {Extrapolation::Linear, Extrapolation::Polynomial}) {
       Params p;
       p.mode = mode;
@@ -238,9 +246,12 @@ void expect_same_bits_in_every_kernel(const CurveSet& groom, const CurveSet& gui
       for (const char* kernel : kernels) {
         ASSERT_TRUE(use_blend_kernel(kernel));
         const VelocityRun wide = run(groom, guides, anim, p);
-        EXPECT_TRUE(same(generic.positions, wide.positions)) << kernel << " " << int(mode) << " " << int(ex);
-        EXPECT_TRUE(same(generic.velocity, wide.velocity)) << kernel << " " << int(mode) << " " << int(ex);
-        EXPECT_TRUE(same(generic.acceleration, wide.acceleration)) << kernel << " " << int(mode) << " " << int(ex);
+        EXPECT_TRUE(same(generic.positions, wide.positions))
+            << kernel << " " << int(mode) << " " << int(ex);
+        EXPECT_TRUE(same(generic.velocity, wide.velocity))
+            << kernel << " " << int(mode) << " " << int(ex);
+        EXPECT_TRUE(same(generic.acceleration, wide.acceleration))
+            << kernel << " " << int(mode) << " " << int(ex);
       }
       use_blend_kernel("auto");
     }
@@ -249,7 +260,8 @@ void expect_same_bits_in_every_kernel(const CurveSet& groom, const CurveSet& gui
 
 TEST(Deform, EveryBlendKernelGivesTheSameBits) {
   const std::vector<const char*> kernels = wide_kernels();
-  if (kernels.empty()) GTEST_SKIP() << "this CPU has neither AVX2 nor AVX-512: only the generic blend runs here";
+  if (kernels.empty())
+    GTEST_SKIP() << "this CPU has neither AVX2 nor AVX-512: only the generic blend runs here";
   scene::DemoSceneOptions o;
   o.curves = 3000;
   o.guides = 50;
@@ -274,15 +286,16 @@ TEST(Deform, EveryBlendKernelGivesTheSameBits) {
 // their last point. Both must give the generic kernel's bits.
 TEST(Deform, EveryBlendKernelGivesTheSameBitsForDenseAndSparseGuides) {
   const std::vector<const char*> kernels = wide_kernels();
-  if (kernels.empty()) GTEST_SKIP() << "this CPU has neither AVX2 nor AVX-512: only the generic blend runs here";
+  if (kernels.empty())
+    GTEST_SKIP() << "this CPU has neither AVX2 nor AVX-512: only the generic blend runs here";
   for (const int guide_points : {120, 4}) {
     SCOPED_TRACE("guides of " + std::to_string(guide_points) + " points");
     const CurveSet guides = test::patch_guides(5, guide_points, 3.0f, 11);
     const CurveSet groom = test::patch_groom(5, 300, 20, 3.5f, 12);
-    expect_same_bits_in_every_kernel(groom, guides, spun(guides, Vec3f(2, 2, 0), 1.5f, 0.3f, true), kernels);
+    expect_same_bits_in_every_kernel(groom, guides, spun(guides, Vec3f(2, 2, 0), 1.5f, 0.3f, true),
+                                     kernels);
   }
 }
-
 
 /// `guides` with an `orient` point attribute: guide g turned by angle(g) about z (x, y, z, w),
 /// the quaternion negated for the guides of `negated` (the same rotations).
@@ -313,15 +326,17 @@ TEST(Deform, TheSignOfEachGuidesRotationsDoesNotChangeTheBits) {
   const auto first = [](int g) { return g == 0; };
   // Close together (0.1 to 0.6 rad), then spread over half a turn (0 to pi: some guides far
   // from any common rotation).
-  const std::function<float(int)> spreads[] = {[](int g) { return 0.1f + 0.02f * g; },
-                                               [&](int g) { return 3.1415927f * g / (guides.curves_num() - 1); }};
+  const std::function<float(int)> spreads[] = {
+      [](int g) { return 0.1f + 0.02f * g; },
+      [&](int g) { return 3.1415927f * g / (guides.curves_num() - 1); }};
   const auto same = [](std::span<const Vec3f> a, std::span<const Vec3f> b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3f)) == 0;
   };
   std::vector<const char*> kernels = wide_kernels();
   kernels.insert(kernels.begin(), "generic");
   for (const auto& spread : spreads) {
-    const CurveSet rest = with_orient(guides, [](int) { return 0.0f; }, none);
+    const CurveSet rest = with_orient(
+        guides, [](int) { return 0.0f; }, none);
     const CurveSet anim = with_orient(moved, spread, none);
     for (const DeformMode mode : {DeformMode::SwingPinned, DeformMode::SwingSlide}) {
       Params p;

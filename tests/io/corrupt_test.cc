@@ -36,7 +36,8 @@ void hammer(const std::string& name, const std::vector<std::uint8_t>& bytes, con
   for (std::size_t back = 1; back <= 16; back *= 2) cuts.push_back(bytes.size() - back);
   for (const std::size_t cut : cuts) {
     if (cut >= bytes.size()) continue;
-    attempt(std::span<const std::uint8_t>(bytes.data(), cut), "truncated at " + std::to_string(cut));
+    attempt(std::span<const std::uint8_t>(bytes.data(), cut),
+            "truncated at " + std::to_string(cut));
   }
   // Byte flips.
   std::uniform_int_distribution<std::size_t> where(0, bytes.size() - 1);
@@ -57,8 +58,8 @@ Reader houdini_reader(const std::string& name) {
 }
 
 TEST(Corrupt, HoudiniFixturesFailCleanly) {
-  const char* files[] = {"spiral.1.bgeo.sc", "edge_group_to_curve.1.bgeo.sc", "star.1.bgeo.sc",
-                         "path_deform.1.bgeo.sc", "uv_unitize.1.bgeo.sc", "wfc.1.bgeo.sc"};
+  const char* files[] = {"spiral.1.bgeo.sc",      "edge_group_to_curve.1.bgeo.sc", "star.1.bgeo.sc",
+                         "path_deform.1.bgeo.sc", "uv_unitize.1.bgeo.sc",          "wfc.1.bgeo.sc"};
   std::uint32_t seed = 1;
   for (const char* f : files) {
     const auto bytes = read_file_bytes(test::data_path(std::string("houdini/") + f));
@@ -73,12 +74,19 @@ TEST(Corrupt, HoudiniFixturesFailCleanly) {
 
 TEST(Corrupt, HairFormatsFailCleanly) {
   const auto tfx = read_file_bytes(test::data_path("tressfx_ponytail/tail.tfx"));
-  hammer("tail.tfx", tfx, [](std::span<const std::uint8_t> b) { read_tressfx_bytes(b, "tail.tfx"); }, 101);
-  const auto tfx4 = read_file_bytes(test::data_path("sintel/GEO-sintel_hair_emit.001-sintel_hair.tfx"));
-  hammer("sintel.tfx", tfx4, [](std::span<const std::uint8_t> b) { read_tressfx_bytes(b, "sintel.tfx"); }, 102);
-  auto pc2 = scf::decompress(read_file_bytes(test::data_path("tressfx_bear/bear_body_walk_41f.pc2.sc")));
+  hammer(
+      "tail.tfx", tfx, [](std::span<const std::uint8_t> b) { read_tressfx_bytes(b, "tail.tfx"); },
+      101);
+  const auto tfx4 =
+      read_file_bytes(test::data_path("sintel/GEO-sintel_hair_emit.001-sintel_hair.tfx"));
+  hammer(
+      "sintel.tfx", tfx4,
+      [](std::span<const std::uint8_t> b) { read_tressfx_bytes(b, "sintel.tfx"); }, 102);
+  auto pc2 =
+      scf::decompress(read_file_bytes(test::data_path("tressfx_bear/bear_body_walk_41f.pc2.sc")));
   pc2.resize(32 + 21481 * 12 * 2);  // keep it small: the header still claims 41 samples
-  hammer("walk.pc2", pc2, [](std::span<const std::uint8_t> b) { read_pc2_bytes(b, "walk.pc2"); }, 103);
+  hammer(
+      "walk.pc2", pc2, [](std::span<const std::uint8_t> b) { read_pc2_bytes(b, "walk.pc2"); }, 103);
 }
 
 }  // namespace

@@ -66,8 +66,9 @@ TEST(Formats, SharedMeshesAndCacheHaveTheDocumentedCounts) {
   EXPECT_GE(bear.points_num(), 21481);
   const PointCache walk = read_pc2(test::data_path("tressfx_bear/bear_body_walk_41f.pc2.sc"));
   EXPECT_EQ(walk.samples_num, 41);
-  EXPECT_EQ(walk.sample_rate, 1.0f);  // PC2 stores frames between samples; the 30 fps is not in the file
-  EXPECT_EQ(walk.points_num, 21481);   // the body: the first 21,481 of the OBJ's vertices
+  EXPECT_EQ(walk.sample_rate,
+            1.0f);  // PC2 stores frames between samples; the 30 fps is not in the file
+  EXPECT_EQ(walk.points_num, 21481);  // the body: the first 21,481 of the OBJ's vertices
   EXPECT_EQ(bear.points_num(), 31175);
   const Mesh mh = read_mesh(test::data_path("makehuman_head/head_from_body_y_gt_7.obj"));
   EXPECT_GT(mh.faces_num(), 0);
@@ -83,7 +84,8 @@ TEST(Formats, SharedMeshesAndCacheHaveTheDocumentedCounts) {
 TEST(Formats, ObjRoundTripsCurvesAndFaces) {
   test::TempDir dir;
   write_text(dir / "in.obj",
-             "# test\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0.5\nvt 0 0\nf 1/1 2/1 3/1\nf -4 -2 -1\nl 1 2 3 4\n");
+             "# test\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0.5\nvt 0 0\nf 1/1 2/1 3/1\nf -4 -2 -1\nl 1 "
+             "2 3 4\n");
   Warnings warnings;
   const Geometry g = read_obj(dir / "in.obj", &warnings);
   EXPECT_EQ(g.prims_num(), 3);
@@ -111,8 +113,8 @@ TEST(Formats, ObjErrorsNameTheLine) {
 TEST(Formats, ReadsAHandBuiltCyHairFile) {
   std::vector<std::uint8_t> bytes;
   bytes.insert(bytes.end(), {'H', 'A', 'I', 'R'});
-  put<std::uint32_t>(bytes, 2);         // strands
-  put<std::uint32_t>(bytes, 5);         // points
+  put<std::uint32_t>(bytes, 2);          // strands
+  put<std::uint32_t>(bytes, 5);          // points
   put<std::uint32_t>(bytes, 1 | 2 | 4);  // segments, points, thickness
   put<std::uint32_t>(bytes, 0);
   put<float>(bytes, 0.1f);

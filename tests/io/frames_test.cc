@@ -27,7 +27,8 @@ TEST(Frames, ExpandsEveryTokenForm) {
 }
 
 TEST(Frames, CollectionPathDropsTheFrameToken) {
-  EXPECT_EQ(collection_path_for("out/vtk/groom.$F4.vtp"), std::filesystem::path("out/vtk/groom.pvd"));
+  EXPECT_EQ(collection_path_for("out/vtk/groom.$F4.vtp"),
+            std::filesystem::path("out/vtk/groom.pvd"));
   EXPECT_EQ(collection_path_for("a/seq_####.vtp"), std::filesystem::path("a/seq.pvd"));
   EXPECT_EQ(collection_path_for("one.vtp"), std::filesystem::path("one.pvd"));
 }

@@ -97,6 +97,90 @@ TEST(Houdini, KnownFixtureContents) {
   EXPECT_EQ(names->values<std::string>()[0], "pelvis");
 }
 
+// boneCapture (Houdini indexpair): per point 9 (bone, weight) pairs naming the 52 bones of its
+// object table. Checked against what the file says elsewhere: the object table's bone names
+// are the detail attribute capt_names, and every point's weights over the bones it names sum
+// to 1 (a capture is a partition of unity).
+TEST(Houdini, IndexPairAttributesAreRead) {
+  const Geometry repair = read_houdini(test::data_path("houdini/repair.1.bgeo.sc"));
+  ASSERT_EQ(repair.index_pairs.size(), 1u);
+  const IndexPairAttribute& capture = repair.index_pairs[0];
+  EXPECT_EQ(capture.name, "boneCapture");
+  EXPECT_EQ(capture.domain, AttrDomain::Point);
+  EXPECT_EQ(capture.entries, 9);
+  EXPECT_EQ(capture.value_size, 1);
+  EXPECT_EQ(capture.objects, 52);
+  EXPECT_EQ(capture.index.size(), repair.points_num());
+  ASSERT_EQ(capture.properties.size(), 2u);
+  const Attribute& paths = capture.properties[0].values;
+  EXPECT_EQ(paths.name(), "pCaptPath");
+  const auto bones = paths.values<std::string>();
+  const auto capt_names = repair.detail.find("capt_names")->values<std::string>();
+  ASSERT_EQ(bones.size(), 52u);
+  EXPECT_EQ(std::vector<std::string>(bones.begin(), bones.end()),
+            std::vector<std::string>(capt_names.begin(), capt_names.end()));
+  EXPECT_EQ(capture.properties[1].values.name(), "pCaptData");
+  EXPECT_EQ(capture.properties[1].values.tuple_size(), 20);
+  const auto index = capture.index.values<std::int32_t>();
+  const auto weight = capture.value.values<float>();
+  double worst = 0.0;
+  for (std::int64_t p = 0; p < repair.points_num(); ++p) {
+    double sum = 0.0;
+    for (int e = 0; e < 9; ++e) {
+      const std::int32_t bone = index[p * 9 + e];
+      ASSERT_TRUE(bone >= -1 && bone < 52) << "point " << p << " names bone " << bone;
+      if (bone >= 0) sum += weight[p * 9 + e];
+    }
+    worst = std::max(worst, std::abs(sum - 1.0));
+  }
+  EXPECT_LT(worst, 1e-4) << "weights of a point do not sum to 1";
+}
+
+TEST(Houdini, IndexPairsCannotGoIntoCurvesUnlessDropped) {
+  const fs::path path = test::data_path("houdini/repair.1.bgeo.sc");
+  Geometry repair = read_houdini(path);
+  // (repair.1 holds polygons; the refusal comes first, naming the attribute.)
+  try {
+    to_curves(repair, path);
+    ADD_FAILURE() << "expected an error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("'boneCapture'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--drop-unknown-attributes"), std::string::npos);
+  }
+  Warnings warnings;
+  drop_index_pairs(repair, path, &warnings);
+  EXPECT_TRUE(repair.index_pairs.empty());
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("'boneCapture'"), std::string::npos);
+}
+
+TEST(Houdini, AnUnknownAttributeTypeIsAnErrorUnlessDropped) {
+  const std::string text = R"([
+ "fileversion","18.5.506","pointcount",1,"vertexcount",0,"primitivecount",0,
+ "topology",["pointref",["indices",[]]],
+ "attributes",["pointattributes",[
+    [["scope","public","type","numeric","name","P"],["size",3,"storage","fpreal32","values",["size",3,"storage","fpreal32","tuples",[[0,0,0]]]]],
+    [["scope","public","type","blindquaternion","name","odd"],["size",1]]]],
+ "primitives",[]])";
+  const std::span<const std::uint8_t> bytes(reinterpret_cast<const std::uint8_t*>(text.data()),
+                                            text.size());
+  try {
+    read_houdini_bytes(bytes, "odd.geo");
+    ADD_FAILURE() << "expected an error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("point attribute 'odd' has type 'blindquaternion'"),
+              std::string::npos)
+        << e.what();
+  }
+  set_drop_unknown_attributes(true);
+  Warnings warnings;
+  const Geometry g = read_houdini_bytes(bytes, "odd.geo", &warnings);
+  set_drop_unknown_attributes(false);
+  EXPECT_EQ(g.points.find("odd"), nullptr);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("'odd'"), std::string::npos);
+}
+
 class HoudiniRoundTrip : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(HoudiniRoundTrip, EveryValueSurvivesAllThreeEncodings) {
@@ -106,7 +190,8 @@ TEST_P(HoudiniRoundTrip, EveryValueSurvivesAllThreeEncodings) {
        {HoudiniEncoding::Ascii, HoudiniEncoding::Binary, HoudiniEncoding::BinaryCompressed}) {
     const auto bytes = encode_houdini(original, enc);
     const Geometry back = read_houdini_bytes(bytes, "roundtrip");
-    test::expect_same_geometry(original, back, GetParam() + " encoding " + std::to_string(int(enc)));
+    test::expect_same_geometry(original, back,
+                               GetParam() + " encoding " + std::to_string(int(enc)));
     // And a second generation is byte-identical to the first: output is deterministic.
     EXPECT_EQ(encode_houdini(back, enc), bytes);
   }
@@ -116,10 +201,11 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, HoudiniRoundTrip,
                          ::testing::Values("spiral.1.bgeo.sc", "curve_branches.1.bgeo.sc",
                                            "edge_group_to_curve.1.bgeo.sc", "path_deform.1.bgeo.sc",
                                            "path_deform.2.bgeo.sc", "splatter.15.bgeo.sc",
-                                           "repair.1.bgeo.sc"),
+                                           "repair.1.bgeo.sc", "skinning_converter.10.bgeo.sc"),
                          [](const auto& info) {
                            std::string n = info.param.substr(0, info.param.find(".bgeo"));
-                           for (char& c : n) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+                           for (char& c : n)
+                             c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
                            return n;
                          });
 
@@ -152,8 +238,9 @@ TEST(Houdini, ReadsTheHairLayoutWithKnownValues) {
   EXPECT_EQ(v->values<float>()[3 * 5 + 2], -0.5f);
   const Attribute* guides = g.prims.find("guides");
   ASSERT_TRUE(guides->is_array());
-  EXPECT_EQ(std::vector<std::int64_t>(guides->array_offsets().begin(), guides->array_offsets().end()),
-            (std::vector<std::int64_t>{0, 2, 3}));
+  EXPECT_EQ(
+      std::vector<std::int64_t>(guides->array_offsets().begin(), guides->array_offsets().end()),
+      (std::vector<std::int64_t>{0, 2, 3}));
   EXPECT_EQ(guides->values<std::int32_t>()[1], 3);
   EXPECT_FLOAT_EQ(g.prims.find("weights")->values<float>()[0], 0.7f);
   EXPECT_EQ(g.prims.find("name")->values<std::string>()[0], "b");
@@ -207,14 +294,19 @@ TEST(Houdini, ErrorsNameTheElement) {
     return std::string("no error");
   };
   EXPECT_NE(message(R"(["pointcount",1,"vertexcount",1,"primitivecount",1,
-      "topology",["pointref",["indices",[3]]]])").find("vertex 0 names point 3"), std::string::npos);
+      "topology",["pointref",["indices",[3]]]])")
+                .find("vertex 0 names point 3"),
+            std::string::npos);
   EXPECT_NE(message(R"(["pointcount",1,"vertexcount",1,"primitivecount",1,
       "topology",["pointref",["indices",[0]]],
-      "primitives",[[["type","NURBCurve"],["vertex",[0]]]]])").find("'NURBCurve'"), std::string::npos);
+      "primitives",[[["type","NURBCurve"],["vertex",[0]]]]])")
+                .find("'NURBCurve'"),
+            std::string::npos);
   EXPECT_NE(message(R"(["pointcount",2,"vertexcount",0,"primitivecount",0,
       "attributes",["pointattributes",[[["scope","public","type","numeric","name","w"],
       ["size",1,"storage","fpreal32","values",["size",1,"storage","fpreal32","tuples",[[1]]]]]]]])")
-                .find("point attribute 'w'"), std::string::npos);
+                .find("point attribute 'w'"),
+            std::string::npos);
   EXPECT_NE(message("[\"pointcount\",").find("test.geo: byte"), std::string::npos);
 }
 
@@ -233,13 +325,15 @@ TEST(Houdini, WritesHoudiniStyleNamesPerEncoding) {
   const hjson::Value& head = prims->as_array()[0].as_array()[0];
   EXPECT_EQ(head.find("type")->as_string(), "c_r");
   EXPECT_NE(prims->as_array()[0].as_array()[1].find("r_v"), nullptr);
-  const auto& p_values = *root.find("attributes")->find("pointattributes")->as_array()[0].as_array()[1].find("values");
+  const auto& p_values =
+      *root.find("attributes")->find("pointattributes")->as_array()[0].as_array()[1].find("values");
   EXPECT_NE(p_values.find("rawpagedata"), nullptr);
 }
 
 TEST(Houdini, ScContainerSplitsIntoMegabyteBlocks) {
   std::vector<std::uint8_t> payload(2'500'000);
-  for (std::size_t i = 0; i < payload.size(); ++i) payload[i] = static_cast<std::uint8_t>((i * 7) ^ (i >> 9));
+  for (std::size_t i = 0; i < payload.size(); ++i)
+    payload[i] = static_cast<std::uint8_t>((i * 7) ^ (i >> 9));
   const auto packed = scf::compress(payload);
   EXPECT_EQ(std::string(packed.begin(), packed.begin() + 4), "scf1");
   EXPECT_EQ(std::string(packed.end() - 4, packed.end()), "1fcs");
@@ -267,7 +361,8 @@ std::vector<std::uint8_t> serial_scf(std::span<const std::uint8_t> payload) {
   std::size_t begin = 0, last = 0;
   do {
     const std::size_t n = std::min(kBlock, payload.size() - begin);
-    const int c = blosc_compress_ctx(9, BLOSC_SHUFFLE, 4, n, payload.data() + begin, buffer.data(), buffer.size(), "lz4", 0, 1);
+    const int c = blosc_compress_ctx(9, BLOSC_SHUFFLE, 4, n, payload.data() + begin, buffer.data(),
+                                     buffer.size(), "lz4", 0, 1);
     EXPECT_GT(c, 0);
     out.insert(out.end(), buffer.begin(), buffer.begin() + c);
     last = n;
@@ -288,7 +383,8 @@ std::vector<std::uint8_t> mixed_payload(std::size_t bytes, unsigned seed) {
   std::vector<std::uint8_t> payload(bytes);
   std::mt19937 rng(seed);
   for (std::size_t i = 0; i < bytes; i += 4) {
-    const float f = (i / 4096) % 3 == 0 ? static_cast<float>(rng()) : 0.001f * static_cast<float>(i % 977);
+    const float f =
+        (i / 4096) % 3 == 0 ? static_cast<float>(rng()) : 0.001f * static_cast<float>(i % 977);
     std::memcpy(payload.data() + i, &f, std::min<std::size_t>(4, bytes - i));
   }
   return payload;
@@ -299,7 +395,8 @@ std::vector<std::uint8_t> mixed_payload(std::size_t bytes, unsigned seed) {
 TEST(Houdini, ScBlocksCompressInParallelToTheSerialLayout) {
   // Blocks compressed on every thread, on one thread, and one after another with blosc
   // directly: the same bytes. Sizes: empty, under one block, exactly two, a ragged tail.
-  for (const std::size_t bytes : {std::size_t{0}, std::size_t{1000}, std::size_t{2} << 20, (std::size_t{5} << 20) + 12345}) {
+  for (const std::size_t bytes :
+       {std::size_t{0}, std::size_t{1000}, std::size_t{2} << 20, (std::size_t{5} << 20) + 12345}) {
     SCOPED_TRACE(bytes);
     const std::vector<std::uint8_t> payload = mixed_payload(bytes, 7);
     const std::vector<std::uint8_t> parallel = scf::compress(payload);
@@ -326,13 +423,15 @@ TEST(Houdini, WritesTheEncodedBytesWhenBuffersAreReused) {
   std::vector<int> counts(20000, 30);
   CurveSet big(counts);
   std::mt19937 rng(11);
-  for (Vec3f& p : big.positions_for_write()) p = Vec3f(float(rng() % 1000), float(rng() % 1000), float(rng() % 1000)) * 1e-3f;
+  for (Vec3f& p : big.positions_for_write())
+    p = Vec3f(float(rng() % 1000), float(rng() % 1000), float(rng() % 1000)) * 1e-3f;
   const Geometry large = from_curves(big);
   const Geometry small = read_text(kHairGeo);
   int i = 0;
   for (const HoudiniEncoding enc : {HoudiniEncoding::BinaryCompressed, HoudiniEncoding::Binary}) {
     for (const Geometry* g : {&large, &small, &large}) {
-      const fs::path path = dir / ("out" + std::to_string(i++) + (enc == HoudiniEncoding::Binary ? ".bgeo" : ".bgeo.sc"));
+      const fs::path path = dir / ("out" + std::to_string(i++) +
+                                   (enc == HoudiniEncoding::Binary ? ".bgeo" : ".bgeo.sc"));
       write_houdini(path, *g, enc);
       EXPECT_EQ(read_file_bytes(path), encode_houdini(*g, enc)) << path;
     }

@@ -34,7 +34,8 @@ Geometry sample_curves(float z = 0.0f) {
   g.points.add("width", AttrType::Float32, 1).set_values<float>({0.1f, 0.2f, 0.3f, 0.4f, 0.5f});
   Attribute& orient = g.points.add("orient", AttrType::Float32, 4);
   orient.set_qualifier("quaternion");
-  orient.set_values<float>({0, 0, 0, 1, 0.5f, 0.5f, 0.5f, 0.5f, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0});
+  orient.set_values<float>(
+      {0, 0, 0, 1, 0.5f, 0.5f, 0.5f, 0.5f, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0});
   g.points.add("rest", AttrType::Float64, 3).set_values<double>(std::vector<double>(15, 0.25));
   g.points.add("wide", AttrType::Float32, 5).set_values<float>(std::vector<float>(25, -1.5f));
   g.prims.add("id", AttrType::Int32, 1).set_values<std::int32_t>({7, 8});
@@ -68,12 +69,15 @@ TEST(Usd, WritesSchemaNamesAndStageMetadata) {
   options.meters_per_unit = 0.01;
   const std::string text = encode_usda(sample_curves(), options, "x.usda");
   for (const char* expected :
-       {"upAxis = \"Z\"", "metersPerUnit = 0.01", "timeCodesPerSecond = 30", "defaultPrim = \"hair\"",
-        "def BasisCurves \"curves\"", "uniform token type = \"linear\"", "int[] curveVertexCounts = [3, 2]",
+       {"upAxis = \"Z\"", "metersPerUnit = 0.01", "timeCodesPerSecond = 30",
+        "defaultPrim = \"hair\"", "def BasisCurves \"curves\"", "uniform token type = \"linear\"",
+        "int[] curveVertexCounts = [3, 2]",
         "point3f[] points = [(0, 0, 0), (0, 1, 0), (0, 2.5, 0), (1, 0, 0), (1, -1e-07, 0)]",
-        "vector3f[] velocities = [(1, 2, 3)", "color3f[] primvars:displayColor", "float[] widths = [0.1, 0.2",
+        "vector3f[] velocities = [(1, 2, 3)", "color3f[] primvars:displayColor",
+        "float[] widths = [0.1, 0.2",
         "quatf[] primvars:orient = [(1, 0, 0, 0), (0.5, 0.5, 0.5, 0.5), (0, 1, 0, 0)",
-        "float[] primvars:wide = [-1.5, -1.5", "elementSize = 5", "int64[] primvars:big = [1099511627776, -3]",
+        "float[] primvars:wide = [-1.5, -1.5", "elementSize = 5",
+        "int64[] primvars:big = [1099511627776, -3]",
         "string[] primvars:name = [\"left \\\"strand\\\"\", \"right\\\\\"]",
         "int[] primvars:guides = [4, 5, 6, 9, -1, -1]", "int[] primvars:guides_count = [3, 1]",
         "float3[] extent = [(-0.25, -0.2500001, -0.25), (1.25, 2.75, 0.25)]"}) {
@@ -85,11 +89,14 @@ TEST(Usd, PscaleBecomesTwiceTheWidthAndAFallbackWidthIsConstant) {
   Geometry g = from_curves(make_curves({2}));
   g.prims.add("pscale", AttrType::Float32, 1).set_values<float>({0.5f});
   std::string text = encode_usda(g, UsdOptions{}, "x.usda");
-  EXPECT_NE(text.find("float[] widths = [1] (\n            interpolation = \"uniform\""), std::string::npos) << text;
+  EXPECT_NE(text.find("float[] widths = [1] (\n            interpolation = \"uniform\""),
+            std::string::npos)
+      << text;
   UsdOptions options;
   options.meters_per_unit = 0.01;
   text = encode_usda(from_curves(make_curves({2})), options, "x.usda");
-  EXPECT_NE(text.find("float[] widths = [0.01] (\n            interpolation = \"constant\""), std::string::npos);
+  EXPECT_NE(text.find("float[] widths = [0.01] (\n            interpolation = \"constant\""),
+            std::string::npos);
 }
 
 TEST(Usd, SequenceSamplesPointsAndOnlyTheAttributesThatChange) {
@@ -107,9 +114,11 @@ TEST(Usd, SequenceSamplesPointsAndOnlyTheAttributesThatChange) {
   EXPECT_NE(text.find("startTimeCode = 1"), std::string::npos);
   EXPECT_NE(text.find("endTimeCode = 3"), std::string::npos);
   EXPECT_NE(text.find("point3f[] points.timeSamples = {"), std::string::npos);
-  EXPECT_NE(text.find("int[] primvars:id (\n            interpolation = \"uniform\"\n        )\n        int[] primvars:id.timeSamples"),
+  EXPECT_NE(text.find("int[] primvars:id (\n            interpolation = \"uniform\"\n        )\n   "
+                      "     int[] primvars:id.timeSamples"),
             std::string::npos);
-  EXPECT_NE(text.find("color3f[] primvars:displayColor = ["), std::string::npos) << "unchanged: not sampled";
+  EXPECT_NE(text.find("color3f[] primvars:displayColor = ["), std::string::npos)
+      << "unchanged: not sampled";
   for (const auto& entry : fs::directory_iterator(dir.path())) {
     EXPECT_EQ(entry.path().filename(), "seq.usda") << "temporary files are removed";
   }
@@ -127,7 +136,8 @@ TEST(Usd, SequenceSamplesPointsAndOnlyTheAttributesThatChange) {
   EXPECT_FLOAT_EQ(mid.points.find("P")->values<float>()[2], 2.5f);
   EXPECT_EQ(mid.prims.find("id")->values<std::int32_t>()[0], 7);
   EXPECT_FLOAT_EQ(layer.geometry(10.0).points.find("P")->values<float>()[2], 3.0f);
-  EXPECT_FLOAT_EQ(layer.geometry().points.find("P")->values<float>()[2], 1.0f) << "no time: earliest sample";
+  EXPECT_FLOAT_EQ(layer.geometry().points.find("P")->values<float>()[2], 1.0f)
+      << "no time: earliest sample";
 }
 
 TEST(Usd, TopologyChangeInASequenceFailsAndLeavesNothing) {
@@ -139,20 +149,23 @@ TEST(Usd, TopologyChangeInASequenceFailsAndLeavesNothing) {
       writer.add_frame(from_curves(make_curves({2, 3})), 2);
       FAIL() << "no error";
     } catch (const IoError& e) {
-      EXPECT_NE(std::string(e.what()).find("time code 2: the curve topology"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("time code 2: the curve topology"), std::string::npos)
+          << e.what();
     }
   }
   EXPECT_TRUE(fs::is_empty(dir.path()));
 }
 
 TEST(Usd, UnwritableGeometryIsRefusedNamingTheElement) {
-  Geometry closed = from_mesh(Mesh({Vec3f(0, 0, 0), Vec3f(1, 0, 0), Vec3f(0, 1, 0)}, {0, 3}, {0, 1, 2}));
+  Geometry closed =
+      from_mesh(Mesh({Vec3f(0, 0, 0), Vec3f(1, 0, 0), Vec3f(0, 1, 0)}, {0, 3}, {0, 1, 2}));
   EXPECT_THROW(
       {
         try {
           encode_usda(closed, UsdOptions{}, "m.usda");
         } catch (const IoError& e) {
-          EXPECT_NE(std::string(e.what()).find("primitive 0 is a closed polygon"), std::string::npos);
+          EXPECT_NE(std::string(e.what()).find("primitive 0 is a closed polygon"),
+                    std::string::npos);
           throw;
         }
       },
@@ -177,24 +190,31 @@ struct BadLayer {
 };
 
 TEST(Usd, BadLayersNameTheLineOrPrim) {
-  const std::string head = "#usda 1.0\ndef BasisCurves \"c\"\n{\n    uniform token type = \"linear\"\n";
+  const std::string head =
+      "#usda 1.0\ndef BasisCurves \"c\"\n{\n    uniform token type = \"linear\"\n";
   const BadLayer cases[] = {
       {"not usd", "not a USD ASCII layer"},
       {"PXR-USDC binary", "binary USD crate"},
-      {"#usda 1.0\ndef BasisCurves \"c\"\n{\n    point3f[] points = [(0, 0, 0), (1, 1)]\n}\n", "line 4: array elements of different sizes"},
-      {"#usda 1.0\ndef BasisCurves \"c\" {\n    int[] curveVertexCounts = [2\n}\n", "line 4: expected ','"},
+      {"#usda 1.0\ndef BasisCurves \"c\"\n{\n    point3f[] points = [(0, 0, 0), (1, 1)]\n}\n",
+       "line 4: array elements of different sizes"},
+      {"#usda 1.0\ndef BasisCurves \"c\" {\n    int[] curveVertexCounts = [2\n}\n",
+       "line 4: expected ','"},
       {"#usda 1.0\n", "no BasisCurves prim"},
       {"#usda 1.0\ndef \"c\" {\n  variantSet \"v\" = {}\n}\n", "variant sets are not supported"},
-      {(head + "    int[] curveVertexCounts = [3]\n    point3f[] points = [(0, 0, 0), (1, 0, 0)]\n}\n"),
-       "prim </c> property 'curveVertexCounts' (line 5): the vertex counts add up to 3 but there are 2 points"},
+      {(head +
+        "    int[] curveVertexCounts = [3]\n    point3f[] points = [(0, 0, 0), (1, 0, 0)]\n}\n"),
+       "prim </c> property 'curveVertexCounts' (line 5): the vertex counts add up to 3 but there "
+       "are 2 points"},
       {(head + "    int[] curveVertexCounts = [2]\n    point3f[] points = [(0, 0, 0), (1, 0, 0)]\n"
                "    float[] primvars:w = [1, 2, 3] (interpolation = \"vertex\")\n}\n"),
        "property 'primvars:w' (line 7): vertex interpolation needs 2 values"},
       {(head + "    uniform token wrap = \"periodic\"\n    int[] curveVertexCounts = [2]\n"
                "    point3f[] points = [(0, 0, 0), (1, 0, 0)]\n}\n"),
        "periodic (closed) curves are not supported"},
-      {"#usda 1.0\ndef Xform \"x\" {\n  double3 xformOp:translate = (1, 0, 0)\n  uniform token[] xformOpOrder = [\"xformOp:translate\"]\n"
-       "  def BasisCurves \"c\" {\n    int[] curveVertexCounts = [2]\n    point3f[] points = [(0, 0, 0), (1, 0, 0)]\n  }\n}\n",
+      {"#usda 1.0\ndef Xform \"x\" {\n  double3 xformOp:translate = (1, 0, 0)\n  uniform token[] "
+       "xformOpOrder = [\"xformOp:translate\"]\n"
+       "  def BasisCurves \"c\" {\n    int[] curveVertexCounts = [2]\n    point3f[] points = [(0, "
+       "0, 0), (1, 0, 0)]\n  }\n}\n",
        "prim </x> has a transform"},
   };
   test::TempDir dir;
@@ -212,25 +232,29 @@ TEST(Usd, BadLayersNameTheLineOrPrim) {
 
 TEST(Usd, ReadsCubicCurvesAsControlPointsWithAWarningAndIgnoresComments) {
   test::TempDir dir;
-  std::ofstream(dir / "c.usda") << "#usda 1.0\n(\n    doc = \"\"\"a\nb\"\"\"\n)\n# a comment\n"
-                                   "over \"o\" {}\ndef Scope \"s\" (\n  kind = \"group\"\n)\n{\n"
-                                   "  def BasisCurves \"c\" ( prepend apiSchemas = [\"X\"] )\n  {\n"
-                                   "    uniform token basis = \"bspline\"\n    int[] curveVertexCounts = [4]\n"
-                                   "    point3f[] points = [(0,0,0), (1,0,0), (2,0,0), (3,0,0),]  # trailing comma\n"
-                                   "    custom string userProperties:note = \"n\"\n    rel material:binding = </m>\n  }\n}\n";
+  std::ofstream(dir / "c.usda")
+      << "#usda 1.0\n(\n    doc = \"\"\"a\nb\"\"\"\n)\n# a comment\n"
+         "over \"o\" {}\ndef Scope \"s\" (\n  kind = \"group\"\n)\n{\n"
+         "  def BasisCurves \"c\" ( prepend apiSchemas = [\"X\"] )\n  {\n"
+         "    uniform token basis = \"bspline\"\n    int[] curveVertexCounts = [4]\n"
+         "    point3f[] points = [(0,0,0), (1,0,0), (2,0,0), (3,0,0),]  # trailing comma\n"
+         "    custom string userProperties:note = \"n\"\n    rel material:binding = </m>\n  }\n}\n";
   Warnings warnings;
   const Geometry g = read_usda(dir / "c.usda", std::nullopt, &warnings);
   EXPECT_EQ(g.points_num(), 4);
   ASSERT_EQ(warnings.size(), 2u);
-  EXPECT_NE(warnings[0].find("cubic bspline curves are read as their control points"), std::string::npos);
+  EXPECT_NE(warnings[0].find("cubic bspline curves are read as their control points"),
+            std::string::npos);
   EXPECT_NE(warnings[1].find("'userProperties:note' is not a primvar"), std::string::npos);
 }
 
 TEST(Usd, SeveralCurvePrimsAreConcatenated) {
   test::TempDir dir;
-  const std::string prim = "    int[] curveVertexCounts = [2]\n    point3f[] points = [(0, 0, Z), (1, 0, Z)]\n"
-                           "    float[] widths = [Z] (interpolation = \"uniform\")\n";
-  std::string text = "#usda 1.0\ndef BasisCurves \"a\" {\n" + prim + "}\ndef BasisCurves \"b\" {\n" + prim + "}\n";
+  const std::string prim =
+      "    int[] curveVertexCounts = [2]\n    point3f[] points = [(0, 0, Z), (1, 0, Z)]\n"
+      "    float[] widths = [Z] (interpolation = \"uniform\")\n";
+  std::string text =
+      "#usda 1.0\ndef BasisCurves \"a\" {\n" + prim + "}\ndef BasisCurves \"b\" {\n" + prim + "}\n";
   for (int i = 0; i < 6; ++i) text.replace(text.find('Z'), 1, i < 3 ? "1" : "0");
   std::ofstream(dir / "two.usda") << text;
   const Geometry g = read_usda(dir / "two.usda");

@@ -41,11 +41,16 @@ static void dump(const Value& v, int depth, std::size_t max_items) {
     std::cout << ">\n";
     return;
   }
-  if (v.is_string()) std::cout << '"' << v.as_string() << "\"\n";
-  else if (v.is_int()) std::cout << v.as_int() << "\n";
-  else if (v.is_real()) std::cout << v.as_number() << "\n";
-  else if (v.is_bool()) std::cout << (v.as_bool() ? "true" : "false") << "\n";
-  else std::cout << "null\n";
+  if (v.is_string())
+    std::cout << '"' << v.as_string() << "\"\n";
+  else if (v.is_int())
+    std::cout << v.as_int() << "\n";
+  else if (v.is_real())
+    std::cout << v.as_number() << "\n";
+  else if (v.is_bool())
+    std::cout << (v.as_bool() ? "true" : "false") << "\n";
+  else
+    std::cout << "null\n";
 }
 
 int main(int argc, char** argv) {

@@ -28,7 +28,8 @@ inline CurveSet patch_guides(int side, int guide_points, float length, std::uint
   auto p = guides.positions_for_write();
   for (int i = 0; i < side * side; ++i) {
     const Vec3f root(float(i % side), float(i / side), 0.0f);
-    wavy_strand(root, length, guide_points, phase(rng), 0.3f, p.subspan(i * guide_points, guide_points));
+    wavy_strand(root, length, guide_points, phase(rng), 0.3f,
+                p.subspan(i * guide_points, guide_points));
   }
   return guides;
 }

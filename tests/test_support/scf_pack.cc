@@ -19,8 +19,9 @@ int main(int argc, char** argv) {
   const char* out = argv[argc - 1];
   try {
     const std::vector<std::uint8_t> bytes = hair::io::read_file_bytes(in);
-    hair::io::write_file_atomic(out, unpack ? hair::io::scf::decompress(bytes)
-                                            : hair::io::scf::compress(bytes, hair::io::scf::Codec::Zstd));
+    hair::io::write_file_atomic(
+        out, unpack ? hair::io::scf::decompress(bytes)
+                    : hair::io::scf::compress(bytes, hair::io::scf::Codec::Zstd));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "scf_pack: %s: %s\n", in, e.what());
     return 1;

@@ -45,11 +45,12 @@ PreviewRenderer::PreviewRenderer(int width, int height, std::optional<PreviewCam
     : impl_(std::make_unique<Impl>()) {
   const char* display = std::getenv("DISPLAY");
   if (display == nullptr || *display == '\0') {
-    throw std::runtime_error("rendering needs an X display (Debian's VTK renders through X): run under xvfb-run");
+    throw std::runtime_error(
+        "rendering needs an X display (Debian's VTK renders through X): run under xvfb-run");
   }
   if (width < 16 || height < 16 || width > 16384 || height > 16384) {
-    throw std::invalid_argument("render size " + std::to_string(width) + "x" + std::to_string(height) +
-                                " is outside 16x16 .. 16384x16384");
+    throw std::invalid_argument("render size " + std::to_string(width) + "x" +
+                                std::to_string(height) + " is outside 16x16 .. 16384x16384");
   }
   Impl& m = *impl_;
   m.width = width;
@@ -151,7 +152,8 @@ PreviewImage PreviewRenderer::render(const CurveSet& curves, std::span<const Vec
   // Screen-space motion per point: where the point is a frame later / earlier, in pixels.
   const auto to_pixels = [&](const Vec3f& p) {
     const Eigen::Vector4d h = out.world_to_ndc * Eigen::Vector4d(p.x(), p.y(), p.z(), 1.0);
-    return Eigen::Vector2d((h.x() / h.w() + 1.0) * 0.5 * m.width, (h.y() / h.w() + 1.0) * 0.5 * m.height);
+    return Eigen::Vector2d((h.x() / h.w() + 1.0) * 0.5 * m.width,
+                           (h.y() / h.w() + 1.0) * 0.5 * m.height);
   };
   const char* names[4] = {"forward_u", "forward_v", "backward_u", "backward_v"};
   vtkNew<vtkFloatArray> motion[4];
@@ -193,14 +195,15 @@ PreviewImage PreviewRenderer::render(const CurveSet& curves, std::span<const Vec
   std::vector<std::uint8_t> covered(static_cast<std::size_t>(w) * h, 0);
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
-      const std::size_t src = static_cast<std::size_t>(y) * w + x;         // bottom row first
+      const std::size_t src = static_cast<std::size_t>(y) * w + x;          // bottom row first
       const std::size_t dst = static_cast<std::size_t>(h - 1 - y) * w + x;  // top row first
       if (!(z[src] < 1.0f)) continue;
       covered[dst] = 1;
       for (int k = 0; k < 3; ++k) out.rgba[4 * dst + k] = rgba->GetValue(4 * src + k);
       out.rgba[4 * dst + 3] = 1.0f;
       const double ndc = 2.0 * z[src] - 1.0;
-      out.depth[dst] = static_cast<float>(2.0 * far_clip * near_clip / ((far_clip + near_clip) - ndc * (far_clip - near_clip)));
+      out.depth[dst] = static_cast<float>(2.0 * far_clip * near_clip /
+                                          ((far_clip + near_clip) - ndc * (far_clip - near_clip)));
     }
   }
   // Motion vectors: each component rendered as float values.

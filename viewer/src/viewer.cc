@@ -10,6 +10,7 @@
 #include <vtkCoordinate.h>
 #include <vtkFloatArray.h>
 #include <vtkIdList.h>
+#include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkLabeledDataMapper.h>
 #include <vtkNew.h>
 #include <vtkObjectFactory.h>
@@ -22,14 +23,13 @@
 #include <vtkRenderWindow.h>
 #include <vtkRenderWindowInteractor.h>
 #include <vtkRenderer.h>
+#include <vtkSliderRepresentation2D.h>
+#include <vtkSliderWidget.h>
 #include <vtkStringArray.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
-#include <vtkInteractorStyleTrackballCamera.h>
-#include <vtkSliderRepresentation2D.h>
-#include <vtkSliderWidget.h>
 
 #include <algorithm>
 #include <cmath>
@@ -45,8 +45,8 @@ namespace {
 class KeyStyle : public vtkInteractorStyleTrackballCamera {
  public:
   static KeyStyle* New();
-  vtkTypeMacro(KeyStyle, vtkInteractorStyleTrackballCamera)
-  std::function<void(const std::string&)> on_key;
+  vtkTypeMacro(KeyStyle,
+               vtkInteractorStyleTrackballCamera) std::function<void(const std::string&)> on_key;
   std::function<void(int, int)> on_click;
 
   void OnChar() override {}
@@ -60,7 +60,8 @@ class KeyStyle : public vtkInteractorStyleTrackballCamera {
   void OnLeftButtonUp() override {
     vtkInteractorStyleTrackballCamera::OnLeftButtonUp();
     int* up = this->Interactor->GetEventPosition();
-    if (on_click && std::abs(up[0] - press_[0]) + std::abs(up[1] - press_[1]) <= 2) on_click(up[0], up[1]);
+    if (on_click && std::abs(up[0] - press_[0]) + std::abs(up[1] - press_[1]) <= 2)
+      on_click(up[0], up[1]);
   }
 
  private:
@@ -84,7 +85,8 @@ vtkSmartPointer<vtkPoints> make_points(std::span<const Vec3f> positions) {
   vtkNew<vtkFloatArray> data;
   data->SetNumberOfComponents(3);
   data->SetNumberOfTuples(static_cast<vtkIdType>(positions.size()));
-  if (!positions.empty()) std::memcpy(data->GetPointer(0), positions.data(), positions.size() * sizeof(Vec3f));
+  if (!positions.empty())
+    std::memcpy(data->GetPointer(0), positions.data(), positions.size() * sizeof(Vec3f));
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetData(data);
   return points;
@@ -100,7 +102,9 @@ vtkSmartPointer<vtkCellArray> make_lines(const CurveSet& curves) {
   return lines;
 }
 
-unsigned char to_byte(float v) { return static_cast<unsigned char>(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f); }
+unsigned char to_byte(float v) {
+  return static_cast<unsigned char>(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f);
+}
 
 }  // namespace
 
@@ -245,7 +249,9 @@ Viewer::Viewer(const ViewerOptions& options) : impl_(std::make_unique<Impl>()) {
   m.picker->SetTolerance(0.004);
   m.picker->PickFromListOn();
   m.picker->AddPickList(m.groom_actor);
-  m.layers = {{Layer::Groom, m.groom_actor}, {Layer::Skin, m.skin_actor}, {Layer::Guides, m.guides_actor},
+  m.layers = {{Layer::Groom, m.groom_actor},
+              {Layer::Skin, m.skin_actor},
+              {Layer::Guides, m.guides_actor},
               {Layer::Selection, m.selection_actor}};
   m.window->SetInteractor(m.interactor);
 }
@@ -280,7 +286,8 @@ void Viewer::update_groom(const CurveSet& deformed, std::span<const float> curve
       rgb[1] = 0.0f;
       rgb[2] = 1.0f;
     }
-    colors->SetTypedTuple(c, std::array<unsigned char, 3>{to_byte(rgb[0]), to_byte(rgb[1]), to_byte(rgb[2])}.data());
+    colors->SetTypedTuple(
+        c, std::array<unsigned char, 3>{to_byte(rgb[0]), to_byte(rgb[1]), to_byte(rgb[2])}.data());
   }
   colors->SetName("colors");
   m.groom->GetCellData()->SetScalars(colors);
@@ -331,9 +338,13 @@ void Viewer::update_selection(const CurveSet& debug) {
     for (const int p : pts) {
       const bool ext = extended != nullptr && extended->values<std::int32_t>()[p] != 0;
       const float* rgb = Palette::kSelectedCurve;
-      if (role == "guide_rest" || role == "blended_rest") rgb = ext ? Palette::kRestExtension : Palette::kRestGuide;
-      if (role == "guide_anim" || role == "blended_anim") rgb = ext ? Palette::kAnimExtension : Palette::kAnimGuide;
-      colors->SetTypedTuple(p, std::array<unsigned char, 3>{to_byte(rgb[0]), to_byte(rgb[1]), to_byte(rgb[2])}.data());
+      if (role == "guide_rest" || role == "blended_rest")
+        rgb = ext ? Palette::kRestExtension : Palette::kRestGuide;
+      if (role == "guide_anim" || role == "blended_anim")
+        rgb = ext ? Palette::kAnimExtension : Palette::kAnimGuide;
+      colors->SetTypedTuple(
+          p,
+          std::array<unsigned char, 3>{to_byte(rgb[0]), to_byte(rgb[1]), to_byte(rgb[2])}.data());
       m.selection_points[role].push_back(positions[p]);
     }
     if (role == "guide_anim" && weights != nullptr && pts.size > 0) {
@@ -456,9 +467,7 @@ void Viewer::set_frame_slider(int first, int last, int value, std::function<void
 
 void Viewer::set_frame_slider_value(int value) { impl_->slider_rep->SetValue(value); }
 
-void Viewer::quit() {
-  impl_->interactor->TerminateApp();
-}
+void Viewer::quit() { impl_->interactor->TerminateApp(); }
 
 void Viewer::run(const std::function<void(const std::string&)>& on_key,
                  const std::function<void(int)>& on_pick, const std::function<void()>& on_tick) {

@@ -53,7 +53,8 @@ Mesh make_head_mesh() {
   };
   for (int j = 0; j < segments; ++j) face({0, ring(1, j + 1), ring(1, j)});
   for (int i = 1; i + 1 < rings; ++i) {
-    for (int j = 0; j < segments; ++j) face({ring(i, j), ring(i, j + 1), ring(i + 1, j + 1), ring(i + 1, j)});
+    for (int j = 0; j < segments; ++j)
+      face({ring(i, j), ring(i, j + 1), ring(i + 1, j + 1), ring(i + 1, j)});
   }
   for (int j = 0; j < segments; ++j) face({ring(rings - 1, j), ring(rings - 1, j + 1), bottom});
   return Mesh(std::move(points), std::move(offsets), std::move(corners));
@@ -117,7 +118,8 @@ void grow_strand(const Vec3f& root, float length, int n, bool curly, std::mt1993
 /// Follow-the-leader guide simulation with shape matching to the moving rest style.
 class GuideSim {
  public:
-  GuideSim(const CurveSet& rest) : rest_(rest), x_(rest.positions().begin(), rest.positions().end()), prev_(x_) {
+  GuideSim(const CurveSet& rest)
+      : rest_(rest), x_(rest.positions().begin(), rest.positions().end()), prev_(x_) {
     const auto p = rest.positions();
     lengths_.resize(p.size(), 0.0f);
     for (int g = 0; g < rest.curves_num(); ++g) {
@@ -203,7 +205,8 @@ DemoScene make_demo_scene(const DemoSceneOptions& o) {
     const float length = short_hair ? 2.0f + 3.0f * uni(rng) : 10.0f + 12.0f * uni(rng);
     const IndexRange pts = scene.groom.points(c);
     grow_strand(roots[c], length, pts.size, curly, rng, positions.subspan(pts.start, pts.size));
-    for (int j = 0; j < pts.size; ++j) widths[pts.start + j] = 0.02f * (1.0f - 0.8f * float(j) / float(pts.size - 1));
+    for (int j = 0; j < pts.size; ++j)
+      widths[pts.start + j] = 0.02f * (1.0f - 0.8f * float(j) / float(pts.size - 1));
   }
   scene.groom.point_attributes().add("width", AttrType::Float32, 1).set_values(std::move(widths));
 
@@ -236,7 +239,8 @@ DemoScene make_demo_scene(const DemoSceneOptions& o) {
   std::vector<int> guide_counts;
   for (const int c : chosen) {
     int n = scene.groom.points(c).size;
-    if (uni(rng) < o.short_guide_fraction) n = std::max(6, static_cast<int>(float(n) * (0.7f + 0.2f * uni(rng))));
+    if (uni(rng) < o.short_guide_fraction)
+      n = std::max(6, static_cast<int>(float(n) * (0.7f + 0.2f * uni(rng))));
     guide_counts.push_back(n);
   }
   scene.guides_rest = CurveSet(guide_counts);
@@ -267,7 +271,8 @@ DemoScene make_demo_scene(const DemoSceneOptions& o) {
     std::vector<float> v(3 * samples[frame].size()), a(3 * samples[frame].size());
     for (std::size_t i = 0; i < samples[frame].size(); ++i) {
       const Vec3f vel = (samples[frame + 1][i] - samples[frame - 1][i]) / float(2.0 * h);
-      const Vec3f acc = (samples[frame + 1][i] - 2.0f * samples[frame][i] + samples[frame - 1][i]) / float(h * h);
+      const Vec3f acc =
+          (samples[frame + 1][i] - 2.0f * samples[frame][i] + samples[frame - 1][i]) / float(h * h);
       for (int c = 0; c < 3; ++c) {
         v[3 * i + c] = vel[c];
         a[3 * i + c] = acc[c];

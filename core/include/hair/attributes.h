@@ -32,10 +32,14 @@ std::string_view type_name(AttrType type);
 
 template <class T>
 constexpr AttrType attr_type_of() {
-  if constexpr (std::is_same_v<T, float>) return AttrType::Float32;
-  else if constexpr (std::is_same_v<T, double>) return AttrType::Float64;
-  else if constexpr (std::is_same_v<T, std::int32_t>) return AttrType::Int32;
-  else if constexpr (std::is_same_v<T, std::int64_t>) return AttrType::Int64;
+  if constexpr (std::is_same_v<T, float>)
+    return AttrType::Float32;
+  else if constexpr (std::is_same_v<T, double>)
+    return AttrType::Float64;
+  else if constexpr (std::is_same_v<T, std::int32_t>)
+    return AttrType::Int32;
+  else if constexpr (std::is_same_v<T, std::int64_t>)
+    return AttrType::Int64;
   else {
     static_assert(std::is_same_v<T, std::string>, "unsupported attribute value type");
     return AttrType::String;
@@ -69,14 +73,14 @@ class Attribute {
 
   template <class T>
   std::span<const T> values() const {
-    HAIR_CHECK_MSG(type_ == attr_type_of<T>(), "attribute '" << name_ << "' holds "
-                                                              << type_name(type_));
+    HAIR_CHECK_MSG(type_ == attr_type_of<T>(),
+                   "attribute '" << name_ << "' holds " << type_name(type_));
     return std::get<std::vector<T>>(values_);
   }
   template <class T>
   std::span<T> values_for_write() {
-    HAIR_CHECK_MSG(type_ == attr_type_of<T>(), "attribute '" << name_ << "' holds "
-                                                              << type_name(type_));
+    HAIR_CHECK_MSG(type_ == attr_type_of<T>(),
+                   "attribute '" << name_ << "' holds " << type_name(type_));
     return std::get<std::vector<T>>(values_);
   }
   /// Number of stored values (all elements, all components).
@@ -130,11 +134,20 @@ class Attribute {
 template <class Fn>
 void visit_numeric(const Attribute& a, Fn&& fn) {
   switch (a.type()) {
-    case AttrType::Float32: fn(a.values<float>()); return;
-    case AttrType::Float64: fn(a.values<double>()); return;
-    case AttrType::Int32: fn(a.values<std::int32_t>()); return;
-    case AttrType::Int64: fn(a.values<std::int64_t>()); return;
-    case AttrType::String: break;
+    case AttrType::Float32:
+      fn(a.values<float>());
+      return;
+    case AttrType::Float64:
+      fn(a.values<double>());
+      return;
+    case AttrType::Int32:
+      fn(a.values<std::int32_t>());
+      return;
+    case AttrType::Int64:
+      fn(a.values<std::int64_t>());
+      return;
+    case AttrType::String:
+      break;
   }
   HAIR_CHECK_MSG(false, "attribute '" << a.name() << "' is not numeric");
 }

@@ -69,10 +69,12 @@ struct Capture {
   int guides_num() const { return static_cast<int>(guide_degenerate.size()); }
   bool is_captured(int curve_i) const { return offsets[curve_i + 1] > offsets[curve_i]; }
   std::span<const int> guides_of(int curve_i) const {
-    return std::span<const int>(guide_ids).subspan(offsets[curve_i], offsets[curve_i + 1] - offsets[curve_i]);
+    return std::span<const int>(guide_ids).subspan(offsets[curve_i],
+                                                   offsets[curve_i + 1] - offsets[curve_i]);
   }
   std::span<const float> weights_of(int curve_i) const {
-    return std::span<const float>(weights).subspan(offsets[curve_i], offsets[curve_i + 1] - offsets[curve_i]);
+    return std::span<const float>(weights).subspan(offsets[curve_i],
+                                                   offsets[curve_i + 1] - offsets[curve_i]);
   }
   std::span<const int> frame_neighbors_of(int guide_i) const {
     return std::span<const int>(frame_neighbors)

@@ -40,27 +40,27 @@ template <class A, class B>
 }  // namespace detail
 }  // namespace hair
 
-#define HAIR_CHECK(cond)                                                                 \
-  do {                                                                                   \
+#define HAIR_CHECK(cond)                                                                       \
+  do {                                                                                         \
     if (!(cond)) ::hair::detail::throw_contract_error(__FILE__, __LINE__, "CHECK(" #cond ")"); \
   } while (false)
 
-#define HAIR_CHECK_MSG(cond, msg)                                                             \
-  do {                                                                                        \
-    if (!(cond)) {                                                                            \
-      std::ostringstream hair_check_out_;                                                     \
-      hair_check_out_ << "CHECK(" #cond ") failed: " << msg;                                  \
-      ::hair::detail::throw_contract_error(__FILE__, __LINE__, hair_check_out_.str());        \
-    }                                                                                         \
+#define HAIR_CHECK_MSG(cond, msg)                                                      \
+  do {                                                                                 \
+    if (!(cond)) {                                                                     \
+      std::ostringstream hair_check_out_;                                              \
+      hair_check_out_ << "CHECK(" #cond ") failed: " << msg;                           \
+      ::hair::detail::throw_contract_error(__FILE__, __LINE__, hair_check_out_.str()); \
+    }                                                                                  \
   } while (false)
 
-#define HAIR_CHECK_OP_(a, b, op)                                                            \
-  do {                                                                                      \
-    const auto& hair_a_ = (a);                                                              \
-    const auto& hair_b_ = (b);                                                              \
-    if (!(hair_a_ op hair_b_))                                                              \
+#define HAIR_CHECK_OP_(a, b, op)                                                             \
+  do {                                                                                       \
+    const auto& hair_a_ = (a);                                                               \
+    const auto& hair_b_ = (b);                                                               \
+    if (!(hair_a_ op hair_b_))                                                               \
       ::hair::detail::throw_binary_check(__FILE__, __LINE__, "CHECK(" #a " " #op " " #b ")", \
-                                         hair_a_, hair_b_);                                 \
+                                         hair_a_, hair_b_);                                  \
   } while (false)
 
 #define HAIR_CHECK_EQ(a, b) HAIR_CHECK_OP_(a, b, ==)

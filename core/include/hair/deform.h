@@ -103,8 +103,8 @@ void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Bind
 /// CPU has it, else "generic" (HAIR_SIMD=generic, avx2 or avx512 in the environment picks one).
 /// All give bit-identical results, so output does not depend on the machine.
 const char* blend_kernel_name();
-/// Selects the blend by name ("generic", "avx2", "avx512", "auto"); false when it cannot run on this CPU.
-/// For comparisons and tests; not thread-safe against a running deform_groom.
+/// Selects the blend by name ("generic", "avx2", "avx512", "auto"); false when it cannot run on
+/// this CPU. For comparisons and tests; not thread-safe against a running deform_groom.
 bool use_blend_kernel(std::string_view name);
 
 /// The blended guide of one curve, sampled at its points (for debug output and tests):

@@ -92,8 +92,8 @@ struct FrameResult {
 /// `skin_anim` holds the animated skin points when the setup has a skin (else empty);
 /// `skin_velocity`, when the skin carries `v`, its point velocities (for curves moved with it).
 void cook_frame(const NodeSetup& setup, const CurveSet& groom_rest, const CurveSet& guides_rest,
-                const CurveSet& guides_anim, const Mesh* skin_rest, std::span<const Vec3f> skin_anim,
-                FrameWorkspace& workspace, FrameResult& r_result,
+                const CurveSet& guides_anim, const Mesh* skin_rest,
+                std::span<const Vec3f> skin_anim, FrameWorkspace& workspace, FrameResult& r_result,
                 std::span<const Vec3f> skin_velocity = {});
 
 /// Builds the debug geometry of SPEC §8 for the selected curves from a cooked frame.

@@ -48,8 +48,8 @@ inline std::array<Eigen::Vector4f, 3> pack_motion(const Vec3f& v, const Vec3f& a
 }
 
 /// Unpacks one point's motion.
-inline void unpack_motion(const std::array<Eigen::Vector4f, 3>& m, Vec3f& r_v, Vec3f& r_a, Vec3f& r_w,
-                          Vec3f& r_alpha) {
+inline void unpack_motion(const std::array<Eigen::Vector4f, 3>& m, Vec3f& r_v, Vec3f& r_a,
+                          Vec3f& r_w, Vec3f& r_alpha) {
   r_v = m[0].head<3>();
   r_a = Vec3f(m[0].w(), m[1].x(), m[1].y());
   r_w = Vec3f(m[1].z(), m[1].w(), m[2].x());

@@ -20,6 +20,13 @@ enum class HoudiniEncoding {
   BinaryCompressed,  ///< .bgeo.sc: .bgeo inside scf1 blosc/LZ4 blocks
 };
 
+/// What the readers do with an attribute of a type hairdeform does not read: an error naming it
+/// (the default), or, once this is set, drop it with a warning naming it
+/// (`--drop-unknown-attributes`). With it set, `read_curves` also drops indexpair attributes,
+/// which curves cannot carry. A setting of the program, made once before reading.
+void set_drop_unknown_attributes(bool drop);
+bool drop_unknown_attributes();
+
 /// Reads a Houdini file. Throws IoError naming `path` and the element at fault.
 Geometry read_houdini(const std::filesystem::path& path, Warnings* r_warnings = nullptr);
 /// Same from bytes already in memory; `path` is only used in messages.

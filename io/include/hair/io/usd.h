@@ -91,7 +91,7 @@ class UsdLayer {
 };
 
 /// Reads a layer's curves (see UsdLayer::geometry).
-Geometry read_usda(const std::filesystem::path& path, std::optional<double> time_code = std::nullopt,
-                   Warnings* r_warnings = nullptr);
+Geometry read_usda(const std::filesystem::path& path,
+                   std::optional<double> time_code = std::nullopt, Warnings* r_warnings = nullptr);
 
 }  // namespace hair::io

@@ -1,0 +1,26 @@
+# ctest "format.clang_format": every C++ file of the repository must be formatted as the
+# repository's .clang-format says. Fix with: clang-format -i <file> (or scripts/format.sh).
+# Arguments: -DSOURCE_DIR=<checkout> -DCLANG_FORMAT=<clang-format>
+set(files)
+foreach(dir apps bench core io tests viewer)
+  file(GLOB_RECURSE found ${SOURCE_DIR}/${dir}/*.cc ${SOURCE_DIR}/${dir}/*.h)
+  list(APPEND files ${found})
+endforeach()
+list(LENGTH files count)
+if(count LESS 50)
+  message(FATAL_ERROR "found only ${count} C++ files under ${SOURCE_DIR}: wrong folder?")
+endif()
+execute_process(COMMAND ${CLANG_FORMAT} --style=file --dry-run --Werror ${files}
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  string(REGEX MATCHALL "[^\n]*: error: [^\n]*" lines "${err}")
+  set(names)
+  foreach(line ${lines})
+    string(REGEX REPLACE ":[0-9]+:[0-9]+: error:.*" "" name "${line}")
+    list(APPEND names ${name})
+  endforeach()
+  list(REMOVE_DUPLICATES names)
+  list(JOIN names "\n  " listed)
+  message(FATAL_ERROR "not formatted (clang-format -i, or bash scripts/format.sh):\n  ${listed}")
+endif()
+message(STATUS "${count} C++ files formatted")
