@@ -67,7 +67,9 @@ class GuideWalker {
     tip_ = false;
     f_ = f;
     r_pos = state_.points4[a_] + f * (state_.points4[a_ + 1] - state_.points4[a_]);
-    if constexpr (kTangent) r_tan = tangent4(a_) + f * (tangent4(a_ + 1) - tangent4(a_));
+    // The guide's unit tangent at u (SPEC §3: T_B blends unit tangents).
+    if constexpr (kTangent)
+      r_tan = (tangent4(a_) + f * (tangent4(a_ + 1) - tangent4(a_))).normalized();
     const Eigen::Vector4f q0 = state_.rotations[a_].coeffs();
     r_rot = q0 + f * (state_.rotations[a_ + 1].coeffs() - q0);
     // nlerp: |q|^2 = 1 - x with x = 2 f (1 - f) (1 - q0.q1) for unit q0, q1. For the small
