@@ -366,7 +366,6 @@ void run_deform(const DeformJob& job) {
     }
   }
   std::size_t points_done = 0;
-  CurveSet uncaptured_at_rest;  // output 2 with v = 0 when velocity is written
   for (std::size_t i = 0; i < job.frames.size(); ++i) {
     FrameInput input;
     try {
@@ -399,25 +398,8 @@ void run_deform(const DeformJob& job) {
                                 {"max_segment_error", result.stats.max_segment_error},
                                 {"max_tightening_move", result.stats.max_tightening_move}});
     pending_frame = &report["frames"].back();
-    // The report names one reconstruction for the run; a sequence that changes is noted.
-    const std::string mode = velocity_mode_name(result.velocity);
-    if (i == 0) {
-      report["velocity"] = mode;
-      if (result.velocity == VelocityMode::None) {
-        const std::string w = "the animated guides have no 'v': no velocity is written";
-        print_warnings({w}, input.guides_path);
-        warnings.push_back(input.guides_path + ": " + w);
-      } else {
-        uncaptured_at_rest = setup.uncaptured_output;
-        Attribute& v = uncaptured_at_rest.point_attributes().add("v", AttrType::Float32, 3);
-        v.set_qualifier("vector");
-      }
-    } else if (report["velocity"] != mode) {
-      throw io::IoError(input.guides_path, std::string("velocity reconstruction changes to '") +
-                                               mode + "' (the first frame used '" +
-                                               report["velocity"].get<std::string>() +
-                                               "'): give every frame the same attributes");
-    }
+    // One reconstruction for the run (cook_frame refuses a sequence that changes it).
+    if (i == 0) report["velocity"] = velocity_mode_name(result.velocity);
     print_warnings(result.warnings, "frame " + std::to_string(frame));
     for (const std::string& w : result.warnings)
       warnings.push_back("frame " + std::to_string(frame) + ": " + w);
@@ -445,9 +427,7 @@ void run_deform(const DeformJob& job) {
       }
       if (uncaptured_output) {
         writes.emplace_back([&](std::vector<std::string>& w) {
-          const CurveSet& uncaptured =
-              result.velocity == VelocityMode::None ? setup.uncaptured_output : uncaptured_at_rest;
-          uncaptured_output->write(io::from_curves(uncaptured), frame, time, w);
+          uncaptured_output->write(io::from_curves(result.uncaptured), frame, time, w);
         });
       }
       if (debug_output) {

@@ -2,6 +2,7 @@
 
 #include <Eigen/SVD>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -13,6 +14,8 @@ namespace hair {
 namespace {
 
 constexpr int kTableSize = 17;
+/// The finest extension table (entries), whatever its interpolation error.
+constexpr int kMostTableEntries = 257;
 
 /// A Houdini `orient` point attribute (x, y, z, w) as normalised quaternions.
 void read_orient(const Attribute& a, std::span<Quatf> r_orient) {
@@ -184,35 +187,67 @@ void fit_extension(std::span<const Vec3d> p, std::span<const double> s, double l
     if (c.isZero() && b.norm() > 0) r_ext.b = b.normalized().cast<float>();
     return;  // linear: σ = e
   }
-  // σ(e) on a uniform grid in e, by Newton on the arc length.
-  r_ext.table_offset = static_cast<int>(r_table.size());
-  r_ext.table_size = kTableSize;
-  const double step = e_max / (kTableSize - 1);
-  r_ext.step = static_cast<float>(step);
-  // Entry m solves arc(0, σ_m) = m step from the entry before: Newton on the arc from σ_{m-1},
-  // started from the second-order Taylor step of σ(e) (dσ/de = 1 / |x'|, d²σ/de² = -x'.x'' /
-  // |x'|^4 with x' = b + 2cσ, x'' = 2c). An iteration that moved σ by δ leaves an error of at
-  // most |c| δ² / |x'| (the arc's second derivative over twice its first), so it stops once
-  // that bound is below 1e-13 (1 + |σ|), without a further iteration to see it.
+  // σ(e) on a uniform grid in e, by Newton on the arc length: 17 entries, or more where the
+  // cubic Hermite between them would miss the point at arc length e by more than about 2e-7 L
+  // (strongly curved guides read far past their tips); SPEC §3 asks for 1e-6 L.
   const double c_norm = c.norm();
-  double sigma = 0.0;
-  Vec3d rate = b;  // x'(σ)
-  double speed = rate.norm();
-  r_table.emplace_back(0.0f, static_cast<float>(1.0 / speed));
-  for (int m = 1; m < kTableSize; ++m) {
+  // Newton on the arc from (σ0, x'(σ0)) to the σ a further arc length `ahead` on, started from
+  // the second-order Taylor step of σ(e) (dσ/de = 1 / |x'|, d²σ/de² = -x'.x'' / |x'|^4 with
+  // x' = b + 2cσ, x'' = 2c). An iteration that moved σ by δ leaves an error of at most
+  // |c| δ² / |x'| (the arc's second derivative over twice its first), so it stops once that
+  // bound is below 1e-13 (1 + |σ|), without a further iteration to see it.
+  const auto advance = [&](double sigma0, double ahead) {
+    const Vec3d rate = b + 2.0 * c * sigma0;
+    const double speed = rate.norm();
     const double bend = -rate.dot(2.0 * c) / (speed * speed * speed * speed);
-    double trial = sigma + step / speed + 0.5 * bend * step * step;
+    double trial = sigma0 + ahead / speed + 0.5 * bend * ahead * ahead;
     for (int it = 0; it < 6; ++it) {
-      const double e = parabola_arc(b, c, sigma, trial);
+      const double e = parabola_arc(b, c, sigma0, trial);
       const double trial_speed = (b + 2.0 * c * trial).norm();
-      const double delta = (e - step) / trial_speed;
+      const double delta = (e - ahead) / trial_speed;
       trial -= delta;
       if (c_norm * delta * delta < 1e-13 * trial_speed * (1.0 + std::abs(trial))) break;
     }
-    sigma = trial;
-    rate = b + 2.0 * c * sigma;
-    speed = rate.norm();
-    r_table.emplace_back(static_cast<float>(sigma), static_cast<float>(1.0 / speed));
+    return trial;
+  };
+  std::array<double, kMostTableEntries> sigmas;
+  std::array<double, kMostTableEntries> rates;  // d sigma / de = 1 / |x'(sigma)|
+  int size = kTableSize;
+  double step = e_max / (size - 1);
+  sigmas[0] = 0.0;
+  rates[0] = 1.0 / b.norm();
+  for (int m = 1; m < size; ++m) {
+    sigmas[m] = advance(sigmas[m - 1], step);
+    rates[m] = 1.0 / (b + 2.0 * c * sigmas[m]).norm();
+  }
+  while (size < kMostTableEntries) {
+    // Cubic Hermite misses sigma by at most step^4 max|d4 sigma / de4| / 384; the table's
+    // fourth differences estimate step^4 d4 sigma / de4 (taken twice, for safety), and |x'|
+    // turns an error in sigma into one in position.
+    double worst = 0.0;
+    for (int m = 2; m + 2 < size; ++m) {
+      const double d4 = sigmas[m - 2] - 4.0 * sigmas[m - 1] + 6.0 * sigmas[m] -
+                        4.0 * sigmas[m + 1] + sigmas[m + 2];
+      worst = std::max(worst, std::abs(d4) / rates[m]);
+    }
+    if (worst / 192.0 <= 2e-7 * length) break;
+    // Halve the step: the entries stay, the midpoints between them are added.
+    for (int m = size - 1; m > 0; --m) {
+      sigmas[2 * m] = sigmas[m];
+      rates[2 * m] = rates[m];
+    }
+    step *= 0.5;
+    size = 2 * size - 1;
+    for (int m = 1; m < size; m += 2) {
+      sigmas[m] = advance(sigmas[m - 1], step);
+      rates[m] = 1.0 / (b + 2.0 * c * sigmas[m]).norm();
+    }
+  }
+  r_ext.table_offset = static_cast<int>(r_table.size());
+  r_ext.table_size = size;
+  r_ext.step = static_cast<float>(step);
+  for (int m = 0; m < size; ++m) {
+    r_table.emplace_back(static_cast<float>(sigmas[m]), static_cast<float>(rates[m]));
   }
 }
 

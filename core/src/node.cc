@@ -124,6 +124,17 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
                          &r.warnings);
   }
   r.velocity = ws.motion.mode;
+  if (!ws.sequence_velocity) {
+    ws.sequence_velocity = r.velocity;
+    if (r.velocity == VelocityMode::None && !ws.skip_velocity) {
+      r.warnings.push_back("the animated guides have no 'v': no velocity is written");
+    }
+  } else if (*ws.sequence_velocity != r.velocity) {
+    throw InputError(std::string("velocity reconstruction changes to '") +
+                     velocity_mode_name(r.velocity) + "' (the first frame used '" +
+                     velocity_mode_name(*ws.sequence_velocity) +
+                     "'): give every frame the same attributes");
+  }
   r.stats.velocity_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - motion_start).count();
   const bool moving = r.velocity != VelocityMode::None;
@@ -189,6 +200,17 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
     gather_vectors("accel", ws.acceleration);
   } else {
     r.deformed.point_attributes().remove("accel");
+  }
+  // Output 2 at rest, with v = 0 when this frame writes velocity (SPEC §6, §7).
+  const bool uncaptured_moving = r.uncaptured.point_attributes().contains("v");
+  if (r.uncaptured.curves_num() != s.uncaptured_output.curves_num() ||
+      r.uncaptured.points_num() != s.uncaptured_output.points_num() ||
+      uncaptured_moving != moving) {
+    r.uncaptured = s.uncaptured_output;
+    if (moving) {
+      Attribute& v = r.uncaptured.point_attributes().add("v", AttrType::Float32, 3);
+      v.set_qualifier("vector");
+    }
   }
   r.stats.max_segment_error = stats.max_segment_error;
   r.stats.max_tightening_move = stats.max_tightening_move;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <numbers>
 
 #include "patch_scene.h"
@@ -103,17 +105,51 @@ TEST(Capture, WeightsSumToOneAndFavourTheNearest) {
     CaptureStats stats;
     const Capture capture = capture_guides(groom, guides, p, &stats);
     EXPECT_GT(stats.captured, 450);
+    int nearest_first = 0, checked = 0;
     for (int c = 0; c < capture.curves_num(); ++c) {
       const auto w = capture.weights_of(c);
+      const auto ids = capture.guides_of(c);
       if (w.empty()) continue;
+      const Vec3f root = groom.positions()[groom.offsets()[c]];
+      const auto distance = [&](int g) {
+        return (guides.positions()[guides.offsets()[g]] - root).norm();
+      };
       double sum = 0.0;
       for (std::size_t i = 0; i < w.size(); ++i) {
         sum += w[i];
         EXPECT_GT(w[i], 0.0f);
-        if (i > 0) EXPECT_LE(w[i], w[i - 1]);  // highest weight first
+        if (i == 0) continue;
+        // Highest weight first: nearest first for the kernels that fall with distance (equal
+        // uniform weights are listed by guide index).
+        if (kernel == WeightKernel::Uniform) {
+          EXPECT_FLOAT_EQ(w[i], w[0]) << "curve " << c;
+          EXPECT_LT(ids[i - 1], ids[i]) << "curve " << c;
+        } else {
+          EXPECT_LE(distance(ids[i - 1]), distance(ids[i])) << "curve " << c;
+          EXPECT_LE(w[i], w[i - 1]) << "curve " << c;
+          if (distance(ids[i]) > distance(ids[i - 1]) * 1.001f) {
+            EXPECT_LT(w[i], w[i - 1]) << "curve " << c << ": a farther guide weighs as much";
+          }
+        }
       }
       EXPECT_NEAR(sum, 1.0, 1e-6) << "curve " << c;
+      // The nearest of all guides is among them, and first (but for uniform weights), whenever
+      // it passes the strict criteria (these guides share the curves' direction and lengths).
+      int nearest = 0;
+      for (int g = 1; g < guides.curves_num(); ++g) {
+        if (distance(g) < distance(nearest)) nearest = g;
+      }
+      if (capture.iteration[c] == 0) {
+        ++checked;
+        nearest_first += std::find(ids.begin(), ids.end(), nearest) != ids.end() &&
+                                 (kernel == WeightKernel::Uniform || ids[0] == nearest)
+                             ? 1
+                             : 0;
+      }
     }
+    // A strictly captured curve may still skip its nearest guide when that guide is too short
+    // for it (min_length_ratio); in this patch that is rare.
+    EXPECT_GT(nearest_first, checked * 9 / 10) << "the nearest guide is not favoured";
   }
 }
 

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <numbers>
 
 #include "patch_scene.h"
+#include "reference/deform_reference.h"
 
 namespace hair {
 namespace {
@@ -53,22 +55,35 @@ TEST(Guides, ExtrapolationIsContinuousAtTheTip) {
   }
 }
 
+// SPEC §3: the point past the tip lies at arc length (u - 1) L along the fitted parabola, to
+// 1e-6 L. The reference measures the parabola's arc length by quadrature (no table); the fast
+// path reads σ from a 17-entry table. Both fit the same parabola to the same points.
 TEST(Guides, ExtensionArcLengthMatchesTheRequestedLength) {
   Params p;
-  const CurveSet guide = arc_guide(10, 1.5f);
-  const GuideRest rest = rest_for(guide, p, 3.0f);
-  const float length = rest.length[0];
-  // Walk the extension finely and compare its arc length with (u - 1) L.
-  Vec3f previous = sample_guide(rest, rest.state, 0, 1.0f).position;
-  double walked = 0.0;
-  const int steps = 4000;
-  for (int i = 1; i <= steps; ++i) {
-    const float u = 1.0f + 2.0f * float(i) / steps;
-    const Vec3f x = sample_guide(rest, rest.state, 0, u).position;
-    walked += (x - previous).norm();
-    previous = x;
+  for (const float end : {1.5f, 0.6f}) {
+    const CurveSet guide = arc_guide(10, end);
+    const GuideRest rest = rest_for(guide, p, 3.0f);
+    const double length = rest.length[0];
+    std::vector<reference::Vec3> points;
+    for (const Vec3f& x : guide.positions()) points.push_back(x.cast<double>());
+    std::vector<double> arc(points.size(), 0.0);
+    for (std::size_t j = 1; j < points.size(); ++j)
+      arc[j] = arc[j - 1] + (points[j] - points[j - 1]).norm();
+    const reference::Extension x =
+        reference::fit_extension(points, arc, arc.back(), p.extrapolation);
+    ASSERT_FALSE(x.c.isZero()) << "the arc should extend as a parabola";
+    double worst = 0.0;
+    for (int i = 1; i <= 200; ++i) {
+      const double u = 1.0 + 2.0 * i / 200.0;
+      const Vec3f fast = sample_guide(rest, rest.state, 0, float(u)).position;
+      const reference::Vec3 exact = reference::extension_point(x, (u - 1.0) * length);
+      worst = std::max(worst, (fast.cast<double>() - exact).norm());
+    }
+    std::printf(
+        "  arc to %.1f rad: largest distance from the point at arc length (u - 1) L: %.2e L\n", end,
+        worst / length);
+    EXPECT_LT(worst, 1e-6 * length);
   }
-  EXPECT_NEAR(walked, 2.0 * length, 1e-4 * length);
 }
 
 TEST(Guides, RestStateHasIdentityRotations) {

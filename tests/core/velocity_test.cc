@@ -163,6 +163,54 @@ TEST(Velocity, NoVOnTheGuidesMeansNoVelocity) {
   EXPECT_EQ(r.mode, VelocityMode::None);
 }
 
+// What the node decides about a sequence (SPEC §6), the same for every program that cooks:
+// without v a warning on the first frame only; output 2 gets v = 0 exactly when output 1 has
+// v; a sequence whose guides gain or lose v is refused.
+TEST(Velocity, TheNodeKeepsOneReconstructionPerSequence) {
+  const CurveSet guides = test::patch_guides(3, 8, 2.0f, 2);
+  const CurveSet groom = test::patch_groom(3, 60, 8, 2.0f, 3);
+  Params p;
+  p.radius_mode = RadiusMode::Explicit;
+  p.radius = 0.2;  // small: some curves stay uncaptured (output 2)
+  p.radius_scale_relaxed = p.radius_scale;
+  const NodeSetup setup = setup_node(groom, guides, nullptr, p);
+  ASSERT_GT(setup.uncaptured_output.curves_num(), 0);
+  ASSERT_GT(setup.deformed_template.curves_num(), 0);
+  const CurveSet moving = spun(guides, Vec3f::Zero(), 0.5f, 0.1f, true);
+  const auto has_v_warning = [](const FrameResult& r) {
+    return std::any_of(r.warnings.begin(), r.warnings.end(),
+                       [](const std::string& w) { return w.find("no 'v'") != std::string::npos; });
+  };
+  {
+    FrameWorkspace ws;
+    FrameResult r;
+    cook_frame(setup, groom, guides, guides, nullptr, {}, ws, r);
+    EXPECT_TRUE(has_v_warning(r));
+    EXPECT_FALSE(r.uncaptured.point_attributes().contains("v"));
+    EXPECT_EQ(r.uncaptured.curves_num(), setup.uncaptured_output.curves_num());
+    cook_frame(setup, groom, guides, guides, nullptr, {}, ws, r);
+    EXPECT_FALSE(has_v_warning(r)) << "warned again on the second frame";
+    try {
+      cook_frame(setup, groom, guides, moving, nullptr, {}, ws, r);
+      ADD_FAILURE() << "a sequence that gains v must be refused";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("changes to 'centred'"), std::string::npos) << e.what();
+    }
+  }
+  {
+    FrameWorkspace ws;
+    FrameResult r;
+    cook_frame(setup, groom, guides, moving, nullptr, {}, ws, r);
+    EXPECT_FALSE(has_v_warning(r));
+    ASSERT_TRUE(r.deformed.point_attributes().contains("v"));
+    const Attribute* v = r.uncaptured.point_attributes().find("v");
+    ASSERT_NE(v, nullptr);
+    EXPECT_EQ(v->qualifier(), "vector");
+    for (const float x : v->values<float>()) EXPECT_EQ(x, 0.0f);
+    EXPECT_THROW(cook_frame(setup, groom, guides, guides, nullptr, {}, ws, r), InputError);
+  }
+}
+
 /// Compares the transferred v of frame 3 of the demo animation with the centred difference of
 /// the positions our own deformer gives at frames 2 and 4; returns {RMS, max} relative error.
 std::pair<double, double> demo_velocity_error(const scene::DemoScene& s, Params p) {

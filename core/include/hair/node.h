@@ -5,6 +5,7 @@
 /// viewer drive this; it reads and writes no files.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -65,6 +66,9 @@ struct FrameWorkspace {
   GuideMotion motion;
   LargeVector<Vec3f> velocity;
   LargeVector<Vec3f> acceleration;
+  /// The velocity reconstruction of the first frame cooked with this workspace: every later
+  /// frame must use the same (a sequence whose guides gain or lose `v`/`accel` is an error).
+  std::optional<VelocityMode> sequence_velocity;
 };
 
 struct FrameStats {
@@ -79,6 +83,9 @@ struct FrameStats {
 struct FrameResult {
   /// Output 1: deformed curves.
   CurveSet deformed;
+  /// Output 2: the uncaptured curves at rest (SPEC §7), with `v = 0` when the frame writes
+  /// velocity (SPEC §6); refreshed only when that changes.
+  CurveSet uncaptured;
   /// Output 3: debug geometry (empty unless params.debug is set).
   CurveSet debug;
   /// What the velocity pass did; with anything but None, `deformed` carries point `v` (and
@@ -91,6 +98,8 @@ struct FrameResult {
 /// Cooks one frame: `guides_anim` must match the rest guides (checked: InputError), and
 /// `skin_anim` holds the animated skin points when the setup has a skin (else empty);
 /// `skin_velocity`, when the skin carries `v`, its point velocities (for curves moved with it).
+/// The first frame cooked with `workspace` fixes the sequence's velocity reconstruction: when
+/// it is None a warning says so (once); a later frame with another is an InputError.
 void cook_frame(const NodeSetup& setup, const CurveSet& groom_rest, const CurveSet& guides_rest,
                 const CurveSet& guides_anim, const Mesh* skin_rest,
                 std::span<const Vec3f> skin_anim, FrameWorkspace& workspace, FrameResult& r_result,
