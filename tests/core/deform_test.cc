@@ -216,23 +216,32 @@ TEST(Deform, RestGuidesGiveTheRestGroom) {
   }
 }
 
+// Both paths of the swing modes: the blend kernel, and the twisted path (guides with a
+// `twist` attribute, here the same at rest and animated, so that no twist is added).
 TEST(Deform, RigidMotionMovesTheGroomRigidlyInSwingModes) {
   // A rotation about a tilted axis, and a roll about the guides' own axis (z), plus translation.
   const Eigen::Matrix3f tilt =
       Eigen::AngleAxisf(0.9f, Vec3f(0.3f, -0.5f, 0.8f).normalized()).toRotationMatrix();
   const Eigen::Matrix3f roll = Eigen::AngleAxisf(1.3f, Vec3f::UnitZ()).toRotationMatrix();
-  for (const Eigen::Matrix3f& r : {tilt, roll}) {
-    for (const DeformMode mode : {DeformMode::SwingPinned, DeformMode::SwingSlide}) {
-      Params p;
-      p.mode = mode;
-      p.use_twist = true;
-      p.twist = 0.0;
-      const Rig rig = patch_rig(p);
-      const Vec3f t(3.0f, -2.0f, 5.0f);
-      const auto out = rig.deform(test::transformed(rig.guides, r, t));
-      const CurveSet expected = test::transformed(rig.groom, r, t);
-      // 1e-5 relative to the scene size (about 6 units across).
-      EXPECT_LT(max_error(out, expected.positions()), 6e-5) << int(mode);
+  for (const bool twisted : {false, true}) {
+    for (const Eigen::Matrix3f& r : {tilt, roll}) {
+      for (const DeformMode mode : {DeformMode::SwingPinned, DeformMode::SwingSlide}) {
+        Params p;
+        p.mode = mode;
+        CurveSet guides = test::patch_guides(6, 16, 4.0f, 3);
+        if (twisted) {
+          std::vector<float> twist(guides.points_num());
+          for (std::size_t i = 0; i < twist.size(); ++i) twist[i] = 0.05f * float(i % 16);
+          guides.point_attributes().add("twist", AttrType::Float32, 1).set_values(std::move(twist));
+        }
+        const Rig rig(guides, test::patch_groom(6, 400, 24, 4.0f, 103), p);
+        const Vec3f t(3.0f, -2.0f, 5.0f);
+        const auto out = rig.deform(test::transformed(rig.guides, r, t));
+        const CurveSet expected = test::transformed(rig.groom, r, t);
+        // 1e-5 relative to the scene size (about 6 units across).
+        EXPECT_LT(max_error(out, expected.positions()), 6e-5)
+            << int(mode) << (twisted ? " (twisted path)" : "");
+      }
     }
   }
 }

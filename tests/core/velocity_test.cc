@@ -259,8 +259,12 @@ TEST(Velocity, AgreesWithFiniteDifferencesOfTheDemoAnimation) {
       s.groom.curves_num(), rigid_rms, rigid_max, default_rms, default_max);
   EXPECT_LT(rigid_rms, 0.01);
   EXPECT_LT(rigid_max, 0.1);
-  EXPECT_LT(default_rms, 0.15);
-  EXPECT_LT(default_max, 1.0);
+  // In the defaults the difference quotient also holds the sliding and the extension's re-fit,
+  // which v leaves out by design, so it bounds v only loosely here (measured: RMS 0.04, max
+  // 0.41); the transport itself is checked exactly in every mode against the reference
+  // deformer (Reference.VelocityAndAccelerationInEveryMode: 5e-5 of the speed scale).
+  EXPECT_LT(default_rms, 0.08);
+  EXPECT_LT(default_max, 0.6);
 }
 
 // The blend runs with sixteen lanes (AVX-512) or eight (AVX2) where the CPU has them and one
