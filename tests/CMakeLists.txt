@@ -12,6 +12,7 @@ add_executable(core_tests
   core/capture_test.cc
   core/curves_test.cc
   core/deform_test.cc
+  core/golden_test.cc
   core/guides_test.cc
   core/large_pages_test.cc
   core/params_test.cc
@@ -22,6 +23,7 @@ add_executable(core_tests
 )
 # (stream_test.cc reads core's private blend.h and line_storage.h.)
 target_include_directories(core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+target_compile_definitions(core_tests PRIVATE HAIR_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden")
 target_link_libraries(core_tests PRIVATE hair::core hair::scene hair_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "core")
 
