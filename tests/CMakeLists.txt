@@ -15,6 +15,7 @@ add_executable(core_tests
   core/golden_test.cc
   core/guides_test.cc
   core/large_pages_test.cc
+  core/node_test.cc
   core/params_test.cc
   core/reference_test.cc
   core/skin_test.cc

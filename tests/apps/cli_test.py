@@ -346,12 +346,16 @@ class RealScenes(unittest.TestCase):
         self.assertTrue(os.path.exists(os.path.join(out, "fur.0048.bgeo.sc")))
         self.assertTrue(os.path.exists(os.path.join(out, "vtk", "fur.pvd")))
 
-    def test_bear_walk_reports_every_mode(self):
-        out, study, stdout = self.run_scene("bear")
-        self.assertEqual((study["strands"], study["guides"], study["frames"]), (48113, 1200, 41))
+    def test_bear_walk_with_every_strand_a_guide_follows_the_skin(self):
+        # The walk deforms the body non-rigidly; with every strand its own guide (moved with its
+        # skin triangle), each deformed strand must be that strand moved rigidly with its own
+        # triangle: the deformer adds nothing of its own (SPEC §2: a curve on a guide follows it).
+        out, study, stdout = self.run_scene("bear", "--guides", "48113")
+        self.assertEqual((study["strands"], study["guides"], study["frames"]), (48113, 48113, 41))
         for mode in ("translate", "swing_pinned", "swing_slide"):
-            d = study["modes"][mode]
-            self.assertTrue(0 < d["mean"] <= d["p95"] <= d["max"], (mode, d))
+            shape = study["modes"][mode]["shape"]
+            self.assertLess(shape["p95_relative_to_length"], 1e-5, mode)
+            self.assertLess(shape["max"], 1e-3, mode)  # the bear is about 260 units long
         self.assertTrue(os.path.exists(os.path.join(out, "fur.0041.bgeo.sc")))
         with open(os.path.join(out, "report.json")) as f:
             report = json.load(f)

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <functional>
 #include <numbers>
@@ -161,6 +162,43 @@ TEST(Velocity, NoVOnTheGuidesMeansNoVelocity) {
   const CurveSet groom = test::patch_groom(3, 20, 8, 2.0f, 3);
   const VelocityRun r = run(groom, guides, guides, Params());
   EXPECT_EQ(r.mode, VelocityMode::None);
+}
+
+// SPEC §6: a frame rotation above pi - 0.1 over the reconstruction's interval may alias and is
+// warned about. With v and accel the centred differences of a trail (the guides spun by phi
+// per frame), the reconstruction gives the trail's own states, 2 phi apart.
+TEST(Velocity, AFrameRotationNearAHalfTurnIsWarned) {
+  const CurveSet guides = test::patch_guides(3, 8, 2.0f, 2);
+  const CurveSet groom = test::patch_groom(3, 40, 8, 2.0f, 3);
+  const NodeSetup setup = setup_node(groom, guides, nullptr, Params());
+  const double h = 1.0 / 24.0;
+  const auto warned = [&](float phi) {
+    const Vec3f centre(1, 1, 0);
+    const auto at = [&](float angle) {
+      return test::transformed(guides, Eigen::AngleAxisf(angle, Vec3f::UnitZ()).toRotationMatrix(),
+                               centre - Eigen::AngleAxisf(angle, Vec3f::UnitZ()) * centre);
+    };
+    CurveSet now = at(0.0f);
+    const CurveSet before = at(-phi), after = at(phi);
+    std::vector<float> v, a;
+    for (int i = 0; i < now.points_num(); ++i) {
+      const Vec3f x = now.positions()[i], xm = before.positions()[i], xp = after.positions()[i];
+      const Vec3f vi = (xp - xm) / float(2 * h);
+      const Vec3f ai = (xp - 2.0f * x + xm) / float(h * h);
+      v.insert(v.end(), {vi.x(), vi.y(), vi.z()});
+      a.insert(a.end(), {ai.x(), ai.y(), ai.z()});
+    }
+    now.point_attributes().add("v", AttrType::Float32, 3).set_values(std::move(v));
+    now.point_attributes().add("accel", AttrType::Float32, 3).set_values(std::move(a));
+    FrameWorkspace ws;
+    FrameResult r;
+    cook_frame(setup, groom, guides, now, nullptr, {}, ws, r);
+    return std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+      return w.find("pi - 0.1") != std::string::npos;
+    });
+  };
+  EXPECT_TRUE(warned(1.56f)) << "2 phi = 3.12 rad over the interval";
+  EXPECT_FALSE(warned(1.45f)) << "2 phi = 2.90 rad";
 }
 
 // What the node decides about a sequence (SPEC §6), the same for every program that cooks:
