@@ -97,7 +97,7 @@ void BM_Deform(benchmark::State& state) {
   const CurveSet& anim = f.scene.guides_anim[1];
   for (auto _ : state) {
     prepare_guides_anim(f.rest, anim, p, f.state);
-    deform_groom(f.scene.groom, f.capture, f.binding, f.rest, f.state, p, {}, f.out);
+    deform_groom({f.scene.groom, f.capture, f.binding, f.rest, f.state, p}, {f.out});
     benchmark::DoNotOptimize(f.out.data());
     benchmark::ClobberMemory();
   }
@@ -112,7 +112,8 @@ void BM_DeformWithStats(benchmark::State& state) {
   DeformStats stats;
   for (auto _ : state) {
     prepare_guides_anim(f.rest, anim, p, f.state);
-    deform_groom(f.scene.groom, f.capture, f.binding, f.rest, f.state, p, {}, f.out, &stats);
+    deform_groom({f.scene.groom, f.capture, f.binding, f.rest, f.state, p},
+                 {.positions = f.out, .stats = &stats});
     benchmark::DoNotOptimize(f.out.data());
     benchmark::ClobberMemory();
   }
@@ -152,8 +153,8 @@ void BM_Velocity(benchmark::State& state) {
   for (auto _ : state) {
     prepare_guides_anim(f.rest, anim, p, f.state);
     compute_guide_motion(f.rest, anim, f.state, p, f.motion_workspace, f.motion);
-    deform_groom(f.scene.groom, f.capture, f.binding, f.rest, f.state, p, {}, f.out, nullptr,
-                 &f.motion, f.velocity, f.acceleration);
+    deform_groom({f.scene.groom, f.capture, f.binding, f.rest, f.state, p, {}, &f.motion},
+                 {f.out, f.velocity, f.acceleration});
     benchmark::DoNotOptimize(f.velocity.data());
     benchmark::ClobberMemory();
   }

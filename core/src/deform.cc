@@ -800,11 +800,19 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
   return b;
 }
 
-void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Binding& binding,
-                  const GuideRest& guides, const GuideState& anim, const Params& params,
-                  std::span<const Vec3f> root_targets, std::span<Vec3f> r_positions,
-                  DeformStats* r_stats, const GuideMotion* motion, std::span<Vec3f> r_velocity,
-                  std::span<Vec3f> r_acceleration) {
+void deform_groom(const DeformInputs& in, const DeformOutputs& to) {
+  const CurveSet& groom_rest = in.groom_rest;
+  const Capture& capture = in.capture;
+  const Binding& binding = in.binding;
+  const GuideRest& guides = in.guides;
+  const GuideState& anim = in.anim;
+  const Params& params = in.params;
+  const std::span<const Vec3f> root_targets = in.root_targets;
+  const GuideMotion* motion = in.motion;
+  const std::span<Vec3f> r_positions = to.positions;
+  const std::span<Vec3f> r_velocity = to.velocity;
+  const std::span<Vec3f> r_acceleration = to.acceleration;
+  DeformStats* const r_stats = to.stats;
   const int curves_num = groom_rest.curves_num();
   if (motion != nullptr && motion->mode == VelocityMode::None) motion = nullptr;
   HAIR_CHECK(motion == nullptr || static_cast<int>(r_velocity.size()) == groom_rest.points_num());

@@ -149,8 +149,9 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
     targets = ws.root_targets;
   }
   DeformStats stats;
-  deform_groom(groom_rest, s.capture, s.binding, s.guides, ws.state, s.params, targets,
-               ws.positions, &stats, moving ? &ws.motion : nullptr, ws.velocity, ws.acceleration);
+  deform_groom({groom_rest, s.capture, s.binding, s.guides, ws.state, s.params, targets,
+                moving ? &ws.motion : nullptr},
+               {ws.positions, ws.velocity, ws.acceleration, &stats});
   if (!s.skin_curves.empty()) {
     const bool skin_moving =
         moving && static_cast<int>(skin_velocity.size()) == skin_rest->points_num();

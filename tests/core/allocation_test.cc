@@ -72,7 +72,7 @@ TEST(Allocation, NoneInTheFramePathAfterTheFirstFrame) {
       const long before = g_allocations.load();
       prepare_guides_anim(rest, frames[f], p, state);
       compute_guide_motion(rest, frames[f], state, p, ws, motion);
-      deform_groom(groom, capture, binding, rest, state, p, {}, out, nullptr, &motion, v, a);
+      deform_groom({groom, capture, binding, rest, state, p, {}, &motion}, {out, v, a});
       if (f == 0) first = g_allocations.load() - before;
       if (f == 2) during = g_allocations.load() - before;
     }

@@ -31,7 +31,8 @@ struct Rig {
     GuideState state;
     prepare_guides_anim(rest, anim, params, state);
     std::vector<Vec3f> out(groom.points_num());
-    deform_groom(groom, capture, binding, rest, state, params, {}, out, stats);
+    deform_groom({groom, capture, binding, rest, state, params},
+                 {.positions = out, .stats = stats});
     return out;
   }
 };
@@ -197,8 +198,8 @@ TEST(Deform, ResultDoesNotDependOnTheVisitOrder) {
     prepare_guides_anim(rig.rest, anim, rig.params, state);
     const Binding reversed = reversed_visits(rig.binding);
     std::vector<Vec3f> a(rig.groom.points_num()), b(rig.groom.points_num());
-    deform_groom(rig.groom, rig.capture, rig.binding, rig.rest, state, rig.params, {}, a);
-    deform_groom(rig.groom, rig.capture, reversed, rig.rest, state, rig.params, {}, b);
+    deform_groom({rig.groom, rig.capture, rig.binding, rig.rest, state, rig.params}, {a});
+    deform_groom({rig.groom, rig.capture, reversed, rig.rest, state, rig.params}, {b});
     ASSERT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3f))) << "mode " << int(mode);
   }
 }
@@ -464,7 +465,7 @@ TEST(Deform, RootsFollowTheirSkinTargets) {
     targets[c] = rig.groom.positions()[rig.groom.points(c).start] + Vec3f(0, 0, 0.25f);
   }
   std::vector<Vec3f> out(rig.groom.points_num());
-  deform_groom(rig.groom, rig.capture, rig.binding, rig.rest, state, p, targets, out);
+  deform_groom({rig.groom, rig.capture, rig.binding, rig.rest, state, p, targets}, {out});
   for (int c = 0; c < rig.groom.curves_num(); ++c) {
     if (!rig.capture.is_captured(c)) continue;
     EXPECT_LT((out[rig.groom.points(c).start] - targets[c]).norm(), 1e-6);

@@ -207,9 +207,9 @@ Fast run_fast(const Scene& scene, const Params& params, std::span<const Vec3f> r
   f.positions.resize(n);
   if (f.mode != VelocityMode::None) f.velocity.resize(n);
   if (f.mode == VelocityMode::Centred) f.acceleration.resize(n);
-  deform_groom(scene.groom, f.capture, binding, rest, state, params, root_targets, f.positions,
-               nullptr, f.mode != VelocityMode::None ? &motion : nullptr, f.velocity,
-               f.acceleration);
+  deform_groom({scene.groom, f.capture, binding, rest, state, params, root_targets,
+                f.mode != VelocityMode::None ? &motion : nullptr},
+               {f.positions, f.velocity, f.acceleration});
   return f;
 }
 

@@ -55,8 +55,8 @@ VelocityRun run(const CurveSet& groom, const CurveSet& guides, const CurveSet& a
   out.positions.resize(groom.points_num());
   out.velocity.resize(groom.points_num());
   out.acceleration.resize(groom.points_num());
-  deform_groom(groom, capture, binding, rest, state, p, {}, out.positions, nullptr, &motion,
-               out.velocity, out.acceleration);
+  deform_groom({groom, capture, binding, rest, state, p, {}, &motion},
+               {out.positions, out.velocity, out.acceleration});
   return out;
 }
 

@@ -86,18 +86,35 @@ struct DeformStats {
   double max_tightening_move = 0.0;
 };
 
-/// Deforms every captured curve of `groom_rest` to the guides' state `anim` into
-/// `r_positions` (`groom_rest.points_num()` entries); uncaptured curves are copied at rest.
-/// `root_targets`, when not empty, holds per curve the animated skin attachment point its root
-/// is moved to (SPEC §5.1). With `motion` (mode not None) the point velocities go to
-/// `r_velocity` and, when the guides had `accel` and `r_acceleration` is not empty, the
-/// accelerations too (SPEC §6); uncaptured curves get zero. The quality statistics are measured
-/// only when `r_stats` is given (they cost a square root and a division per point).
-void deform_groom(const CurveSet& groom_rest, const Capture& capture, const Binding& binding,
-                  const GuideRest& guides, const GuideState& anim, const Params& params,
-                  std::span<const Vec3f> root_targets, std::span<Vec3f> r_positions,
-                  DeformStats* r_stats = nullptr, const GuideMotion* motion = nullptr,
-                  std::span<Vec3f> r_velocity = {}, std::span<Vec3f> r_acceleration = {});
+/// What deform_groom reads: the rest groom with its capture and binding, the guides at rest
+/// and in this frame's state, the parameters, and optionally per curve the animated skin
+/// attachment point its root is moved to (`root_targets`, SPEC §5.1) and the guides' motion
+/// (SPEC §6; a mode of None counts as none).
+struct DeformInputs {
+  const CurveSet& groom_rest;
+  const Capture& capture;
+  const Binding& binding;
+  const GuideRest& guides;
+  const GuideState& anim;
+  const Params& params;
+  std::span<const Vec3f> root_targets = {};
+  const GuideMotion* motion = nullptr;
+};
+
+/// Where deform_groom writes: the positions of every groom point (`groom_rest.points_num()`;
+/// uncaptured curves at rest) and, with motion, the velocities and (when the guides had `accel`
+/// and the span is not empty) the accelerations; uncaptured curves get zero. The quality
+/// statistics are measured only when `stats` is given (a square root and a division per point).
+struct DeformOutputs {
+  std::span<Vec3f> positions;
+  std::span<Vec3f> velocity = {};
+  std::span<Vec3f> acceleration = {};
+  DeformStats* stats = nullptr;
+};
+
+/// SPEC §3–§6 for every curve: the blended guide, displacement in the mode, root attachment,
+/// length preservation, tightening, and velocity transport.
+void deform_groom(const DeformInputs& in, const DeformOutputs& to);
 
 /// The instruction set of the per-curve blend of the untwisted case: "avx512" or "avx2" when the
 /// CPU has it, else "generic" (HAIR_SIMD=generic, avx2 or avx512 in the environment picks one).
