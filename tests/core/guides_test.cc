@@ -57,7 +57,8 @@ TEST(Guides, ExtrapolationIsContinuousAtTheTip) {
 
 // SPEC §3: the point past the tip lies at arc length (u - 1) L along the fitted parabola, to
 // 1e-6 L. The reference measures the parabola's arc length by quadrature (no table); the fast
-// path reads σ from a 17-entry table. Both fit the same parabola to the same points.
+// path reads σ from its table (17 entries, refined where the interpolation would miss). Both fit
+// the same parabola to the same points.
 TEST(Guides, ExtensionArcLengthMatchesTheRequestedLength) {
   Params p;
   for (const float end : {1.5f, 0.6f}) {

@@ -5,8 +5,6 @@
 #include <cmath>
 #include <numbers>
 
-#include "hair/check.h"
-
 namespace hair::reference {
 namespace {
 
