@@ -104,6 +104,23 @@ void BM_Deform(benchmark::State& state) {
   set_counters(state);
 }
 
+/// swing_slide with the twist parameter: the scalar path (no SIMD kernel), whose blend and
+/// displacement are the reference deformer's functions.
+void BM_DeformTwisted(benchmark::State& state) {
+  Fixture& f = fixture();
+  Params p = slide_params(f);
+  p.use_twist = true;
+  p.twist = 0.8;
+  const CurveSet& anim = f.scene.guides_anim[1];
+  for (auto _ : state) {
+    prepare_guides_anim(f.rest, anim, p, f.state);
+    deform_groom({f.scene.groom, f.capture, f.binding, f.rest, f.state, p}, {f.out});
+    benchmark::DoNotOptimize(f.out.data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state);
+}
+
 /// swing_slide with the quality statistics the command line reports (DeformStats).
 void BM_DeformWithStats(benchmark::State& state) {
   Fixture& f = fixture();
@@ -228,6 +245,7 @@ BENCHMARK(BM_Deform)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);
+BENCHMARK(BM_DeformTwisted)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_DeformWithStats)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_PrepareGuides)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_GuideMotion)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);

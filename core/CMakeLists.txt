@@ -5,6 +5,7 @@ set(HAIR_CORE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/blend_generic.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/capture.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/deform.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/deform_scalar.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/guides.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/large_pages.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/spatial_index.cc

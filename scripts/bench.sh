@@ -47,6 +47,7 @@ result = {
     "velocity_ms": velocity, "stream_ms": stream, "peak_rss_mb": peak,
     "motion_writes_ms": ms(find("BM_MotionWrites")),
     "swing_slide_with_stats_ms": ms(find("BM_DeformWithStats")),
+    "twisted_ms": ms(find("BM_DeformTwisted")),
     "blend_kernel": data["context"].get("blend_kernel", "unknown"),
 }
 print(f"hairdeform benchmark: {result['curves']} curves, {result['points']} points, "
@@ -56,6 +57,7 @@ print(f"  capture            {result['capture_s']*1e3:9.1f} ms")
 for m, t in deform.items():
     print(f"  deform {m:<12}{t:9.1f} ms   {result['points']/t/1e3:7.1f} M points/s   {t/stream:5.1f} x stream copy")
 print(f"  slide + statistics {result['swing_slide_with_stats_ms']:9.1f} ms   (with the segment-length figures the command line reports)")
+print(f"  twisted (slide)    {result['twisted_ms']:9.1f} ms   (twist parameter: the scalar path, {result['twisted_ms']/deform['swing_slide']:4.1f} x swing_slide)")
 print(f"  velocity (slide)   {velocity:9.1f} ms   {velocity/deform['swing_slide']-1:+6.0%} over swing_slide")
 print(f"  guide preparation  {ms(find('BM_PrepareGuides')):9.1f} ms   (per frame, included in every deform figure)")
 print(f"  guide motion       {ms(find('BM_GuideMotion')):9.1f} ms   (per frame, v / accel neighbours and angular rates, included in velocity)")

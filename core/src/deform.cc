@@ -13,126 +13,17 @@
 #include <tbb/task_arena.h>
 
 #include "blend.h"
+#include "deform_scalar.h"
 #include "line_storage.h"
 #include "parallel.h"
 
 namespace hair {
 namespace {
 
-/// Reads one guide along a curve whose parameters only grow: the segment is found by walking.
-class GuideWalker {
- public:
-  GuideWalker(const GuideRest& rest, const GuideState& state, int g)
-      : rest_(rest), state_(state), g_(g), a_(rest.offsets[g]), last_(rest.offsets[g + 1] - 1) {}
-
-  /// Moves to the segment holding u (u < 1) and returns the fraction along it.
-  float seek(float u) {
-    while (a_ + 1 < last_ && u >= rest_.u[a_ + 1]) ++a_;
-    return std::clamp((u - rest_.u[a_]) * rest_.inv_du[a_], 0.0f, 1.0f);
-  }
-
-  /// Position at u (w holds no meaning: callers use the first three components).
-  Eigen::Vector4f position(float u) {
-    if (u >= 1.0f || a_ >= last_) {
-      if (u <= 1.0f) return state_.points4[last_];
-      Vec3f pos, tan;
-      extension_point(state_, g_, (u - 1.0f) * state_.extensions[g_].length, pos, tan);
-      return Eigen::Vector4f(pos.x(), pos.y(), pos.z(), 0.0f);
-    }
-    const float f = seek(u);
-    const Eigen::Vector4f& p0 = state_.points4[a_];
-    return p0 + f * (state_.points4[a_ + 1] - p0);
-  }
-
-  /// Position, rotation (as xyzw coefficients), tangent (when kTangent) and twist at u.
-  template <bool kTangent = true>
-  void read(float u, Eigen::Vector4f& r_pos, Eigen::Vector4f& r_rot, Eigen::Vector4f& r_tan,
-            float& r_twist) {
-    if (u >= 1.0f || a_ >= last_) {
-      tip_ = true;
-      r_rot = state_.rotations[last_].coeffs();
-      r_twist = state_.twist.empty() ? 0.0f : state_.twist[last_];
-      if (u > 1.0f) {
-        Vec3f pos, tan;
-        extension_point(state_, g_, (u - 1.0f) * state_.extensions[g_].length, pos, tan);
-        r_pos = Eigen::Vector4f(pos.x(), pos.y(), pos.z(), 0.0f);
-        r_tan = Eigen::Vector4f(tan.x(), tan.y(), tan.z(), 0.0f);
-      } else {
-        r_pos = state_.points4[last_];
-        r_tan = tangent4(last_);
-      }
-      return;
-    }
-    const float f = seek(u);
-    tip_ = false;
-    f_ = f;
-    r_pos = state_.points4[a_] + f * (state_.points4[a_ + 1] - state_.points4[a_]);
-    // The guide's unit tangent at u (SPEC §3: T_B blends unit tangents).
-    if constexpr (kTangent)
-      r_tan = (tangent4(a_) + f * (tangent4(a_ + 1) - tangent4(a_))).normalized();
-    const Eigen::Vector4f q0 = state_.rotations[a_].coeffs();
-    r_rot = q0 + f * (state_.rotations[a_ + 1].coeffs() - q0);
-    // nlerp: |q|^2 = 1 - x with x = 2 f (1 - f) (1 - q0.q1) for unit q0, q1. For the small
-    // rotations between neighbouring guide points 1 / sqrt(1 - x) is 1 + x/2 + 3x^2/8 to float
-    // precision (error 5x^3/16 < 4e-8 for x < 0.005); larger steps take the square root.
-    const float x = 2.0f * f * (1.0f - f) * (1.0f - state_.rotation_dots[a_]);
-    r_rot *= x < 0.005f ? 1.0f + x * (0.5f + 0.375f * x) : 1.0f / std::sqrt(1.0f - x);
-    r_twist = state_.twist.empty()
-                  ? 0.0f
-                  : state_.twist[a_] + f * (state_.twist[a_ + 1] - state_.twist[a_]);
-  }
-
-  /// Packed motion (GuideMotion::packed) at the parameter of the last read(), whose position
-  /// was `pos`: interpolated between points, or past the tip carried rigidly from the tip (SPEC
-  /// §3).
-  void motion(const GuideMotion& m, const Vec3f& pos,
-              std::array<Eigen::Vector4f, 3>& r_packed) const {
-    if (tip_) {
-      const Vec3f& w = m.angular_velocity[last_];
-      const Vec3f& alpha = m.angular_acceleration[last_];
-      const Vec3f d = pos - state_.positions[last_];
-      r_packed =
-          pack_motion(m.velocity[last_] + w.cross(d),
-                      m.acceleration[last_] + alpha.cross(d) + w.cross(w.cross(d)), w, alpha);
-      return;
-    }
-    const auto& a = m.packed[a_];
-    const auto& b = m.packed[a_ + 1];
-    for (int k = 0; k < 3; ++k) r_packed[k] = a[k] + f_ * (b[k] - a[k]);
-  }
-
-  Eigen::Vector4f tangent4(int k) const {
-    const Vec3f& t = state_.tangents[k];
-    return Eigen::Vector4f(t.x(), t.y(), t.z(), 0.0f);
-  }
-
-  /// Twist attribute at the tip.
-  float tip_twist() const { return state_.twist.empty() ? 0.0f : state_.twist[last_]; }
-
- private:
-  const GuideRest& rest_;
-  const GuideState& state_;
-  int g_;
-  int a_;
-  int last_;
-  float f_ = 0.0f;
-  bool tip_ = false;
-};
-
 /// Per-thread buffers, grown to the longest curve once and then reused.
 struct Scratch {
+  /// The blended guide at the curve's points (read by tightening).
   std::vector<Vec3f> blend;
-  std::vector<Eigen::Vector4f> rotation;
-  std::vector<Eigen::Vector4f> reference;
-  std::vector<Vec3f> tangent;
-  std::vector<float> twist;
-  std::vector<Vec3f> before;
-  /// Whether `tangent` was filled by the last blend.
-  bool has_tangent = false;
-  std::vector<Vec3f> velocity;
-  std::vector<Vec3f> acceleration;
-  std::vector<Vec3f> angular_velocity;
-  std::vector<Vec3f> angular_acceleration;
   /// The blend kernel's sums (blend::workspace_floats), rows on cache lines.
   LineVector<float> work;
   /// The displaced points as the follow-the-leader chain reads them (blend::chain_stage_floats).
@@ -151,16 +42,7 @@ struct Scratch {
     placed.resize(n);
     placed_velocity.resize(n);
     placed_acceleration.resize(n);
-    velocity.resize(n);
-    acceleration.resize(n);
-    angular_velocity.resize(n);
-    angular_acceleration.resize(n);
     blend.resize(n);
-    rotation.resize(n);
-    reference.resize(n);
-    tangent.resize(n);
-    twist.resize(n);
-    before.resize(n);
   }
 };
 
@@ -176,98 +58,6 @@ constexpr int kPrefetchAhead = 8;
 /// Curves ahead of the one being deformed whose segments and offsets are asked for a second time.
 constexpr int kPrefetchSoon = 2;
 using Lanes = std::array<Scratch, kBatch>;
-
-/// Blends the curve's guides at its points into the scratch buffers. Point-major: every guide
-/// of the curve is walked in step, so the sums stay in registers.
-void blend_curve(const Capture& capture, const Binding& binding, const GuideRest& guides,
-                 const GuideState& state, const Params& params, int curve_i, IndexRange pts,
-                 Scratch& s, bool want_frames, const GuideMotion* motion = nullptr) {
-  constexpr int kMaxWalkers = 32;
-  const int n = pts.size;
-  const auto ids = capture.guides_of(curve_i);
-  const auto weights = capture.weights_of(curve_i);
-  const int k = static_cast<int>(ids.size());
-  HAIR_CHECK_LE(k, kMaxWalkers);
-  const float curve_length = binding.curve_length[curve_i];
-  const float* arc = binding.arc_lengths(curve_i);
-  alignas(16) float inv_length[kMaxWalkers];
-  // Walkers are constructed in place (no default constructor).
-  alignas(GuideWalker) unsigned char storage[kMaxWalkers * sizeof(GuideWalker)];
-  GuideWalker* walkers = reinterpret_cast<GuideWalker*>(storage);
-  for (int i = 0; i < k; ++i) {
-    new (&walkers[i]) GuideWalker(guides, state, ids[i]);
-    inv_length[i] = 1.0f / guides.length[ids[i]];
-  }
-  if (!want_frames) {
-    for (int j = 0; j < n; ++j) {
-      Eigen::Vector4f sum = Eigen::Vector4f::Zero();
-      for (int i = 0; i < k; ++i) sum += weights[i] * walkers[i].position(arc[j] * inv_length[i]);
-      s.blend[j] = sum.head<3>();
-    }
-    return;
-  }
-  const bool has_twist = !state.twist.empty();
-  // The blended tangent is the twist axis; without any twist it is not read (the rare
-  // length-preservation fallback that needs it samples it on its own).
-  const bool want_tangent = has_twist || (params.use_twist && params.twist != 0.0);
-  s.has_tangent = want_tangent;
-  for (int j = 0; j < n; ++j) {
-    Eigen::Vector4f sum = Eigen::Vector4f::Zero();
-    Eigen::Vector4f tangent = Eigen::Vector4f::Zero();
-    Eigen::Vector4f rotation = Eigen::Vector4f::Zero();
-    Eigen::Vector4f reference = Eigen::Vector4f::Zero();
-    float twist = 0.0f;
-    std::array<Eigen::Vector4f, 3> moving{Eigen::Vector4f::Zero(), Eigen::Vector4f::Zero(),
-                                          Eigen::Vector4f::Zero()};
-    for (int i = 0; i < k; ++i) {
-      const float w = weights[i];
-      const float u = arc[j] * inv_length[i];
-      Eigen::Vector4f pos, tan;
-      Eigen::Vector4f rot;
-      float tw = 0.0f;
-      if (want_tangent) {
-        walkers[i].read<true>(u, pos, rot, tan, tw);
-      } else {
-        walkers[i].read<false>(u, pos, rot, tan, tw);
-      }
-      sum += w * pos;
-      // Sign-align every rotation with the highest-weight guide's.
-      if (i == 0) {
-        reference = rot;
-      } else if (rot.dot(reference) < 0.0f) {
-        rot = -rot;
-      }
-      rotation += w * rot;
-      if (want_tangent) tangent += w * tan;
-      if (motion != nullptr) {
-        std::array<Eigen::Vector4f, 3> packed;
-        walkers[i].motion(*motion, pos.head<3>(), packed);
-        for (int c = 0; c < 3; ++c) moving[c] += w * packed[c];
-      }
-      if (has_twist) {
-        // The twist attribute past the tip follows twist_extension (SPEC §5).
-        float value = tw;
-        const int g = ids[i];
-        if (params.twist_extension == TwistExtension::Normalize) {
-          const float sample_u = arc[j] / std::max(curve_length, guides.length[g]);
-          value = sample_guide(guides, state, g, sample_u).twist;
-        } else if (u > 1.0f) {
-          value = params.twist_extension == TwistExtension::Extrapolate ? walkers[i].tip_twist() * u
-                                                                        : walkers[i].tip_twist();
-        }
-        twist += w * value;
-      }
-    }
-    s.blend[j] = sum.head<3>();
-    s.rotation[j] = rotation;
-    s.tangent[j] = tangent.head<3>();
-    s.twist[j] = twist;
-    if (motion != nullptr) {
-      unpack_motion(moving, s.velocity[j], s.acceleration[j], s.angular_velocity[j],
-                    s.angular_acceleration[j]);
-    }
-  }
-}
 
 /// The buffers a blend::Guides view points into besides the guide state itself.
 struct KernelGuideBuffers {
@@ -564,102 +354,34 @@ void prefetch_guides(const Binding& binding, const Binding::Visit& v, const Guid
   }
 }
 
-/// T_B at one point, sampled on its own (for the rare fallback of length preservation).
-Vec3f blended_tangent(const Capture& capture, const Binding& binding, const GuideRest& guides,
-                      const GuideState& state, int curve_i, int j) {
-  Vec3f t = Vec3f::Zero();
-  const auto ids = capture.guides_of(curve_i);
-  const auto weights = capture.weights_of(curve_i);
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    t += weights[i] * sample_guide(guides, state, ids[i],
-                                   binding.arc_lengths(curve_i)[j] / guides.length[ids[i]])
-                          .tangent;
-  }
-  return t;
-}
-
-/// Rotates v right-handedly about the unit axis by angle.
-Vec3f rotate_about(const Vec3f& v, const Vec3f& axis, float angle) {
-  const float c = std::cos(angle);
-  const float sn = std::sin(angle);
-  return v * c + axis.cross(v) * sn + axis * (axis.dot(v) * (1.0f - c));
-}
-
-/// Moves a curve's points with the blend of blend_curve: offset rotated by the blended rotation
-/// (swing), then about the blended tangent by the twist.
-void displace_twisted(const Binding& binding, const Params& params, bool swing, int c,
-                      IndexRange pts, const Scratch& s, Vec3f* out) {
-  const int n = pts.size;
-  const float blended_length = binding.blended_length[c];
-  const float curve_length = binding.curve_length[c];
-  for (int j = 0; j < n; ++j) {
-    const Vec3f& o = binding.offsets(c)[j];
-    if (!swing) {
-      out[j] = s.blend[j] + o;
-      continue;
-    }
-    const Quatf q(Eigen::Vector4f(s.rotation[j] * (1.0f / s.rotation[j].norm())));
-    Vec3f v = q * o;
-    float angle = s.twist[j];
-    if (params.use_twist && params.twist != 0.0) {
-      const float arc = binding.arc_lengths(c)[j];
-      float f = 0.0f;
-      switch (params.twist_extension) {
-        case TwistExtension::Extrapolate:
-          f = arc / blended_length;
-          break;
-        case TwistExtension::Hold:
-          f = std::min(arc, blended_length) / blended_length;
-          break;
-        case TwistExtension::Normalize:
-          f = arc / std::max(curve_length, blended_length);
-          break;
-      }
-      angle += static_cast<float>(params.twist) * f;
-    }
-    if (angle != 0.0f) {
-      const float tn = s.tangent[j].norm();
-      if (tn > 0.0f) v = rotate_about(v, s.tangent[j] / tn, angle);
-    }
-    out[j] = s.blend[j] + v;
-  }
-}
-
 /// What the chain's fallback (a point whose direction has zero length) reads.
 struct ChainContext {
   const blend::ChainBatch* batch;
-  const Lanes* lanes;
   const int* lane_curve;
-  const Capture* capture;
-  const Binding* binding;
-  const GuideRest* guides;
-  const GuideState* anim;
+  const DeformInputs* in;
 };
 
-/// blend::ChainFallback: the segment before preservation, then T_B (SPEC §5, step 2).
+/// blend::ChainFallback: the step of the reference (SPEC §5.2: the segment before preservation,
+/// then T_B, read by the scalar path).
 void chain_fallback(void* context, int lane, int j, float* point) {
   const ChainContext& x = *static_cast<const ChainContext*>(context);
+  const DeformInputs& in = *x.in;
   const blend::ChainLane& chain = x.batch->lanes[lane];
   const int stride = blend::padded_points(chain.n);
   const auto staged = [&](int k) {
-    return Vec3f(chain.stage[k], chain.stage[stride + k], chain.stage[2 * stride + k]);
+    return reference::Vec3(chain.stage[k], chain.stage[stride + k], chain.stage[2 * stride + k]);
   };
   const int c = x.lane_curve[lane];
-  const float* arc = x.binding->arc_lengths(c);
-  const float l = arc[j] - arc[j - 1];
-  Vec3f d = staged(j) - staged(j - 1);
-  float len = d.norm();
-  if (!(len > 0.0f)) {
-    const Scratch& sc = (*x.lanes)[lane];
-    d = sc.has_tangent ? sc.tangent[j]
-                       : blended_tangent(*x.capture, *x.binding, *x.guides, *x.anim, c, j);
-    len = d.norm();
-  }
-  const Vec3f previous(point[0], point[1], point[2]);
-  const Vec3f p = len > 0.0f ? Vec3f(previous + d * (l / len)) : previous;
-  point[0] = p.x();
-  point[1] = p.y();
-  point[2] = p.z();
+  const float* arc = in.binding.arc_lengths(c);
+  const reference::Vec3 tangent = scalar::blend_point(in.groom_rest, in.capture, in.binding,
+                                                      in.guides, in.anim, nullptr, in.params, c, j)
+                                      .tangent;
+  const reference::Vec3 p =
+      reference::preserve_step(reference::Vec3(point[0], point[1], point[2]), staged(j - 1),
+                               staged(j), double(arc[j]) - double(arc[j - 1]), tangent);
+  point[0] = static_cast<float>(p.x());
+  point[1] = static_cast<float>(p.y());
+  point[2] = static_cast<float>(p.z());
 }
 
 /// Spreads the low 21 bits of x to every third bit (for a 63-bit Morton code).
@@ -774,7 +496,7 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
       s.reserve(v.points);
       // The rest blend by the same kernel as every frame's, so that rest guides give back the
       // rest groom to the bit (out, not used here, gets positions + blend).
-      blend::Curve k = kernel_curve(b, v, rest, s.before.data(), s.blend.data());
+      blend::Curve k = kernel_curve(b, v, rest, s.placed.data(), s.blend.data());
       k.segments = nullptr;
       k.fractions = nullptr;
       std::uint8_t* segments = tabled ? b.segments.data() + v.segments_first : nullptr;
@@ -802,7 +524,6 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
 
 void deform_groom(const DeformInputs& in, const DeformOutputs& to) {
   const CurveSet& groom_rest = in.groom_rest;
-  const Capture& capture = in.capture;
   const Binding& binding = in.binding;
   const GuideRest& guides = in.guides;
   const GuideState& anim = in.anim;
@@ -832,15 +553,17 @@ void deform_groom(const DeformInputs& in, const DeformOutputs& to) {
   const bool stats_in_chain = want_stats && preserve && !tighten;
   const bool stats_after = want_stats && !stats_in_chain;
   const auto rest_positions = groom_rest.positions();
-  // Without any twist: the blend kernel.
-  const bool packed_path = anim.twist.empty() && !(params.use_twist && params.twist != 0.0);
+  // With twist (the attribute or the parameter): the scalar path; else the blend kernel.
+  if (!anim.twist.empty() || (params.use_twist && params.twist != 0.0)) {
+    scalar::deform_groom_scalar(in, to);
+    return;
+  }
   thread_local KernelGuideBuffers guide_buffers;
-  const blend::Guides kernel_anim =
-      packed_path ? kernel_guides(guides, anim, motion, guide_buffers) : blend::Guides{};
+  const blend::Guides kernel_anim = kernel_guides(guides, anim, motion, guide_buffers);
   const blend::Kernel& run_kernel = blend::kernel();
-  // The blended guide itself is read after the displacement by tightening (and by the twisted
-  // path's velocity; the kernel's transport reads its own sums).
-  const bool blend_wanted = tighten || (motion != nullptr && !packed_path);
+  // The blended guide itself is read after the displacement by tightening (the kernel's
+  // transport reads its own sums).
+  const bool blend_wanted = tighten;
 
   // Per chunk maxima, reduced in chunk order afterwards (max is order-independent anyway).
   constexpr int kGrain = 128;
@@ -904,9 +627,8 @@ void deform_groom(const DeformInputs& in, const DeformOutputs& to) {
           const int stride = blend::padded_points(n);
           float* stage = s.stage.data();
           Vec3f* out = s.placed.data();
-          Vec3f* displaced = preserve ? s.before.data() : out;
-          if (packed_path) {
-            s.has_tangent = false;
+          Vec3f* displaced = out;
+          {
             if (visit + kPrefetchAhead < curves_num) {
               // Its guides, and the output lines it will write (curves in visit order land
               // anywhere in the output).
@@ -943,20 +665,6 @@ void deform_groom(const DeformInputs& in, const DeformOutputs& to) {
                                           blend_wanted ? s.blend.data() : nullptr);
             if (preserve) k.stage = stage;
             run_kernel.blend(kernel_anim, k, s.work.data(), swing, motion != nullptr);
-          } else {
-            // Twist: the general reading (tangents, twist values), then the displacement.
-            blend_curve(capture, binding, guides, anim, params, c, pts, s,
-                        swing || motion != nullptr, motion);
-            displace_twisted(binding, params, swing, c, pts, s, displaced);
-            if (preserve) {
-              const float* arc = binding.arc_lengths(c);
-              for (int j = 0; j < n; ++j) {
-                stage[j] = displaced[j].x();
-                stage[stride + j] = displaced[j].y();
-                stage[2 * stride + j] = displaced[j].z();
-                stage[3 * stride + j] = arc[j];
-              }
-            }
           }
           if (!root_targets.empty() && n > 0) {
             if (preserve) {
@@ -991,7 +699,7 @@ void deform_groom(const DeformInputs& in, const DeformOutputs& to) {
             chain.lanes[lane] = {lanes[lane].stage.data(), lane_pts[lane].size,
                                  lanes[lane].placed.data()->data()};
           }
-          ChainContext context{&chain, &lanes, lane_curve, &capture, &binding, &guides, &anim};
+          ChainContext context{&chain, lane_curve, &in};
           chain.fallback = &chain_fallback;
           chain.context = &context;
           chain.stats = stats_in_chain;
@@ -1028,32 +736,15 @@ void deform_groom(const DeformInputs& in, const DeformOutputs& to) {
             // Rigid transport about the blended guide (SPEC §6); translate moves with v_B only.
             Vec3f* v_out = r_velocity.data() + pts.start;
             Vec3f* a_out = want_accel ? r_acceleration.data() + pts.start : nullptr;
-            if (packed_path) {
-              // In lanes, from the sums the kernel left in the workspace.
-              run_kernel.transport(
-                  s.work.data(), n, out->data(), swing, s.placed_velocity.data()->data(),
-                  a_out != nullptr ? s.placed_acceleration.data()->data() : nullptr);
-              blend::stream_floats(s.placed_velocity.data()->data(), v_out->data(),
+            // In lanes, from the sums the kernel left in the workspace.
+            run_kernel.transport(s.work.data(), n, out->data(), swing,
+                                 s.placed_velocity.data()->data(),
+                                 a_out != nullptr ? s.placed_acceleration.data()->data() : nullptr);
+            blend::stream_floats(s.placed_velocity.data()->data(), v_out->data(),
+                                 3 * std::size_t(n));
+            if (a_out != nullptr) {
+              blend::stream_floats(s.placed_acceleration.data()->data(), a_out->data(),
                                    3 * std::size_t(n));
-              if (a_out != nullptr) {
-                blend::stream_floats(s.placed_acceleration.data()->data(), a_out->data(),
-                                     3 * std::size_t(n));
-              }
-            } else {
-              for (int j = 0; j < n; ++j) {
-                if (!swing) {
-                  v_out[j] = s.velocity[j];
-                  if (a_out != nullptr) a_out[j] = s.acceleration[j];
-                  continue;
-                }
-                const Vec3f r = out[j] - s.blend[j];
-                const Vec3f& w = s.angular_velocity[j];
-                v_out[j] = s.velocity[j] + w.cross(r);
-                if (a_out != nullptr) {
-                  a_out[j] =
-                      s.acceleration[j] + s.angular_acceleration[j].cross(r) + w.cross(w.cross(r));
-                }
-              }
             }
           }
           blend::stream_floats(out->data(), (r_positions.data() + pts.start)->data(),
@@ -1081,21 +772,17 @@ bool use_blend_kernel(std::string_view name) { return blend::use_kernel(name); }
 BlendedGuide blended_guide(const Capture& capture, const Binding& binding, const GuideRest& guides,
                            const GuideState& anim, const CurveSet& groom_rest, int curve_i) {
   BlendedGuide out;
-  const IndexRange pts = groom_rest.points(curve_i);
-  out.rest.assign(pts.size, Vec3f::Zero());
-  out.anim.assign(pts.size, Vec3f::Zero());
-  out.extended.assign(pts.size, 0);
-  const auto ids = capture.guides_of(curve_i);
-  const auto weights = capture.weights_of(curve_i);
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    for (int j = 0; j < pts.size; ++j) {
-      const float u = binding.arc_lengths(curve_i)[j] / guides.length[ids[i]];
-      const GuideSample r = sample_guide(guides, guides.state, ids[i], u);
-      const GuideSample a = sample_guide(guides, anim, ids[i], u);
-      out.rest[j] += weights[i] * r.position;
-      out.anim[j] += weights[i] * a.position;
-      out.extended[j] = out.extended[j] || a.extended;
-    }
+  const int n = groom_rest.points(curve_i).size;
+  out.rest.resize(n);
+  out.anim.resize(n);
+  out.extended.resize(n);
+  for (int j = 0; j < n; ++j) {
+    bool past_tip = false;
+    const reference::BlendedGuide b = scalar::blend_point(
+        groom_rest, capture, binding, guides, anim, nullptr, Params(), curve_i, j, &past_tip);
+    out.rest[j] = b.rest.cast<float>();
+    out.anim[j] = b.anim.cast<float>();
+    out.extended[j] = past_tip;
   }
   return out;
 }

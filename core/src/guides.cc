@@ -721,14 +721,24 @@ GuideSample sample_guide(const GuideRest& rest, const GuideState& state, int g, 
     out.rotation = state.rotations[pts.last()];
     out.twist = twist_tip;
     out.extended = u > 1.0f;
+    out.segment = pts.last();
+    out.fraction = 0.0f;
     return out;
   }
-  // Segment k with u_k <= u < u_{k+1}.
-  const float* us = rest.u.data() + pts.start;
-  const int k = static_cast<int>(std::upper_bound(us, us + pts.size, u) - us) - 1;
-  const int a = pts.start + std::clamp(k, 0, pts.size - 2);
-  const float span = rest.u[a + 1] - rest.u[a];
-  const float f = span > 0 ? std::clamp((u - rest.u[a]) / span, 0.0f, 1.0f) : 0.0f;
+  // Segment k with u_k <= u < u_{k+1} (the last such k, at most the one before the tip): from
+  // the guide's segment table, one step on (or a walk, for guides flagged to walk).
+  const int table = rest.segment_table_offsets[g];
+  const int bins = rest.segment_table_offsets[g + 1] - table;
+  const int bin = std::clamp(static_cast<int>(u * float(bins)), 0, bins - 1);
+  int k = rest.segment_table[table + bin];
+  if (rest.segment_walk[g]) {
+    while (k + 2 < pts.size && u >= rest.u[pts.start + k + 1]) ++k;
+  } else if (u >= rest.segment_next[table + bin]) {
+    ++k;
+  }
+  const int a = pts.start + k;
+  // inv_du is 0 for a zero-length segment: its start.
+  const float f = std::clamp((u - rest.u[a]) * rest.inv_du[a], 0.0f, 1.0f);
   out.position = state.positions[a] + f * (state.positions[a + 1] - state.positions[a]);
   const Vec3f t = state.tangents[a] + f * (state.tangents[a + 1] - state.tangents[a]);
   out.tangent = t.normalized();
@@ -738,6 +748,8 @@ GuideSample sample_guide(const GuideRest& rest, const GuideState& state, int g, 
   out.twist =
       state.twist.empty() ? 0.0f : state.twist[a] + f * (state.twist[a + 1] - state.twist[a]);
   out.extended = false;
+  out.segment = a;
+  out.fraction = f;
   return out;
 }
 

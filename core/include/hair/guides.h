@@ -185,6 +185,10 @@ struct GuideSample {
   float twist;
   /// Whether the reading lies past the tip.
   bool extended;
+  /// Before the tip: the point starting the segment read (an index into the state's arrays)
+  /// and the fraction along it; at or past the tip: the tip and 0.
+  int segment;
+  float fraction;
 };
 
 /// Reads guide `g` of `state` at normalised rest parameter `u >= 0` (past 1: the extension).

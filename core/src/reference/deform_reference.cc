@@ -349,12 +349,7 @@ GuideReading read_guide(std::span<const double> rest_u, const GuideFrames& state
     out.tangent = out.past_tip ? extension_tangent(state.extension, (u - 1.0) * state.length)
                                : state.tangents[tip];
     out.rotation = state.rotations[tip];
-    if (!motion.empty()) {
-      const PointMotion& m = motion[tip];
-      const Vec3 d = out.position - state.points[tip];
-      out.motion = {m.v + m.w.cross(d), m.a + m.alpha.cross(d) + m.w.cross(m.w.cross(d)), m.w,
-                    m.alpha};
-    }
+    if (!motion.empty()) out.motion = carry_rigidly(motion[tip], out.position - state.points[tip]);
     return out;
   }
   const auto [k, f] = segment_at(rest_u, u);
@@ -365,17 +360,33 @@ GuideReading read_guide(std::span<const double> rest_u, const GuideFrames& state
   return out;
 }
 
-double guide_twist(std::span<const double> rest_u, const GuideFrames& state, double guide_length,
-                   double curve_length, double s, TwistExtension mode) {
-  const auto at = [&](double u) {
-    const auto [k, f] = segment_at(rest_u, std::min(u, 1.0));
-    return state.twist[k] + f * (state.twist[k + 1] - state.twist[k]);
-  };
-  if (state.twist.size() < 2) return state.twist.empty() ? 0.0 : state.twist[0];
-  if (mode == TwistExtension::Normalize) return at(s / std::max(curve_length, guide_length));
-  const double u = s / guide_length;
-  if (u <= 1.0) return at(u);
-  return mode == TwistExtension::Extrapolate ? state.twist.back() * u : state.twist.back();
+PointMotion carry_rigidly(const PointMotion& tip, const Vec3& d) {
+  return {tip.v + tip.w.cross(d), tip.a + tip.alpha.cross(d) + tip.w.cross(tip.w.cross(d)), tip.w,
+          tip.alpha};
+}
+
+BlendedGuide blend_readings(std::span<const double> weights, std::span<const GuideReading> now,
+                            std::span<const double> twists, std::size_t lead) {
+  BlendedGuide b;
+  Eigen::Vector4d rotation = Eigen::Vector4d::Zero();
+  Vec3 tangent = Vec3::Zero();
+  const Eigen::Vector4d reference = now[lead].rotation.coeffs();
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    const double w = weights[i];
+    b.anim += w * now[i].position;
+    Eigen::Vector4d q = now[i].rotation.coeffs();
+    if (q.dot(reference) < 0) q = -q;
+    rotation += w * q;
+    tangent += w * now[i].tangent;
+    if (!twists.empty()) b.twist += w * twists[i];
+    b.motion.v += w * now[i].motion.v;
+    b.motion.a += w * now[i].motion.a;
+    b.motion.w += w * now[i].motion.w;
+    b.motion.alpha += w * now[i].motion.alpha;
+  }
+  b.rotation.coeffs() = rotation.normalized();
+  b.tangent = tangent.norm() > 0 ? Vec3(tangent.normalized()) : Vec3::UnitX();
+  return b;
 }
 
 // ---- SPEC §5 ----
@@ -409,35 +420,81 @@ void attach_root(std::span<Vec3> points, const Vec3& target) {
   for (Vec3& p : points) p += move;
 }
 
-std::vector<double> preserve_length(std::span<Vec3> points, std::span<const double> rest_lengths,
-                                    std::span<const Vec3> blended_tangents) {
-  const std::vector<Vec3> before(points.begin(), points.end());
-  std::vector<double> condition(points.size(), 1.0);
-  for (std::size_t j = 1; j < points.size(); ++j) {
-    Vec3 d = before[j] - points[j - 1];
-    if (!(d.norm() > 0)) d = before[j] - before[j - 1];
-    if (!(d.norm() > 0)) d = blended_tangents[j];
-    points[j] =
-        d.norm() > 0 ? Vec3(points[j - 1] + rest_lengths[j] * d.normalized()) : points[j - 1];
-    const double a = d.norm() > 0 ? rest_lengths[j] / d.norm() : 0.0;
-    condition[j] = std::max(1.0, std::abs(1.0 - a)) * condition[j - 1] + a;
-  }
-  return condition;
+Vec3 preserve_step(const Vec3& placed_previous, const Vec3& before_previous, const Vec3& before,
+                   double l, const Vec3& blended_tangent, double* r_stretch) {
+  Vec3 d = before - placed_previous;
+  if (!(d.norm() > 0)) d = before - before_previous;
+  if (!(d.norm() > 0)) d = blended_tangent;
+  const double length = d.norm();
+  if (r_stretch != nullptr) *r_stretch = length > 0 ? l / length : 0.0;
+  return length > 0 ? Vec3(placed_previous + l * (d / length)) : placed_previous;
 }
 
-double tighten(std::span<Vec3> points, std::span<const Vec3> blended_anim,
-               std::span<const double> rest_distances, double amount) {
+void preserve_length(std::span<const Vec3> before, std::span<const double> arc,
+                     std::span<const BlendedGuide> blended, std::span<Vec3> r_points,
+                     std::span<double> r_condition) {
+  if (before.empty()) return;
+  r_points[0] = before[0];
+  if (!r_condition.empty()) r_condition[0] = 1.0;
+  for (std::size_t j = 1; j < before.size(); ++j) {
+    double a = 0.0;
+    r_points[j] = preserve_step(r_points[j - 1], before[j - 1], before[j], arc[j] - arc[j - 1],
+                                blended[j].tangent, &a);
+    if (!r_condition.empty())
+      r_condition[j] = std::max(1.0, std::abs(1.0 - a)) * r_condition[j - 1] + a;
+  }
+}
+
+double tighten(std::span<Vec3> points, std::span<const BlendedGuide> blended,
+               std::span<const Vec3> rest_points, double amount) {
   double largest = 0.0;
   for (std::size_t j = 0; j < points.size(); ++j) {
-    const Vec3 arm = points[j] - blended_anim[j];
+    const double d_rest = (rest_points[j] - blended[j].rest).norm();
+    const Vec3 arm = points[j] - blended[j].anim;
     const double d_anim = arm.norm();
-    if (!(d_anim > rest_distances[j])) continue;
-    const double scale = 1.0 + amount * (rest_distances[j] / d_anim - 1.0);
-    const Vec3 moved = blended_anim[j] + arm * scale;
+    if (!(d_anim > d_rest)) continue;
+    const double scale = 1.0 + amount * (d_rest / d_anim - 1.0);
+    const Vec3 moved = blended[j].anim + arm * scale;
     largest = std::max(largest, (moved - points[j]).norm());
     points[j] = moved;
   }
   return largest;
+}
+
+// ---- SPEC §6 ----
+
+void transport_motion(DeformMode mode, const BlendedGuide& b, const Vec3& p, Vec3* r_velocity,
+                      Vec3* r_acceleration) {
+  const PointMotion& m = b.motion;
+  const bool swing = mode != DeformMode::Translate;
+  const Vec3 r = p - b.anim;
+  if (r_velocity != nullptr) *r_velocity = swing ? Vec3(m.v + m.w.cross(r)) : m.v;
+  if (r_acceleration != nullptr)
+    *r_acceleration = swing ? Vec3(m.a + m.alpha.cross(r) + m.w.cross(m.w.cross(r))) : m.a;
+}
+
+// ---- One curve ----
+
+double deform_curve(const Params& params, std::span<const Vec3> rest, std::span<const double> arc,
+                    std::span<const BlendedGuide> blended, const Vec3* root_target,
+                    const CurveOutput& out) {
+  const std::size_t n = rest.size();
+  const bool keep_lengths = params.mode == DeformMode::SwingSlide ||
+                            (params.mode == DeformMode::Translate && params.preserve_length);
+  // §5: displaced into `before` when the lengths are preserved afterwards, else in place.
+  const std::span<Vec3> displaced = keep_lengths ? out.before.first(n) : out.positions.first(n);
+  for (std::size_t j = 0; j < n; ++j) displaced[j] = displace(params.mode, rest[j], blended[j]);
+  if (root_target != nullptr && n > 0) attach_root(displaced, *root_target);
+  if (keep_lengths) preserve_length(displaced, arc, blended, out.positions, out.length_condition);
+  const double moved = params.tightening > 0
+                           ? tighten(out.positions.first(n), blended, rest, params.tightening)
+                           : 0.0;
+  for (std::size_t j = 0; j < n; ++j) {
+    transport_motion(params.mode, blended[j], out.positions[j],
+                     out.velocity.empty() ? nullptr : &out.velocity[j],
+                     out.acceleration.empty() ? nullptr : &out.acceleration[j]);
+  }
+  return moved;
 }
 
 // ---- The whole deformer ----
@@ -511,9 +568,6 @@ Result deform(const CurveSet& groom_rest, const CurveSet& guides_rest, const Cur
     }
   }
 
-  const bool swing = params.mode != DeformMode::Translate;
-  const bool keep_lengths = params.mode == DeformMode::SwingSlide ||
-                            (params.mode == DeformMode::Translate && params.preserve_length);
   const bool has_twist = !twist_anim.empty();
   result.positions.resize(groom_rest.points_num());
   if (!v.empty()) {
@@ -526,87 +580,53 @@ Result deform(const CurveSet& groom_rest, const CurveSet& guides_rest, const Cur
     const IndexRange pts = groom_rest.points(c);
     const std::vector<Vec3> p = points_of(groom_rest, c);
     const auto ids = capture.guides_of(c);
-    const auto weights = capture.weights_of(c);
     if (ids.empty()) {
       for (int j = 0; j < pts.size; ++j) result.positions[pts.start + j] = p[j];
       continue;
     }
+    const std::vector<double> weights(capture.weights_of(c).begin(), capture.weights_of(c).end());
     const std::vector<double> s = arc_lengths(p);
     const double curve_length = s.back();
     double blended_length = 0.0;
     for (std::size_t i = 0; i < ids.size(); ++i) blended_length += weights[i] * rest[ids[i]].length;
-    const std::size_t first = std::max_element(weights.begin(), weights.end()) - weights.begin();
+    const std::size_t lead = std::max_element(weights.begin(), weights.end()) - weights.begin();
 
     // §3: the blended guide at every point.
-    std::vector<BlendedGuide> b(pts.size);
+    const std::span<BlendedGuide> b(result.blended.data() + pts.start, pts.size);
+    std::vector<GuideReading> now(ids.size());
+    std::vector<double> twists(ids.size(), 0.0);
     for (int j = 0; j < pts.size; ++j) {
-      Eigen::Vector4d rotation = Eigen::Vector4d::Zero();
-      Vec3 tangent = Vec3::Zero();
-      const Quat reference =
-          read_guide(rest_u[ids[first]], anim[ids[first]], {}, s[j] / rest[ids[first]].length)
-              .rotation;
+      Vec3 blended_rest = Vec3::Zero();
       for (std::size_t i = 0; i < ids.size(); ++i) {
         const int g = ids[i];
-        const double w = weights[i];
         const double u = s[j] / rest[g].length;
-        const GuideReading at_rest = read_guide(rest_u[g], rest[g], {}, u);
-        const GuideReading now = read_guide(rest_u[g], anim[g], motion[g], u);
-        b[j].rest += w * at_rest.position;
-        b[j].anim += w * now.position;
-        Eigen::Vector4d q = now.rotation.coeffs();
-        if (q.dot(reference.coeffs()) < 0) q = -q;
-        rotation += w * q;
-        tangent += w * now.tangent;
+        blended_rest += weights[i] * read_guide(rest_u[g], rest[g], {}, u).position;
+        now[i] = read_guide(rest_u[g], anim[g], motion[g], u);
+        const auto twist_at = [&](double at) {
+          const auto [k, f] = segment_at(rest_u[g], std::min(at, 1.0));
+          return anim[g].twist[k] + f * (anim[g].twist[k + 1] - anim[g].twist[k]);
+        };
         if (has_twist) {
-          b[j].twist += w * guide_twist(rest_u[g], anim[g], rest[g].length, curve_length, s[j],
-                                        params.twist_extension);
+          twists[i] =
+              guide_twist(twist_at, rest[g].length, curve_length, s[j], params.twist_extension);
         }
-        b[j].motion.v += w * now.motion.v;
-        b[j].motion.a += w * now.motion.a;
-        b[j].motion.w += w * now.motion.w;
-        b[j].motion.alpha += w * now.motion.alpha;
       }
-      b[j].rotation.coeffs() = rotation.normalized();
-      b[j].tangent = tangent.norm() > 0 ? Vec3(tangent.normalized()) : Vec3::UnitX();
+      b[j] = blend_readings(weights, now, twists, lead);
+      b[j].rest = blended_rest;
       b[j].twist += parameter_twist(params, s[j], blended_length, curve_length);
-      result.blended[pts.start + j] = b[j];
     }
 
-    // §5: displacement, then root attachment, length preservation, tightening.
-    std::vector<Vec3> out(pts.size);
-    for (int j = 0; j < pts.size; ++j) out[j] = displace(params.mode, p[j], b[j]);
-    if (!root_targets.empty()) attach_root(out, root_targets[c].cast<double>());
-    if (keep_lengths) {
-      std::vector<double> lengths(pts.size, 0.0);
-      std::vector<Vec3> tangents(pts.size);
-      for (int j = 0; j < pts.size; ++j) {
-        if (j > 0) lengths[j] = s[j] - s[j - 1];
-        tangents[j] = b[j].tangent;
-      }
-      const std::vector<double> condition = preserve_length(out, lengths, tangents);
-      std::copy(condition.begin(), condition.end(), result.length_condition.begin() + pts.start);
-    }
-    if (params.tightening > 0) {
-      std::vector<Vec3> anim_b(pts.size);
-      std::vector<double> rest_d(pts.size);
-      for (int j = 0; j < pts.size; ++j) {
-        anim_b[j] = b[j].anim;
-        rest_d[j] = (p[j] - b[j].rest).norm();
-      }
-      tighten(out, anim_b, rest_d, params.tightening);
-    }
-    // §6: the blended motion carried to each point.
-    for (int j = 0; j < pts.size; ++j) {
-      result.positions[pts.start + j] = out[j];
-      if (v.empty()) continue;
-      const PointMotion& m = b[j].motion;
-      const Vec3 r = out[j] - b[j].anim;
-      result.velocity[pts.start + j] = swing ? Vec3(m.v + m.w.cross(r)) : m.v;
-      if (!accel.empty()) {
-        result.acceleration[pts.start + j] =
-            swing ? Vec3(m.a + m.alpha.cross(r) + m.w.cross(m.w.cross(r))) : m.a;
-      }
-    }
+    // §5 and §6.
+    std::vector<Vec3> before(pts.size);
+    const Vec3 target = root_targets.empty() ? Vec3::Zero() : Vec3(root_targets[c].cast<double>());
+    CurveOutput out{
+        .positions = std::span(result.positions).subspan(pts.start, pts.size),
+        .before = before,
+        .length_condition = std::span(result.length_condition).subspan(pts.start, pts.size)};
+    if (!v.empty()) out.velocity = std::span(result.velocity).subspan(pts.start, pts.size);
+    if (!accel.empty())
+      out.acceleration = std::span(result.acceleration).subspan(pts.start, pts.size);
+    deform_curve(params, p, s, b, root_targets.empty() ? nullptr : &target, out);
   }
   return result;
 }

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <optional>
 #include <span>
 #include <vector>
@@ -110,10 +111,21 @@ struct GuideReading {
 GuideReading read_guide(std::span<const double> rest_u, const GuideFrames& state,
                         std::span<const PointMotion> motion, double u);
 
-/// The guide's twist attribute read for a curve point at rest arc length `s` (SPEC §5):
-/// extrapolate `tw(1) u` past the tip, hold `tw(1)`, normalize: at `s / max(L_c, L_g)`.
-double guide_twist(std::span<const double> rest_u, const GuideFrames& state, double guide_length,
-                   double curve_length, double s, TwistExtension mode);
+/// The motion of a guide's tip carried rigidly to the point `d` from it (past the tip, SPEC §3):
+/// v + w x d, a + alpha x d + w x (w x d), w, alpha.
+PointMotion carry_rigidly(const PointMotion& tip, const Vec3& d);
+
+/// A guide's twist attribute read for a curve point at rest arc length `s` (SPEC §5), where
+/// `twist_at(u)` reads the guide's twist at `u` in [0, 1] (its tip's at 1): extrapolate `tw(1) u`
+/// past the tip, hold `tw(1)`, normalize: at `s / max(L_c, L_g)`.
+template <class TwistAt>
+double guide_twist(const TwistAt& twist_at, double guide_length, double curve_length, double s,
+                   TwistExtension mode) {
+  if (mode == TwistExtension::Normalize) return twist_at(s / std::max(curve_length, guide_length));
+  const double u = s / guide_length;
+  if (u <= 1.0) return twist_at(u);
+  return mode == TwistExtension::Extrapolate ? twist_at(1.0) * u : twist_at(1.0);
+}
 
 // ---- SPEC §3: the blended guide of a curve ---------------------------------------------------
 
@@ -125,6 +137,13 @@ struct BlendedGuide {
   double twist = 0.0;
   PointMotion motion;
 };
+
+/// The blended guide at one curve point from its guides' readings in this state and their twist
+/// values (guide_twist), with the capture's weights: positions, tangents (then normalised), twist
+/// and motion summed with the weights; rotations too, each first signed towards that of guide
+/// `lead` (the highest weight), then normalised. `rest` (B_rest) is left to the caller.
+BlendedGuide blend_readings(std::span<const double> weights, std::span<const GuideReading> now,
+                            std::span<const double> twists, std::size_t lead);
 
 // ---- SPEC §5: displacement ---------------------------------------------------------------
 
@@ -141,20 +160,50 @@ Vec3 displace(DeformMode mode, const Vec3& p, const BlendedGuide& b);
 /// §5.1: the curve translated so that its root lands on `target`.
 void attach_root(std::span<Vec3> points, const Vec3& target);
 
-/// §5.2: follow-the-leader from the root to the rest segment lengths `rest_lengths[j]` (segment
-/// j - 1 .. j); a zero direction falls back to the segment before preservation, then to `T_B`.
-/// Returns per point the condition of the chain: how much an error ε in the points before
-/// preservation can grow to at that point (κ_0 = 1; with a_j = l_j / |d_j| for the direction
-/// d_j the step normalises, κ_j = max(1, |1 - a_j|) κ_{j-1} + a_j). Where the curve is
-/// compressed (d_j much shorter than l_j) a step amplifies what came before: tests bound a
-/// fast path's error by ε κ_j.
-std::vector<double> preserve_length(std::span<Vec3> points, std::span<const double> rest_lengths,
-                                    std::span<const Vec3> blended_tangents);
+/// One step of §5.2: point j placed at rest segment length `l` from the placed point j - 1,
+/// towards `before` (point j before preservation); a zero direction falls back to the segment
+/// before preservation (`before_previous` to `before`), then to the unit `blended_tangent`.
+/// `r_stretch` gets a_j = l / |d| for the direction d used (0 when every one is zero).
+Vec3 preserve_step(const Vec3& placed_previous, const Vec3& before_previous, const Vec3& before,
+                   double l, const Vec3& blended_tangent, double* r_stretch = nullptr);
 
-/// §5.3: pulls each point towards `B_anim` where it drifted farther than its rest offset.
-/// Returns the largest move.
-double tighten(std::span<Vec3> points, std::span<const Vec3> blended_anim,
-               std::span<const double> rest_distances, double amount);
+/// §5.2: follow-the-leader from the root of `before` (the points before preservation) into
+/// `r_points`, each segment to its rest length `arc[j] - arc[j - 1]` (preserve_step). When
+/// `r_condition` is not empty it gets per point the condition of the chain: how much an error ε
+/// in the points before preservation can grow to at that point (κ_0 = 1, κ_j = max(1, |1 -
+/// a_j|) κ_{j-1} + a_j). Where the curve is compressed (d_j much shorter than l_j) a step
+/// amplifies what came before: tests bound a fast path's error by ε κ_j.
+void preserve_length(std::span<const Vec3> before, std::span<const double> arc,
+                     std::span<const BlendedGuide> blended, std::span<Vec3> r_points,
+                     std::span<double> r_condition = {});
+
+/// §5.3: pulls each point towards `B_anim` where it drifted farther from it than its rest point
+/// lies from `B_rest`. Returns the largest move.
+double tighten(std::span<Vec3> points, std::span<const BlendedGuide> blended,
+               std::span<const Vec3> rest_points, double amount);
+
+/// §6: the blended guide's motion carried rigidly to a deformed point `p` (translate: v_B).
+void transport_motion(DeformMode mode, const BlendedGuide& b, const Vec3& p, Vec3* r_velocity,
+                      Vec3* r_acceleration);
+
+/// Where deform_curve writes one curve: its points (and `before`, the points before length
+/// preservation, as scratch), and when not empty its velocities, accelerations and the
+/// condition of its length preservation.
+struct CurveOutput {
+  std::span<Vec3> positions;
+  std::span<Vec3> before;
+  std::span<Vec3> velocity = {};
+  std::span<Vec3> acceleration = {};
+  std::span<double> length_condition = {};
+};
+
+/// §5 and §6 for one curve of rest points `rest` (rest arc lengths `arc`) from its blended
+/// guide at every point: displacement in the mode, root attachment (`root_target`, or none),
+/// length preservation (swing_slide; translate with preserve_length), tightening, and the
+/// motion transport. Returns the largest move of tightening.
+double deform_curve(const Params& params, std::span<const Vec3> rest, std::span<const double> arc,
+                    std::span<const BlendedGuide> blended, const Vec3* root_target,
+                    const CurveOutput& out);
 
 // ---- SPEC §6: guide motion ----------------------------------------------------------------
 
