@@ -12,8 +12,8 @@
 
 #include <tbb/task_arena.h>
 
-#include "blend.h"
 #include "deform_scalar.h"
+#include "kernel/blend.h"
 #include "line_storage.h"
 #include "parallel.h"
 

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "blend.h"
+#include "kernel/blend.h"
 #include "line_storage.h"
 
 namespace hair {

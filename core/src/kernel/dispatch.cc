@@ -1,6 +1,5 @@
-// The blend kernel with one float per lane, for any CPU (see blend_kernel.h).
-#include "blend.h"
-
+// The kernel's dispatch: which compiled copy runs (CPU detection and HAIR_SIMD), and the
+// stores that bypass the caches.
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
@@ -11,10 +10,9 @@
 #include <xmmintrin.h>
 #endif
 
+#include "blend.h"
+
 namespace hair::blend {
-namespace {
-#include "blend_kernel.h"
-}  // namespace
 
 void fence_streamed() {
 #if defined(__SSE__)
@@ -38,12 +36,6 @@ void stream_floats(const float* src, float* dst, std::size_t count) {
 #else
   std::memcpy(dst, src, count * sizeof(float));
 #endif
-}
-
-const Kernel& generic_kernel() {
-  static const Kernel k{&blend_displace_variant<F1>, &transport_variant<F1>, &chain_variant<F1>,
-                        "generic"};
-  return k;
 }
 
 namespace {

@@ -1,6 +1,6 @@
-// The blend kernel with eight floats per lane (see blend_kernel.h). Compiled with -mavx2 -mfma
-// on x86-64 (contraction off: only the kernel's own fused multiply-adds); elsewhere it is not
-// compiled in.
+// The kernel's copy with eight floats per lane (blend_kernel.h, chain_kernel.h). Compiled with
+// -mavx2 -mfma on x86-64 (contraction off: only the kernel's own fused multiply-adds);
+// elsewhere it is not compiled in.
 #include "blend.h"
 
 #if defined(__AVX2__)
@@ -11,6 +11,7 @@
 namespace hair::blend {
 namespace {
 #include "blend_kernel.h"
+#include "chain_kernel.h"
 
 }  // namespace
 

@@ -1,6 +1,8 @@
 /// \file
-/// The untwisted per-curve blend and displacement (see blend_kernel.h), behind plain structs
-/// so that its compiled copies — any CPU, AVX2 and AVX-512 — need nothing but these declarations.
+/// The SIMD kernel's interface: the untwisted per-curve blend and displacement, the motion
+/// transport (blend_kernel.h) and follow-the-leader (chain_kernel.h), behind plain structs so
+/// that its compiled copies — any CPU, AVX2 and AVX-512 — need nothing but these declarations;
+/// the dispatch (dispatch.cc) picks the copy the CPU runs.
 #pragma once
 
 #include <cstddef>

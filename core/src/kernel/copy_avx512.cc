@@ -1,6 +1,6 @@
-// The blend kernel with sixteen floats per lane (see blend_kernel.h). Compiled with -mavx512f
-// on x86-64 (contraction off: only the kernel's own fused multiply-adds); elsewhere not
-// compiled in.
+// The kernel's copy with sixteen floats per lane (blend_kernel.h, chain_kernel.h). Compiled
+// with -mavx512f on x86-64 (contraction off: only the kernel's own fused multiply-adds);
+// elsewhere not compiled in.
 // Follow-the-leader runs eight curves side by side as in the AVX2 copy. Its blend leaves the
 // motion sums as rows, and its transport reads them so (kMotionRows).
 #include "blend.h"
@@ -13,6 +13,7 @@
 namespace hair::blend {
 namespace {
 #include "blend_kernel.h"
+#include "chain_kernel.h"
 
 }  // namespace
 
