@@ -349,8 +349,8 @@ void run_real_scene(const std::string& name, const fs::path& data_dir, const std
     workspace.skip_velocity = true;
     FrameResult result;
     std::vector<double> absolute, relative, shape, shape_relative;
-    std::vector<float> lengths(setup.binding.curve_length.begin(),
-                               setup.binding.curve_length.end());
+    std::vector<float> lengths(setup.binding.curves_num());
+    for (int c = 0; c < setup.binding.curves_num(); ++c) lengths[c] = setup.binding.curve_length(c);
     std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
     const double length_floor = 0.1 * lengths[lengths.size() / 2];
     for (int i = 0; i < frames_num; ++i) {
@@ -370,7 +370,7 @@ void run_real_scene(const std::string& name, const fs::path& data_dir, const std
         }
         // Relative to the strand length, floored at a tenth of the median so that near-zero strands
         // do not dominate.
-        const double length = std::max(double(setup.binding.curve_length[c]), length_floor);
+        const double length = std::max(double(setup.binding.curve_length(c)), length_floor);
         absolute.push_back(worst);
         relative.push_back(length > 0 ? worst / length : 0.0);
         shape.push_back(worst_shape);

@@ -12,6 +12,7 @@
 
 #include <tbb/task_arena.h>
 
+#include "binding_layout.h"
 #include "deform_scalar.h"
 #include "kernel/blend.h"
 #include "line_storage.h"
@@ -270,8 +271,8 @@ blend::Guides kernel_guides(const GuideRest& guides, const GuideState& state,
 }
 
 /// The kernel's view of the visited curve v; its offsets, out and blend as given.
-blend::Curve kernel_curve(const Binding& binding, const Binding::Visit& v, const Vec3f* offset,
-                          Vec3f* out, Vec3f* blend) {
+blend::Curve kernel_curve(const Binding::Layout& binding, const Binding::Layout::Visit& v,
+                          const Vec3f* offset, Vec3f* out, Vec3f* blend) {
   static_assert(sizeof(Vec3f) == 3 * sizeof(float));
   blend::Curve k;
   k.arc = binding.arc_length.data() + v.first;
@@ -308,8 +309,8 @@ void prefetch_line_ends(const Vec3f* points, int n) {
 /// Starts loading what the kernel will read of the visited curve's guides. Even in visit order
 /// the guides change from one curve to the next, and the guide state is larger than the first
 /// level cache; without this the kernel waits on one cache miss after another.
-void prefetch_guides(const Binding& binding, const Binding::Visit& v, const GuideRest& guides,
-                     const blend::Guides& k, bool rotation) {
+void prefetch_guides(const Binding::Layout& binding, const Binding::Layout::Visit& v,
+                     const GuideRest& guides, const blend::Guides& k, bool rotation) {
   for (int i = 0; i < v.guides; ++i) {
     const int g = binding.guide_ids[v.guides_first + i];
     const int begin = guides.offsets[g];
@@ -372,7 +373,7 @@ void chain_fallback(void* context, int lane, int j, float* point) {
     return reference::Vec3(chain.stage[k], chain.stage[stride + k], chain.stage[2 * stride + k]);
   };
   const int c = x.lane_curve[lane];
-  const float* arc = in.binding.arc_lengths(c);
+  const float* arc = in.binding.arc_lengths(c).data();
   const reference::Vec3 tangent = scalar::blend_point(in.groom_rest, in.capture, in.binding,
                                                       in.guides, in.anim, nullptr, in.params, c, j)
                                       .tangent;
@@ -432,10 +433,11 @@ std::vector<int> morton_order(const CurveSet& groom) {
 
 Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const GuideRest& guides,
                    const Params& /*params: the binding is the same for every mode*/) {
-  Binding b;
+  Binding::Layout b;
   const int points_num = groom_rest.points_num();
   const int curves_num = groom_rest.curves_num();
   b.first.assign(curves_num, 0);
+  b.count.assign(curves_num, 0);
   b.visits.reserve(curves_num);
   b.guide_ids.reserve(capture.guide_ids.size());
   b.guide_weights.reserve(capture.weights.size());
@@ -446,6 +448,7 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
     const auto ids = capture.guides_of(c);
     const auto weights = capture.weights_of(c);
     b.first[c] = next;
+    b.count[c] = pts.size;
     b.visits.push_back(
         {c, pts.start, pts.size, next, static_cast<int>(b.guide_ids.size()),
          static_cast<int>(ids.size()),
@@ -472,7 +475,7 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
   parallel_for(curves_num, 256, [&](int begin, int end) {
     Scratch& s = thread_scratch();
     for (int visit = begin; visit < end; ++visit) {
-      const Binding::Visit& v = b.visits[visit];
+      const Binding::Layout::Visit& v = b.visits[visit];
       const int c = v.curve;
       const Vec3f* rest = positions.data() + v.points_start;
       float* arc_out = b.arc_length.data() + v.first;
@@ -519,251 +522,302 @@ Binding bind_groom(const CurveSet& groom_rest, const Capture& capture, const Gui
   });
   for (int c = 0; c < curves_num; ++c)
     b.longest_curve = std::max(b.longest_curve, groom_rest.points(c).size);
-  return b;
+  return Binding(std::move(b));
 }
 
+namespace {
+
+/// One frame of the kernel path: what every batch of curves reads, and the SPEC steps run on a
+/// batch (the curves of one batch sit side by side in the lanes of the length chain).
+class KernelFrame {
+ public:
+  KernelFrame(const DeformInputs& in, const DeformOutputs& to)
+      : in_(in),
+        to_(to),
+        motion_(in.motion != nullptr && in.motion->mode != VelocityMode::None ? in.motion
+                                                                              : nullptr),
+        want_accel_(motion_ != nullptr && motion_->mode == VelocityMode::Centred &&
+                    !to.acceleration.empty()),
+        swing_(in.params.mode != DeformMode::Translate),
+        preserve_(in.params.mode == DeformMode::SwingSlide ||
+                  (in.params.mode == DeformMode::Translate && in.params.preserve_length)),
+        tighten_(in.params.tightening > 0.0),
+        // With length preservation and no tightening after it, the segment lengths are measured
+        // in the follow-the-leader chain itself.
+        stats_in_chain_(to.stats != nullptr && preserve_ && !tighten_),
+        stats_after_(to.stats != nullptr && !stats_in_chain_),
+        kernel_(blend::kernel()) {
+    thread_local KernelGuideBuffers guide_buffers;
+    guides_ = kernel_guides(in.guides, in.anim, motion_, guide_buffers);
+  }
+
+  /// SPEC §3 and §5 for the batch's curves (visits [begin, end)): the blended guide and the
+  /// displacement (the kernel), then root attachment (§5.1). Uncaptured curves are written at
+  /// rest here; the others take the next lanes. Returns how many did.
+  int displace(int begin, int end, Lanes& lanes, const Binding::Layout::Visit** r_visits) const;
+  /// §5.2 for the batch's lanes; returns the worst segment error when measured in the chain.
+  float preserve_lengths(Lanes& lanes, const Binding::Layout::Visit* const* visits,
+                         int count) const;
+  /// §5.3, the statistics, §6 and the output of one lane's curve. Updates the maxima.
+  void finish(Scratch& s, const Binding::Layout::Visit& v, float& r_segment_error,
+              float& r_move) const;
+
+  bool preserve() const { return preserve_; }
+
+ private:
+  void prefetch(int visit) const;
+
+  const DeformInputs& in_;
+  const DeformOutputs& to_;
+  const GuideMotion* motion_;
+  const bool want_accel_;
+  const bool swing_;
+  const bool preserve_;
+  const bool tighten_;
+  const bool stats_in_chain_;
+  const bool stats_after_;
+  const blend::Kernel& kernel_;
+  blend::Guides guides_;
+};
+
+void KernelFrame::prefetch(int visit) const {
+  const Binding::Layout& binding = in_.binding.layout();
+  const int curves_num = static_cast<int>(binding.visits.size());
+  if (visit + kPrefetchAhead < curves_num) {
+    // Its guides, and the output lines it will write (curves in visit order land anywhere in
+    // the output).
+    const Binding::Layout::Visit& ahead = binding.visits[visit + kPrefetchAhead];
+    prefetch_guides(binding, ahead, in_.guides, guides_, swing_);
+    prefetch_line_ends(to_.positions.data() + ahead.points_start, ahead.points);
+    if (motion_ != nullptr) {
+      prefetch_line_ends(to_.velocity.data() + ahead.points_start, ahead.points);
+      if (want_accel_)
+        prefetch_line_ends(to_.acceleration.data() + ahead.points_start, ahead.points);
+    }
+    prefetch_lines(binding.offset.data() + ahead.first,
+                   binding.offset.data() + ahead.first + ahead.points);
+    prefetch_lines(binding.arc_length.data() + ahead.first,
+                   binding.arc_length.data() + ahead.first + ahead.points);
+  }
+  if (visit + kPrefetchSoon < curves_num) {
+    // Asked for again shortly before use: what the curves read once, streamed in visit order,
+    // has mostly left the first-level cache since the request kPrefetchAhead curves before
+    // (each curve brings in its guides' windows too).
+    const Binding::Layout::Visit& soon = binding.visits[visit + kPrefetchSoon];
+    if (!binding.segments.empty()) {
+      const std::size_t entries = std::size_t(soon.guides) * blend::padded_points(soon.points);
+      const std::uint8_t* segments = binding.segments.data() + soon.segments_first;
+      prefetch_lines(segments, segments + entries);
+      const float* fractions = binding.fractions.data() + soon.segments_first;
+      prefetch_lines(fractions, fractions + entries);
+    }
+    prefetch_lines(binding.offset.data() + soon.first,
+                   binding.offset.data() + soon.first + soon.points);
+  }
+}
+
+int KernelFrame::displace(int begin, int end, Lanes& lanes,
+                          const Binding::Layout::Visit** r_visits) const {
+  const Binding::Layout& binding = in_.binding.layout();
+  const auto rest_positions = in_.groom_rest.positions();
+  int used = 0;
+  for (int visit = begin; visit < end; ++visit) {
+    const Binding::Layout::Visit& v = binding.visits[visit];
+    const int n = v.points;
+    if (v.guides == 0) {
+      std::copy_n(rest_positions.data() + v.points_start, n, to_.positions.data() + v.points_start);
+      if (motion_ != nullptr) std::fill_n(to_.velocity.data() + v.points_start, n, Vec3f::Zero());
+      if (want_accel_) std::fill_n(to_.acceleration.data() + v.points_start, n, Vec3f::Zero());
+      continue;
+    }
+    Scratch& s = lanes[used];
+    r_visits[used++] = &v;
+    s.reserve(n);
+    prefetch(visit);
+    // The finished points are written to the scratch, then streamed to the output. With length
+    // preservation the displaced points are the chain's input, staged in the scratch (structure
+    // of arrays), and the chain writes the finished ones.
+    const int stride = blend::padded_points(n);
+    float* stage = s.stage.data();
+    Vec3f* out = s.placed.data();
+    blend::Curve k = kernel_curve(binding, v, binding.offset.data() + v.first, out,
+                                  tighten_ ? s.blend.data() : nullptr);
+    if (preserve_) k.stage = stage;
+    kernel_.blend(guides_, k, s.work.data(), swing_, motion_ != nullptr);
+    if (in_.root_targets.empty() || n == 0) continue;
+    const Vec3f& target = in_.root_targets[v.curve];
+    if (preserve_) {
+      const Vec3f shift = target - Vec3f(stage[0], stage[stride], stage[2 * stride]);
+      for (int j = 0; j < n; ++j) {
+        stage[j] += shift.x();
+        stage[stride + j] += shift.y();
+        stage[2 * stride + j] += shift.z();
+      }
+    } else {
+      const Vec3f shift = target - out[0];
+      for (int j = 0; j < n; ++j) out[j] += shift;
+    }
+  }
+  return used;
+}
+
+float KernelFrame::preserve_lengths(Lanes& lanes, const Binding::Layout::Visit* const* visits,
+                                    int count) const {
+  // Follow-the-leader from the root, the batch's curves side by side in the kernel's lanes (a
+  // dependent square root and division per point and lane).
+  blend::ChainBatch chain;
+  chain.count = count;
+  int lane_curve[kBatch];
+  for (int lane = 0; lane < count; ++lane) {
+    chain.lanes[lane] = {lanes[lane].stage.data(), visits[lane]->points,
+                         lanes[lane].placed.data()->data()};
+    lane_curve[lane] = visits[lane]->curve;
+  }
+  ChainContext context{&chain, lane_curve, &in_};
+  chain.fallback = &chain_fallback;
+  chain.context = &context;
+  chain.stats = stats_in_chain_;
+  return kernel_.chain(chain);
+}
+
+void KernelFrame::finish(Scratch& s, const Binding::Layout::Visit& v, float& r_segment_error,
+                         float& r_move) const {
+  const Binding::Layout& binding = in_.binding.layout();
+  // The points are finished in the scratch, then streamed to the output: the output lines are
+  // written whole, never read.
+  Vec3f* out = s.placed.data();
+  const int n = v.points;
+  if (tighten_) {
+    const float tightening = static_cast<float>(in_.params.tightening);
+    for (int j = 0; j < n; ++j) {
+      const float d_rest = binding.offset[v.first + j].norm();
+      const Vec3f r = out[j] - s.blend[j];
+      const float d_anim = r.norm();
+      if (d_anim > d_rest) {
+        const float scale = 1.0f + (d_rest / d_anim - 1.0f) * tightening;
+        const Vec3f moved = s.blend[j] + r * scale;
+        r_move = std::max(r_move, (moved - out[j]).norm());
+        out[j] = moved;
+      }
+    }
+  }
+  const float* arc = binding.arc_length.data() + v.first;
+  for (int j = 1; stats_after_ && j < n; ++j) {
+    const float l = arc[j] - arc[j - 1];
+    if (l > 0.0f)
+      r_segment_error = std::max(r_segment_error, std::abs((out[j] - out[j - 1]).norm() - l) / l);
+  }
+  if (motion_ != nullptr) {
+    // Rigid transport about the blended guide (SPEC §6; translate moves with v_B only), in
+    // lanes from the sums the kernel left in the workspace.
+    float* velocity = s.placed_velocity.data()->data();
+    float* acceleration = want_accel_ ? s.placed_acceleration.data()->data() : nullptr;
+    kernel_.transport(s.work.data(), n, out->data(), swing_, velocity, acceleration);
+    blend::stream_floats(velocity, (to_.velocity.data() + v.points_start)->data(),
+                         3 * std::size_t(n));
+    if (acceleration != nullptr) {
+      blend::stream_floats(acceleration, (to_.acceleration.data() + v.points_start)->data(),
+                           3 * std::size_t(n));
+    }
+  }
+  blend::stream_floats(out->data(), (to_.positions.data() + v.points_start)->data(),
+                       3 * std::size_t(n));
+}
+
+/// Per-thread lane buffers, one set per arena slot, all sized for the longest curve: whichever
+/// threads the scheduler uses in a later frame, none of them allocates.
+std::vector<Lanes>& slot_lanes(const DeformInputs& in) {
+  thread_local std::vector<Lanes> lanes;
+  const int slots = std::max(1, tbb::this_task_arena::max_concurrency());
+  if (static_cast<int>(lanes.size()) < slots) lanes.resize(slots);
+  int longest = in.binding.longest_curve();
+  if (longest == 0) {
+    for (int c = 0; c < in.groom_rest.curves_num(); ++c)
+      longest = std::max(longest, in.groom_rest.points(c).size);
+  }
+  for (Lanes& l : lanes) {
+    for (Scratch& s : l) s.reserve(longest);
+  }
+  return lanes;
+}
+
+}  // namespace
+
 void deform_groom(const DeformInputs& in, const DeformOutputs& to) {
-  const CurveSet& groom_rest = in.groom_rest;
-  const Binding& binding = in.binding;
-  const GuideRest& guides = in.guides;
-  const GuideState& anim = in.anim;
-  const Params& params = in.params;
-  const std::span<const Vec3f> root_targets = in.root_targets;
-  const GuideMotion* motion = in.motion;
-  const std::span<Vec3f> r_positions = to.positions;
-  const std::span<Vec3f> r_velocity = to.velocity;
-  const std::span<Vec3f> r_acceleration = to.acceleration;
-  DeformStats* const r_stats = to.stats;
-  const int curves_num = groom_rest.curves_num();
-  if (motion != nullptr && motion->mode == VelocityMode::None) motion = nullptr;
-  HAIR_CHECK(motion == nullptr || static_cast<int>(r_velocity.size()) == groom_rest.points_num());
-  const bool want_accel =
-      motion != nullptr && motion->mode == VelocityMode::Centred && !r_acceleration.empty();
-  HAIR_CHECK_EQ(static_cast<int>(r_positions.size()), groom_rest.points_num());
-  HAIR_CHECK(root_targets.empty() || static_cast<int>(root_targets.size()) == curves_num);
-  HAIR_CHECK_EQ(static_cast<int>(binding.visits.size()), curves_num);
-  const bool swing = params.mode != DeformMode::Translate;
-  const bool preserve = params.mode == DeformMode::SwingSlide ||
-                        (params.mode == DeformMode::Translate && params.preserve_length);
-  const bool tighten = params.tightening > 0.0;
-  const float tightening = static_cast<float>(params.tightening);
-  // The quality statistics only when asked for; with length preservation and no tightening
-  // after it, the segment lengths are measured in the follow-the-leader chain itself.
-  const bool want_stats = r_stats != nullptr;
-  const bool stats_in_chain = want_stats && preserve && !tighten;
-  const bool stats_after = want_stats && !stats_in_chain;
-  const auto rest_positions = groom_rest.positions();
-  // With twist (the attribute or the parameter): the scalar path; else the blend kernel.
-  if (!anim.twist.empty() || (params.use_twist && params.twist != 0.0)) {
+  const int curves_num = in.groom_rest.curves_num();
+  const bool motion = in.motion != nullptr && in.motion->mode != VelocityMode::None;
+  HAIR_CHECK(!motion || static_cast<int>(to.velocity.size()) == in.groom_rest.points_num());
+  HAIR_CHECK_EQ(static_cast<int>(to.positions.size()), in.groom_rest.points_num());
+  HAIR_CHECK(in.root_targets.empty() || static_cast<int>(in.root_targets.size()) == curves_num);
+  HAIR_CHECK_EQ(in.binding.curves_num(), curves_num);
+  // With twist (the attribute or the parameter): the scalar path; else the SIMD kernel.
+  if (!in.anim.twist.empty() || (in.params.use_twist && in.params.twist != 0.0)) {
     scalar::deform_groom_scalar(in, to);
     return;
   }
-  thread_local KernelGuideBuffers guide_buffers;
-  const blend::Guides kernel_anim = kernel_guides(guides, anim, motion, guide_buffers);
-  const blend::Kernel& run_kernel = blend::kernel();
-  // The blended guide itself is read after the displacement by tightening (the kernel's
-  // transport reads its own sums).
-  const bool blend_wanted = tighten;
-
-  // Per chunk maxima, reduced in chunk order afterwards (max is order-independent anyway).
+  const KernelFrame frame(in, to);
+  std::vector<Lanes>& lanes_of_slot = slot_lanes(in);
+  // Per chunk maxima of the statistics, reduced afterwards (max is order-independent). The
+  // calling thread's buffers, reused: no allocation after the first frame.
   constexpr int kGrain = 128;
   const int chunks = (curves_num + kGrain - 1) / kGrain;
-  // Reused across calls (resize keeps the capacity): no allocation after the first frame.
-  // (The calling thread's buffers, bound here: inside the parallel loop a thread_local name
-  // would mean each worker's own.)
-  thread_local std::vector<float> segment_error_buffer;
-  thread_local std::vector<float> tightening_buffer;
-  std::vector<float>& chunk_segment_error = segment_error_buffer;
-  std::vector<float>& chunk_tightening = tightening_buffer;
-  chunk_segment_error.assign(std::max(chunks, 1), 0.0f);
-  chunk_tightening.assign(std::max(chunks, 1), 0.0f);
-  // Lane buffers per arena slot, all sized here for the longest curve: whichever threads the
-  // scheduler uses in a later frame, none of them allocates.
-  thread_local std::vector<Lanes> slot_lanes_buffer;
-  std::vector<Lanes>& slot_lanes = slot_lanes_buffer;
-  const int slots = std::max(1, tbb::this_task_arena::max_concurrency());
-  if (static_cast<int>(slot_lanes.size()) < slots) slot_lanes.resize(slots);
-  int longest_curve = binding.longest_curve;
-  if (longest_curve == 0) {
-    for (int c = 0; c < curves_num; ++c)
-      longest_curve = std::max(longest_curve, groom_rest.points(c).size);
-  }
-  for (Lanes& l : slot_lanes) {
-    for (Scratch& s : l) s.reserve(longest_curve);
-  }
+  thread_local std::vector<float> chunk_segment_error;
+  thread_local std::vector<float> chunk_move;
+  std::vector<float>& segment_error = chunk_segment_error;
+  std::vector<float>& move = chunk_move;
+  segment_error.assign(std::max(chunks, 1), 0.0f);
+  move.assign(std::max(chunks, 1), 0.0f);
 
   parallel_for(chunks, 1, [&](int chunk_begin, int chunk_end) {
     const int slot = tbb::this_task_arena::current_thread_index();
-    Lanes& lanes = slot_lanes[slot >= 0 && slot < static_cast<int>(slot_lanes.size()) ? slot : 0];
+    Lanes& lanes =
+        lanes_of_slot[slot >= 0 && slot < static_cast<int>(lanes_of_slot.size()) ? slot : 0];
     for (int chunk = chunk_begin; chunk < chunk_end; ++chunk) {
-      float max_segment_error = 0.0f;
-      float max_move = 0.0f;
-      const int v_end = std::min(curves_num, (chunk + 1) * kGrain);
+      const int chunk_end_visit = std::min(curves_num, (chunk + 1) * kGrain);
       // Curves go through in batches so that the follow-the-leader chains of several curves,
       // each a sequence of dependent square roots, run interleaved instead of one after another.
-      for (int batch = chunk * kGrain; batch < v_end; batch += kBatch) {
-        const int batch_end = std::min(v_end, batch + kBatch);
-        int lane_curve[kBatch];
-        const Binding::Visit* lane_visit[kBatch];
-        int lanes_used = 0;
-        for (int visit = batch; visit < batch_end; ++visit) {
-          const Binding::Visit& v = binding.visits[visit];
-          const int c = v.curve;
-          const IndexRange pts{v.points_start, v.points};
-          const int n = pts.size;
-          if (v.guides == 0) {
-            std::copy_n(rest_positions.data() + pts.start, n, r_positions.data() + pts.start);
-            if (motion != nullptr) std::fill_n(r_velocity.data() + pts.start, n, Vec3f::Zero());
-            if (want_accel) std::fill_n(r_acceleration.data() + pts.start, n, Vec3f::Zero());
-            continue;
-          }
-          Scratch& s = lanes[lanes_used];
-          lane_visit[lanes_used] = &v;
-          lane_curve[lanes_used++] = c;
-          s.reserve(n);
-          // The finished points are written to the scratch, then streamed to the output. With
-          // length preservation the displaced points are the chain's input, staged in the
-          // scratch (structure of arrays), and the chain writes the finished ones.
-          const int stride = blend::padded_points(n);
-          float* stage = s.stage.data();
-          Vec3f* out = s.placed.data();
-          Vec3f* displaced = out;
-          {
-            if (visit + kPrefetchAhead < curves_num) {
-              // Its guides, and the output lines it will write (curves in visit order land
-              // anywhere in the output).
-              const Binding::Visit& ahead = binding.visits[visit + kPrefetchAhead];
-              prefetch_guides(binding, ahead, guides, kernel_anim, swing);
-              prefetch_line_ends(r_positions.data() + ahead.points_start, ahead.points);
-              if (motion != nullptr) {
-                prefetch_line_ends(r_velocity.data() + ahead.points_start, ahead.points);
-                if (want_accel)
-                  prefetch_line_ends(r_acceleration.data() + ahead.points_start, ahead.points);
-              }
-              prefetch_lines(binding.offset.data() + ahead.first,
-                             binding.offset.data() + ahead.first + ahead.points);
-              prefetch_lines(binding.arc_length.data() + ahead.first,
-                             binding.arc_length.data() + ahead.first + ahead.points);
-            }
-            if (visit + kPrefetchSoon < curves_num) {
-              // Asked for again shortly before use: what the curves read once, streamed in
-              // visit order, has mostly left the first-level cache since the request
-              // kPrefetchAhead curves before (each curve brings in its guides' windows too).
-              const Binding::Visit& soon = binding.visits[visit + kPrefetchSoon];
-              if (!binding.segments.empty()) {
-                const std::size_t entries =
-                    std::size_t(soon.guides) * blend::padded_points(soon.points);
-                const std::uint8_t* segments = binding.segments.data() + soon.segments_first;
-                prefetch_lines(segments, segments + entries);
-                const float* fractions = binding.fractions.data() + soon.segments_first;
-                prefetch_lines(fractions, fractions + entries);
-              }
-              prefetch_lines(binding.offset.data() + soon.first,
-                             binding.offset.data() + soon.first + soon.points);
-            }
-            blend::Curve k = kernel_curve(binding, v, binding.offset.data() + v.first, out,
-                                          blend_wanted ? s.blend.data() : nullptr);
-            if (preserve) k.stage = stage;
-            run_kernel.blend(kernel_anim, k, s.work.data(), swing, motion != nullptr);
-          }
-          if (!root_targets.empty() && n > 0) {
-            if (preserve) {
-              const Vec3f shift =
-                  root_targets[c] - Vec3f(stage[0], stage[stride], stage[2 * stride]);
-              for (int j = 0; j < n; ++j) {
-                stage[j] += shift.x();
-                stage[stride + j] += shift.y();
-                stage[2 * stride + j] += shift.z();
-              }
-            } else {
-              const Vec3f shift = root_targets[c] - displaced[0];
-              for (int j = 0; j < n; ++j) displaced[j] += shift;
-            }
-          }
+      for (int batch = chunk * kGrain; batch < chunk_end_visit; batch += kBatch) {
+        const Binding::Layout::Visit* visits[kBatch];
+        const int used =
+            frame.displace(batch, std::min(chunk_end_visit, batch + kBatch), lanes, visits);
+        if (frame.preserve()) {
+          segment_error[chunk] =
+              std::max(segment_error[chunk], frame.preserve_lengths(lanes, visits, used));
         }
-        IndexRange lane_pts[kBatch];
-        const float* lane_arc[kBatch];
-        for (int lane = 0; lane < kBatch; ++lane) {
-          lane_pts[lane] = lane < lanes_used ? IndexRange{lane_visit[lane]->points_start,
-                                                          lane_visit[lane]->points}
-                                             : IndexRange{0, 0};
-          lane_arc[lane] =
-              lane < lanes_used ? binding.arc_length.data() + lane_visit[lane]->first : nullptr;
-        }
-        if (preserve) {
-          // Follow-the-leader from the root, the batch's curves side by side in the kernel's
-          // lanes (a dependent square root and division per point and lane).
-          blend::ChainBatch chain;
-          chain.count = lanes_used;
-          for (int lane = 0; lane < lanes_used; ++lane) {
-            chain.lanes[lane] = {lanes[lane].stage.data(), lane_pts[lane].size,
-                                 lanes[lane].placed.data()->data()};
-          }
-          ChainContext context{&chain, lane_curve, &in};
-          chain.fallback = &chain_fallback;
-          chain.context = &context;
-          chain.stats = stats_in_chain;
-          max_segment_error = std::max(max_segment_error, run_kernel.chain(chain));
-        }
-        for (int lane = 0; lane < lanes_used; ++lane) {
-          const IndexRange pts = lane_pts[lane];
-          Scratch& s = lanes[lane];
-          // The points are finished in the scratch, then streamed to the output: the output
-          // lines are written whole, never read.
-          Vec3f* out = s.placed.data();
-          const int n = pts.size;
-          if (tighten) {
-            for (int j = 0; j < n; ++j) {
-              const float d_rest = binding.offset[lane_visit[lane]->first + j].norm();
-              const Vec3f r = out[j] - s.blend[j];
-              const float d_anim = r.norm();
-              if (d_anim > d_rest) {
-                const float scale = 1.0f + (d_rest / d_anim - 1.0f) * tightening;
-                const Vec3f moved = s.blend[j] + r * scale;
-                max_move = std::max(max_move, (moved - out[j]).norm());
-                out[j] = moved;
-              }
-            }
-          }
-          for (int j = 1; stats_after && j < n; ++j) {
-            const float l = lane_arc[lane][j] - lane_arc[lane][j - 1];
-            if (l > 0.0f) {
-              max_segment_error =
-                  std::max(max_segment_error, std::abs((out[j] - out[j - 1]).norm() - l) / l);
-            }
-          }
-          if (motion != nullptr) {
-            // Rigid transport about the blended guide (SPEC §6); translate moves with v_B only.
-            Vec3f* v_out = r_velocity.data() + pts.start;
-            Vec3f* a_out = want_accel ? r_acceleration.data() + pts.start : nullptr;
-            // In lanes, from the sums the kernel left in the workspace.
-            run_kernel.transport(s.work.data(), n, out->data(), swing,
-                                 s.placed_velocity.data()->data(),
-                                 a_out != nullptr ? s.placed_acceleration.data()->data() : nullptr);
-            blend::stream_floats(s.placed_velocity.data()->data(), v_out->data(),
-                                 3 * std::size_t(n));
-            if (a_out != nullptr) {
-              blend::stream_floats(s.placed_acceleration.data()->data(), a_out->data(),
-                                   3 * std::size_t(n));
-            }
-          }
-          blend::stream_floats(out->data(), (r_positions.data() + pts.start)->data(),
-                               3 * std::size_t(n));
-        }
+        for (int lane = 0; lane < used; ++lane)
+          frame.finish(lanes[lane], *visits[lane], segment_error[chunk], move[chunk]);
       }
-      chunk_segment_error[chunk] = max_segment_error;
-      chunk_tightening[chunk] = max_move;
     }
     // The preserved points, and the transport's v and accel, bypass the caches.
     blend::fence_streamed();
   });
-  if (r_stats != nullptr) {
-    r_stats->max_segment_error =
-        *std::max_element(chunk_segment_error.begin(), chunk_segment_error.end());
-    r_stats->max_tightening_move =
-        *std::max_element(chunk_tightening.begin(), chunk_tightening.end());
+  if (to.stats != nullptr) {
+    to.stats->max_segment_error = *std::max_element(segment_error.begin(), segment_error.end());
+    to.stats->max_tightening_move = *std::max_element(move.begin(), move.end());
   }
 }
+
+Binding::Binding() : layout_(std::make_unique<Layout>()) {}
+Binding::Binding(Layout layout) : layout_(std::make_unique<Layout>(std::move(layout))) {}
+Binding::Binding(const Binding& other) : layout_(std::make_unique<Layout>(*other.layout_)) {}
+Binding& Binding::operator=(const Binding& other) {
+  if (this != &other) *layout_ = *other.layout_;
+  return *this;
+}
+Binding::Binding(Binding&& other) noexcept = default;
+Binding& Binding::operator=(Binding&& other) noexcept = default;
+Binding::~Binding() = default;
+
+int Binding::curves_num() const { return static_cast<int>(layout_->first.size()); }
+float Binding::curve_length(int c) const { return layout_->curve_length[c]; }
+float Binding::blended_length(int c) const { return layout_->blended_length[c]; }
+std::span<const float> Binding::arc_lengths(int c) const {
+  return {layout_->arc_lengths(c), static_cast<std::size_t>(layout_->count[c])};
+}
+std::span<const Vec3f> Binding::offsets(int c) const {
+  return {layout_->offsets(c), static_cast<std::size_t>(layout_->count[c])};
+}
+int Binding::longest_curve() const { return layout_->longest_curve; }
 
 const char* blend_kernel_name() { return blend::kernel_name(); }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "binding_layout.h"
 #include "parallel.h"
 
 namespace hair::scalar {
@@ -90,7 +91,7 @@ BlendedGuide blend_point(const CurveSet& groom_rest, const Capture& capture, con
   buffers.readings.resize(k);
   buffers.twists.assign(k, 0.0);
   const double s = binding.arc_lengths(c)[j];
-  const double curve_length = binding.curve_length[c];
+  const double curve_length = binding.curve_length(c);
   const bool has_twist = !anim.twist.empty();
   bool past_tip = false;
   for (std::size_t i = 0; i < k; ++i) {
@@ -111,7 +112,7 @@ BlendedGuide blend_point(const CurveSet& groom_rest, const Capture& capture, con
       has_twist ? std::span<const double>(buffers.twists) : std::span<const double>(), lead);
   b.rest = groom_rest.positions()[groom_rest.points(c).start + j].cast<double>() -
            binding.offsets(c)[j].cast<double>();
-  b.twist += reference::parameter_twist(params, s, binding.blended_length[c], curve_length);
+  b.twist += reference::parameter_twist(params, s, binding.blended_length(c), curve_length);
   if (r_past_tip != nullptr) *r_past_tip = past_tip;
   return b;
 }
@@ -141,7 +142,7 @@ void deform_groom_scalar(const DeformInputs& in, const DeformOutputs& to) {
            ++visit) {
         // In the binding's visit order: curves side by side on the scalp, reading the same
         // guides while they are in cache.
-        const int c = in.binding.visits[visit].curve;
+        const int c = in.binding.layout().visits[visit].curve;
         const IndexRange pts = groom.points(c);
         const int n = pts.size;
         Vec3f* positions = to.positions.data() + pts.start;
@@ -174,7 +175,7 @@ void deform_groom_scalar(const DeformInputs& in, const DeformOutputs& to) {
         }
         if (to.stats == nullptr) continue;
         chunk_tightening[chunk] = std::max(chunk_tightening[chunk], moved);
-        const float* arc = in.binding.arc_lengths(c);
+        const float* arc = in.binding.arc_lengths(c).data();
         for (int j = 1; j < n; ++j) {
           const float l = arc[j] - arc[j - 1];
           if (l > 0.0f) {

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <numbers>
 
+#include "../src/binding_layout.h"
 #include "../src/parallel.h"
 #include "hair/skin.h"
 #include "patch_scene.h"
@@ -67,10 +68,10 @@ TEST(Binding, BoundSegmentsAreTheSegmentsAndGiveTheBitsOfTheLookup) {
       Params p;
       p.mode = mode;
       const Rig rig(guides, test::patch_groom(6, 300, 24, 4.5f, 8), p);
-      const Binding& b = rig.binding;
+      const Binding::Layout& b = rig.binding.layout();
       ASSERT_EQ(b.segments.empty(), guide_points > 257);
       int checked = 0;
-      for (const Binding::Visit& v : b.visits) {
+      for (const Binding::Layout::Visit& v : b.visits) {
         if (b.segments.empty()) break;
         const int row = (v.points + 15) / 16 * 16;
         for (int i = 0; i < v.guides; ++i) {
@@ -97,7 +98,7 @@ TEST(Binding, BoundSegmentsAreTheSegmentsAndGiveTheBitsOfTheLookup) {
       if (!b.segments.empty()) EXPECT_GT(checked, 1000);
       const CurveSet anim = bent(rig.guides, 0.6f);
       Rig looked_up = rig;
-      looked_up.binding.segments.clear();
+      looked_up.binding.layout().segments.clear();
       for (const char* kernel : {"generic", "avx2", "avx512"}) {
         if (!use_blend_kernel(kernel)) continue;
         const std::vector<Vec3f> bound = rig.deform(anim);
@@ -112,14 +113,14 @@ TEST(Binding, BoundSegmentsAreTheSegmentsAndGiveTheBitsOfTheLookup) {
 
 TEST(Binding, VisitOrderIsAPermutationAlongTheScalp) {
   const Rig rig = patch_rig(Params{});
-  const Binding& b = rig.binding;
+  const Binding::Layout& b = rig.binding.layout();
   const int curves = rig.groom.curves_num();
   ASSERT_EQ(static_cast<int>(b.visits.size()), curves);
   // Every curve once, its points a block of the per point arrays, the blocks in visit order,
   // its guides and weights the capture's.
   std::vector<int> seen(curves, 0);
   int next = 0;
-  for (const Binding::Visit& v : b.visits) {
+  for (const Binding::Layout::Visit& v : b.visits) {
     const int c = v.curve;
     ASSERT_GE(c, 0);
     ASSERT_LT(c, curves);
@@ -160,14 +161,16 @@ TEST(Binding, VisitOrderIsAPermutationAlongTheScalp) {
 }
 
 /// The binding with its visits in reverse order and every array laid out again for it.
-Binding reversed_visits(const Binding& b) {
-  Binding r = b;
+Binding reversed_visits(const Binding& binding) {
+  Binding reversed = binding;
+  const Binding::Layout& b = binding.layout();
+  Binding::Layout& r = reversed.layout();
   r.visits.assign(b.visits.rbegin(), b.visits.rend());
   r.arc_length.clear();
   r.offset.clear();
   r.guide_ids.clear();
   r.guide_weights.clear();
-  for (Binding::Visit& v : r.visits) {
+  for (Binding::Layout::Visit& v : r.visits) {
     const int first = static_cast<int>(r.arc_length.size());
     const int guides_first = static_cast<int>(r.guide_ids.size());
     r.arc_length.insert(r.arc_length.end(), b.arc_length.begin() + v.first,
@@ -182,7 +185,7 @@ Binding reversed_visits(const Binding& b) {
     v.guides_first = guides_first;
     r.first[v.curve] = first;
   }
-  return r;
+  return reversed;
 }
 
 TEST(Deform, ResultDoesNotDependOnTheVisitOrder) {

@@ -365,7 +365,7 @@ TEST(Deform, EveryBlendKernelGivesTheSameBits) {
   int extended = 0;
   for (int c = 0; c < s.groom.curves_num(); ++c) {
     const auto ids = capture.guides_of(c);
-    for (const int g : ids) extended += binding.curve_length[c] > rest.length[g] ? 1 : 0;
+    for (const int g : ids) extended += binding.curve_length(c) > rest.length[g] ? 1 : 0;
   }
   EXPECT_GT(extended, 100);
 }
