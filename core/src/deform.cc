@@ -291,7 +291,9 @@ blend::Curve kernel_curve(const Binding::Layout& binding, const Binding::Layout:
 }
 
 /// Asks for the cache lines of [begin, end) ahead of their use.
-void prefetch_lines(const void* begin, const void* end) {
+/// The prefetch helpers are always inlined: GCC 12 at -O3 takes a function that does nothing
+/// but prefetch for one without side effects and drops the calls to it.
+[[gnu::always_inline]] inline void prefetch_lines(const void* begin, const void* end) {
   const char* p = static_cast<const char*>(begin);
   const char* e = static_cast<const char*>(end);
   for (; p < e; p += 64) __builtin_prefetch(p, 0, 3);
@@ -300,7 +302,7 @@ void prefetch_lines(const void* begin, const void* end) {
 
 /// Asks for the first and last line of n points to be written: the partial lines of a range
 /// blend::stream_floats writes.
-void prefetch_line_ends(const Vec3f* points, int n) {
+[[gnu::always_inline]] inline void prefetch_line_ends(const Vec3f* points, int n) {
   if (n <= 0) return;
   __builtin_prefetch(points, 1, 3);
   __builtin_prefetch(reinterpret_cast<const char*>(points + n) - 1, 1, 3);
@@ -309,8 +311,10 @@ void prefetch_line_ends(const Vec3f* points, int n) {
 /// Starts loading what the kernel will read of the visited curve's guides. Even in visit order
 /// the guides change from one curve to the next, and the guide state is larger than the first
 /// level cache; without this the kernel waits on one cache miss after another.
-void prefetch_guides(const Binding::Layout& binding, const Binding::Layout::Visit& v,
-                     const GuideRest& guides, const blend::Guides& k, bool rotation) {
+[[gnu::always_inline]] inline void prefetch_guides(const Binding::Layout& binding,
+                                                   const Binding::Layout::Visit& v,
+                                                   const GuideRest& guides, const blend::Guides& k,
+                                                   bool rotation) {
   for (int i = 0; i < v.guides; ++i) {
     const int g = binding.guide_ids[v.guides_first + i];
     const int begin = guides.offsets[g];
@@ -565,7 +569,7 @@ class KernelFrame {
   bool preserve() const { return preserve_; }
 
  private:
-  void prefetch(int visit) const;
+  [[gnu::always_inline]] inline void prefetch(int visit) const;
 
   const DeformInputs& in_;
   const DeformOutputs& to_;

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
+#include <functional>
 #include <numbers>
 
 #include "patch_scene.h"
@@ -117,6 +119,135 @@ TEST(Guides, AnimatedRotationsMatchARigidRotation) {
   EXPECT_TRUE(warnings.empty());
   const Quatf expected(r);
   for (const Quatf& q : state.rotations) EXPECT_GT(std::abs(q.dot(expected)), 1.0f - 1e-6f);
+}
+
+/// A helix of radius 1 and pitch `pitch` per radian about z, `n` points at uniform angle up to
+/// `end`, moved by `shift`.
+CurveSet helix_guide(int n, double end, double pitch, const Vec3d& shift) {
+  std::vector<int> counts{n};
+  CurveSet g(counts);
+  for (int j = 0; j < n; ++j) {
+    const double t = end * j / (n - 1);
+    g.positions_for_write()[j] = (Vec3d(std::cos(t), std::sin(t), pitch * t) + shift).cast<float>();
+  }
+  return g;
+}
+
+/// The rotation-minimising normals along a helix of radius 1 whose tangent is
+/// (-sin t, cos t, pitch) / |.|, from `normal` at t = ts[0] to every ts[k]: the transport
+/// equation dN/dt = -(N . dT/dt) T integrated by RK4 in 64 steps per interval. Independent of
+/// the double reflection the guides use.
+std::vector<Vec3d> transported_normals(double pitch, const Vec3d& normal,
+                                       const std::vector<double>& ts) {
+  const double speed = std::sqrt(1.0 + pitch * pitch);
+  const auto derivative = [&](double t, const Vec3d& n) -> Vec3d {
+    const Vec3d tangent = Vec3d(-std::sin(t), std::cos(t), pitch) / speed;
+    const Vec3d turn = Vec3d(-std::cos(t), -std::sin(t), 0.0) / speed;
+    return -n.dot(turn) * tangent;
+  };
+  std::vector<Vec3d> out{normal};
+  Vec3d n = normal;
+  for (std::size_t k = 1; k < ts.size(); ++k) {
+    const double h = (ts[k] - ts[k - 1]) / 64.0;
+    for (int i = 0; i < 64; ++i) {
+      const double t = ts[k - 1] + i * h;
+      const Vec3d k1 = derivative(t, n);
+      const Vec3d k2 = derivative(t + h / 2, n + h / 2 * k1);
+      const Vec3d k3 = derivative(t + h / 2, n + h / 2 * k2);
+      const Vec3d k4 = derivative(t + h, n + h * k3);
+      n += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    out.push_back(n);
+  }
+  return out;
+}
+
+// SPEC §4 on a helix, at rest and stretched to twice its pitch (not a rigid motion):
+// - the root frame: T_0 the first chord, N_0 = T_0 x (the world axis least aligned), B = T x N;
+//   animated (one guide: no neighbours to fit M, so M = I with a warning), the rest frame turned
+//   by the smallest rotation from the rest T_0 to the animated one;
+// - every frame's tangent is normalize(p_{j+1} - p_{j-1});
+// - the normals are rotation-minimising: they converge to the helix's own rotation-minimising
+//   frames (the transport equation, integrated from the guide's frame at point 1) as the
+//   sampling is refined. Double reflection is fourth order with exact tangents (Wang et al.
+//   2008); the centred-difference tangents are second order (on a helix sampled at step h they
+//   are the tangents of the helix of pitch b h / sin h), so the error falls by ~4 per halving of
+//   h. A frame that is not rotation-minimising (Frenet, or a fixed axis projected) converges to
+//   a different frame and its error does not fall.
+TEST(Guides, FramesAreTheRootRuleThenRotationMinimisingAlongTheCurve) {
+  const double end = 3.0 * std::numbers::pi;
+  const auto chord_tangent = [](const CurveSet& g, int a, int b) {
+    return (g.positions()[b].cast<double>() - g.positions()[a].cast<double>()).normalized();
+  };
+  // The worst normal error at rest and animated for a guide of `points` points.
+  const auto normal_errors = [&](int points) {
+    Params p;
+    const CurveSet rest_guide = helix_guide(points, end, 0.25, Vec3d::Zero());
+    const CurveSet anim_guide = helix_guide(points, end, 0.5, Vec3d(0.5, -1.0, 2.0));
+    const GuideRest rest = rest_for(rest_guide, p, 1.0f);
+    GuideState state;
+    std::vector<std::string> warnings;
+    prepare_guides_anim(rest, anim_guide, p, state, &warnings);
+    EXPECT_EQ(warnings.size(), 1u) << "one guide: M cannot be fitted and is the identity";
+    const auto anim_frame = [&](int j) -> Eigen::Matrix3d {
+      return state.rotations[j].cast<double>().toRotationMatrix() * rest.frames[j];
+    };
+    if (points == 121) {  // the root frames, once
+      const Vec3d t0 = chord_tangent(rest_guide, 0, 1);
+      const Vec3d a = t0.cwiseAbs();
+      const Vec3d axis = a.x() <= a.y() && a.x() <= a.z() ? Vec3d::UnitX()
+                         : a.y() <= a.z()                 ? Vec3d::UnitY()
+                                                          : Vec3d::UnitZ();
+      const Vec3d n0 = t0.cross(axis).normalized();
+      EXPECT_LT((rest.frames[0].col(0) - t0).norm(), 1e-12);
+      EXPECT_LT((rest.frames[0].col(1) - n0).norm(), 1e-12);
+      EXPECT_LT((rest.frames[0].col(2) - t0.cross(n0)).norm(), 1e-12);
+      const Vec3d t0_anim = chord_tangent(anim_guide, 0, 1);
+      const Eigen::Matrix3d turn =
+          Eigen::Quaterniond::FromTwoVectors(t0, t0_anim).toRotationMatrix();
+      EXPECT_LT((anim_frame(0) - turn * rest.frames[0]).norm(), 1e-6);
+    }
+    struct Case {
+      const char* name;
+      const CurveSet& guide;
+      double pitch;
+      std::function<Eigen::Matrix3d(int)> frame;
+    };
+    std::vector<double> ts;
+    for (int j = 1; j < points - 1; ++j) ts.push_back(end * j / (points - 1));
+    std::array<double, 2> out{};
+    int k = 0;
+    for (const Case& c : {Case{"rest", rest_guide, 0.25, [&](int j) { return rest.frames[j]; }},
+                          Case{"animated", anim_guide, 0.5, anim_frame}}) {
+      SCOPED_TRACE(c.name);
+      double worst_tangent = 0.0, worst_orthonormal = 0.0, worst_normal = 0.0;
+      for (int j = 0; j < points; ++j) {
+        const Eigen::Matrix3d f = c.frame(j);
+        const Vec3d t = chord_tangent(c.guide, std::max(j - 1, 0), std::min(j + 1, points - 1));
+        worst_tangent = std::max(worst_tangent, (f.col(0) - t).norm());
+        worst_orthonormal =
+            std::max(worst_orthonormal, (f.transpose() * f - Eigen::Matrix3d::Identity()).norm() +
+                                            std::abs(f.determinant() - 1.0));
+      }
+      const std::vector<Vec3d> normals = transported_normals(c.pitch, c.frame(1).col(1), ts);
+      for (int j = 1; j < points - 1; ++j)
+        worst_normal = std::max(worst_normal, (c.frame(j).col(1) - normals[j - 1]).norm());
+      std::printf("  %d points, %s: tangents within %.2e, normals within %.2e of the helix's\n",
+                  points, c.name, worst_tangent, worst_normal);
+      EXPECT_LT(worst_orthonormal, 1e-6);
+      EXPECT_LT(worst_tangent, 1e-6);
+      out[k++] = worst_normal;
+    }
+    return out;
+  };
+  const std::array<double, 2> coarse = normal_errors(61);
+  const std::array<double, 2> medium = normal_errors(121);
+  const std::array<double, 2> fine = normal_errors(241);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_GT(coarse[k] / medium[k], 3.0) << "second order from 61 to 121 points, case " << k;
+    EXPECT_GT(medium[k] / fine[k], 3.0) << "second order from 121 to 241 points, case " << k;
+    EXPECT_LT(fine[k], 1e-3) << "241 points, case " << k;
+  }
 }
 
 TEST(Guides, AnimatedGuidesAreCheckedAgainstRest) {
