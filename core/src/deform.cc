@@ -308,57 +308,6 @@ blend::Curve kernel_curve(const Binding::Layout& binding, const Binding::Layout:
   __builtin_prefetch(reinterpret_cast<const char*>(points + n) - 1, 1, 3);
 }
 
-/// Starts loading what the kernel will read of the visited curve's guides. Even in visit order
-/// the guides change from one curve to the next, and the guide state is larger than the first
-/// level cache; without this the kernel waits on one cache miss after another.
-[[gnu::always_inline]] inline void prefetch_guides(const Binding::Layout& binding,
-                                                   const Binding::Layout::Visit& v,
-                                                   const GuideRest& guides, const blend::Guides& k,
-                                                   bool rotation) {
-  for (int i = 0; i < v.guides; ++i) {
-    const int g = binding.guide_ids[v.guides_first + i];
-    const int begin = guides.offsets[g];
-    const int end = guides.offsets[g + 1];
-    if (k.columns != nullptr) {
-      // The rows it reads windows of, and the tip's record.
-      const int row = blend::padded_points(end - begin);
-      const int rows = k.motion_columns ? blend::kColumns + blend::kMotionColumns
-                       : rotation       ? blend::kColumns
-                                        : blend::kColumnQx;
-      const float* block = k.columns + k.column_offsets[g];
-      prefetch_lines(block, block + rows * row);
-      prefetch_lines(k.points + 4 * (end - 1), k.points + 4 * end);
-      if (rotation) prefetch_lines(k.rotations + 4 * (end - 1), k.rotations + 4 * end);
-    } else if (k.segment_records != nullptr) {
-      // The segment records (a line per point), and the tip's record.
-      prefetch_lines(k.segment_records + blend::kSegmentRecordFloats * begin,
-                     k.segment_records + blend::kSegmentRecordFloats * end);
-      prefetch_lines(k.points + 4 * (end - 1), k.points + 4 * end);
-      if (rotation) prefetch_lines(k.rotations + 4 * (end - 1), k.rotations + 4 * end);
-    } else {
-      prefetch_lines(k.points + 4 * begin, k.points + 4 * end);
-      if (rotation) prefetch_lines(k.rotations + 4 * begin, k.rotations + 4 * end);
-    }
-    if (k.motion_records != nullptr) {
-      prefetch_lines(k.motion_records + blend::kMotionRecordFloats * begin,
-                     k.motion_records + blend::kMotionRecordFloats * end);
-    } else if (k.motion != nullptr && !k.motion_columns) {
-      prefetch_lines(k.motion + 12 * begin, k.motion + 12 * end);
-    }
-    if (binding.segments.empty()) {
-      prefetch_lines(k.lut + k.lut_offsets[g], k.lut + k.lut_offsets[g + 1]);
-      prefetch_lines(k.lut_next + k.lut_offsets[g], k.lut_next + k.lut_offsets[g + 1]);
-    }
-  }
-  if (!binding.segments.empty()) {
-    const std::size_t entries = std::size_t(v.guides) * blend::padded_points(v.points);
-    const std::uint8_t* segments = binding.segments.data() + v.segments_first;
-    prefetch_lines(segments, segments + entries);
-    const float* fractions = binding.fractions.data() + v.segments_first;
-    prefetch_lines(fractions, fractions + entries);
-  }
-}
-
 /// What the chain's fallback (a point whose direction has zero length) reads.
 struct ChainContext {
   const blend::ChainBatch* batch;
@@ -588,10 +537,9 @@ void KernelFrame::prefetch(int visit) const {
   const Binding::Layout& binding = in_.binding.layout();
   const int curves_num = static_cast<int>(binding.visits.size());
   if (visit + kPrefetchAhead < curves_num) {
-    // Its guides, and the output lines it will write (curves in visit order land anywhere in
-    // the output).
+    // The output lines it will write (curves in visit order land anywhere in the output) and
+    // its binding data. Its guides are not asked for: that was slower (docs/PERFORMANCE.md).
     const Binding::Layout::Visit& ahead = binding.visits[visit + kPrefetchAhead];
-    prefetch_guides(binding, ahead, in_.guides, guides_, swing_);
     prefetch_line_ends(to_.positions.data() + ahead.points_start, ahead.points);
     if (motion_ != nullptr) {
       prefetch_line_ends(to_.velocity.data() + ahead.points_start, ahead.points);
