@@ -90,10 +90,8 @@ void BM_Capture(benchmark::State& state) {
   set_counters(state);
 }
 
-void BM_Deform(benchmark::State& state) {
-  Fixture& f = fixture();
-  Params p = f.params;
-  p.mode = static_cast<DeformMode>(state.range(0));
+/// One frame per iteration: the guides prepared for the second frame, then deform_groom.
+void deform_frames(benchmark::State& state, Fixture& f, const Params& p) {
   const CurveSet& anim = f.scene.guides_anim[1];
   for (auto _ : state) {
     prepare_guides_anim(f.rest, anim, p, f.state);
@@ -104,6 +102,13 @@ void BM_Deform(benchmark::State& state) {
   set_counters(state);
 }
 
+void BM_Deform(benchmark::State& state) {
+  Fixture& f = fixture();
+  Params p = f.params;
+  p.mode = static_cast<DeformMode>(state.range(0));
+  deform_frames(state, f, p);
+}
+
 /// swing_slide with the twist parameter: the scalar path (no SIMD kernel), whose blend and
 /// displacement are the reference deformer's functions.
 void BM_DeformTwisted(benchmark::State& state) {
@@ -111,14 +116,7 @@ void BM_DeformTwisted(benchmark::State& state) {
   Params p = slide_params(f);
   p.use_twist = true;
   p.twist = 0.8;
-  const CurveSet& anim = f.scene.guides_anim[1];
-  for (auto _ : state) {
-    prepare_guides_anim(f.rest, anim, p, f.state);
-    deform_groom({f.scene.groom, f.capture, f.binding, f.rest, f.state, p}, {f.out});
-    benchmark::DoNotOptimize(f.out.data());
-    benchmark::ClobberMemory();
-  }
-  set_counters(state);
+  deform_frames(state, f, p);
 }
 
 /// swing_slide with the quality statistics the command line reports (DeformStats).
