@@ -17,6 +17,7 @@ option(HAIR_BUILD_VIEWER "Build hair::viewer and hairdeform-view (VTK)" ON)
 option(HAIR_BUILD_APPS "Build the hairdeform command and the demo scenes (CLI11)" ON)
 option(HAIR_BUILD_TESTS "Build the GoogleTest suites and register every check with ctest" ON)
 option(HAIR_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(HAIR_BUILD_PYTHON "Build the hairdeform Python module (nanobind; scripts/setup.sh installs it in .venv)" ON)
 option(HAIR_SANITIZE "Build with AddressSanitizer and UBSan (for the corrupt-input label)" OFF)
 option(HAIR_WERROR "Treat warnings as errors" OFF)
 set(HAIR_DATA_DIR "${PROJECT_SOURCE_DIR}/data" CACHE PATH
@@ -25,9 +26,11 @@ set(HAIR_DATA_DIR "${PROJECT_SOURCE_DIR}/data" CACHE PATH
 if(HAIR_BUILD_VIEWER AND NOT HAIR_WITH_VTK)
   message(FATAL_ERROR "HAIR_BUILD_VIEWER needs HAIR_WITH_VTK")
 endif()
-if(HAIR_BUILD_TESTS AND NOT (HAIR_BUILD_APPS AND HAIR_BUILD_VIEWER AND HAIR_WITH_OPENEXR))
+if(HAIR_BUILD_TESTS AND NOT (HAIR_BUILD_APPS AND HAIR_BUILD_VIEWER AND HAIR_WITH_OPENEXR AND
+                              HAIR_BUILD_PYTHON))
   message(FATAL_ERROR "HAIR_BUILD_TESTS checks every component: it needs HAIR_BUILD_APPS, "
-                      "HAIR_BUILD_VIEWER and HAIR_WITH_OPENEXR (or turn the tests off)")
+                      "HAIR_BUILD_VIEWER, HAIR_WITH_OPENEXR and HAIR_BUILD_PYTHON (or turn the "
+                      "tests off)")
 endif()
 if(HAIR_BUILD_BENCH AND NOT HAIR_BUILD_APPS)
   message(FATAL_ERROR "HAIR_BUILD_BENCH uses the demo scene of the apps: it needs HAIR_BUILD_APPS")
@@ -68,6 +71,10 @@ if(HAIR_SANITIZE)
 endif()
 
 include(GNUInstallDirs)
+# The Python module links the static libraries into a shared object.
+if(HAIR_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 add_subdirectory(core)
 add_subdirectory(io)
 if(HAIR_BUILD_VIEWER)
@@ -79,13 +86,20 @@ endif()
 if(HAIR_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+if(HAIR_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(HAIR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
 
 # Install: the libraries, their public headers and a package configuration, so that another
-# CMake project can find_package(hairdeform) and link hair::core and hair::io.
+# CMake project can find_package(hairdeform) and link hair::core and hair::io. A wheel
+# (scikit-build-core, pyproject.toml) installs only the Python package (python/CMakeLists.txt).
+if(SKBUILD)
+  return()
+endif()
 include(CMakePackageConfigHelpers)
 install(TARGETS hair_core hair_io EXPORT hairdeformTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -15,7 +15,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 bash scripts/setup.sh
-cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DHAIR_BUILD_TESTS=OFF >/dev/null
+cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DHAIR_BUILD_TESTS=OFF -DHAIR_BUILD_PYTHON=OFF >/dev/null
 cmake --build build/release --target deform_bench >/dev/null
 raw=$(mktemp)
 trap 'rm -f "$raw"' EXIT

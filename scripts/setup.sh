@@ -11,7 +11,7 @@ packages=(
   libvtk9-dev libopenmpi-dev libopenexr-dev libblosc-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
-  python3 python3-numpy python3-vtk9 python3-venv
+  python3 python3-dev python3-numpy python3-vtk9 python3-venv
   xvfb xauth
 )
 
@@ -23,15 +23,17 @@ for p in "${packages[@]}"; do
 done
 
 setup_venv() {
-  # The USD and OpenEXR Python packages the ctest checks use as independent clients.
+  # The USD and OpenEXR Python packages the ctest checks use as independent clients; nanobind
+  # (the Python module's bindings) and pytest (its tests).
   local venv
   venv="$(cd "$(dirname "$0")/.." && pwd)/.venv"
-  if [ -x "$venv/bin/python" ] && "$venv/bin/python" -c "import pxr.UsdValidation, OpenEXR, numpy" 2>/dev/null; then
+  if [ -x "$venv/bin/python" ] && "$venv/bin/python" -c "import pxr.UsdValidation, OpenEXR, numpy, nanobind, pytest" 2>/dev/null; then
     return 0
   fi
-  echo "setup: creating $venv (usd-core, OpenEXR)" >&2
+  echo "setup: creating $venv (usd-core, OpenEXR, nanobind, pytest)" >&2
   /usr/bin/python3 -m venv "$venv"
-  "$venv/bin/pip" install -q --disable-pip-version-check usd-core==25.8 OpenEXR==3.5.3 numpy==1.26.4
+  "$venv/bin/pip" install -q --disable-pip-version-check usd-core==25.8 OpenEXR==3.5.3 numpy==1.26.4 \
+    nanobind==3.1.0 pytest==8.3.4
 }
 
 if [ ${#missing[@]} -eq 0 ]; then

@@ -112,6 +112,21 @@ if(HAIR_XVFB_RUN)
   set_tests_properties(python.openexr_reads_previews PROPERTIES LABELS "client" TIMEOUT 300)
 endif()
 
+# The Python module (python/) against the command line: pytest in the .venv, on the build tree.
+if(HAIR_BUILD_PYTHON)
+  add_test(NAME python.module
+           COMMAND ${HAIR_VENV_PYTHON} -m pytest -q -p no:cacheprovider
+                   ${PROJECT_SOURCE_DIR}/python/tests --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_module)
+  set_tests_properties(python.module PROPERTIES LABELS "python" TIMEOUT 600
+                       ENVIRONMENT "PYTHONPATH=${HAIR_PYTHON_PACKAGE_DIR};HAIRDEFORM_CLI=$<TARGET_FILE:hairdeform>")
+  add_test(NAME python.readme_example
+           COMMAND ${HAIR_VENV_PYTHON} ${PROJECT_SOURCE_DIR}/python/tests/run_readme_example.py
+                   ${PROJECT_SOURCE_DIR}/README.md $<TARGET_FILE:hairdeform>
+                   ${CMAKE_CURRENT_BINARY_DIR}/readme_example)
+  set_tests_properties(python.readme_example PROPERTIES LABELS "python" TIMEOUT 300
+                       ENVIRONMENT "PYTHONPATH=${HAIR_PYTHON_PACKAGE_DIR}")
+endif()
+
 # hair::core + hair::io alone, installed and used by another CMake project (find_package).
 add_test(NAME install.consumer
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
