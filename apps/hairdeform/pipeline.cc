@@ -136,18 +136,9 @@ void write_report(const std::string& path, ordered_json report) {
   io::write_file_atomic(path, report.dump(2) + "\n");
 }
 
-void write_geometry_file(const std::string& path, const io::Geometry& g, double time,
-                         std::vector<std::string>& r_warnings) {
-  if (io::format_suffix(path) == ".vtp") {
-    io::write_vtp(path, g, time, &r_warnings);
-  } else {
-    io::write_geometry(path, g, &r_warnings);
-  }
-}
-
 void write_curves(const std::string& path, const CurveSet& curves, double time,
                   std::vector<std::string>& r_warnings) {
-  write_geometry_file(path, io::from_curves(curves), time, r_warnings);
+  io::write_geometry(path, io::from_curves(curves), &r_warnings, time);
 }
 
 /// The preview as an EXR: RGBA (half), Z, forward.u/v and backward.u/v (float), camera header.
@@ -237,7 +228,7 @@ void OutputSink::write(const io::Geometry& geometry, int frame, double time,
     }
     return;
   }
-  write_geometry_file(path, geometry, time, r_warnings);
+  io::write_geometry(path, geometry, &r_warnings, time);
   if (suffix == ".vtp" && sequence_)
     collection_.push_back({time, std::filesystem::path(path).filename().string()});
 }

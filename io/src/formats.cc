@@ -59,13 +59,13 @@ Geometry read_geometry(const std::filesystem::path& path, Warnings* r_warnings) 
 }
 
 void write_geometry(const std::filesystem::path& path, const Geometry& geometry,
-                    Warnings* r_warnings) {
+                    Warnings* r_warnings, double time) {
   const std::string s = format_suffix(path);
   if (s == ".geo") return write_houdini(path, geometry, HoudiniEncoding::Ascii);
   if (s == ".bgeo") return write_houdini(path, geometry, HoudiniEncoding::Binary);
   if (s == ".bgeo.sc") return write_houdini(path, geometry, HoudiniEncoding::BinaryCompressed);
   if (s == ".obj") return write_file_atomic(path, encode_obj(geometry, path, r_warnings));
-  if (s == ".vtp") return write_vtp(path, geometry, 0.0, r_warnings);
+  if (s == ".vtp") return write_vtp(path, geometry, time, r_warnings);
   if (s == ".usda") return write_usda(path, geometry, UsdOptions{}, r_warnings);
   throw IoError(path, "cannot write format '" + s + "' (writable: " + writable_suffixes() + ")");
 }

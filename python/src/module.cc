@@ -17,7 +17,6 @@
 
 #include "hair/check.h"
 #include "hair/io/error.h"
-#include "hair/io/file_util.h"
 #include "hair/io/formats.h"
 #include "hair/io/geometry.h"
 #include "hair/io/params_io.h"
@@ -453,11 +452,7 @@ NB_MODULE(_hairdeform, m) {
         std::vector<std::string> warnings;
         {
           nb::gil_scoped_release release;
-          const io::Geometry g = io::from_curves(curves);
-          if (io::format_suffix(path) == ".vtp")
-            io::write_vtp(path, g, time, &warnings);
-          else
-            io::write_geometry(path, g, &warnings);
+          io::write_geometry(path, io::from_curves(curves), &warnings, time);
         }
         return warnings;
       },

@@ -24,9 +24,10 @@ std::string writable_suffixes();
 
 /// Reads any supported geometry file. Throws IoError naming the file and the element at fault.
 Geometry read_geometry(const std::filesystem::path& path, Warnings* r_warnings = nullptr);
-/// Writes `geometry` atomically in the format named by the suffix. Throws IoError.
+/// Writes `geometry` atomically in the format named by the suffix; a `.vtp` stores `time` as its
+/// `TimeValue`. Throws IoError.
 void write_geometry(const std::filesystem::path& path, const Geometry& geometry,
-                    Warnings* r_warnings = nullptr);
+                    Warnings* r_warnings = nullptr, double time = 0.0);
 
 /// Reads open curves (groom, guides). Throws IoError if the file holds anything else.
 CurveSet read_curves(const std::filesystem::path& path, Warnings* r_warnings = nullptr);
