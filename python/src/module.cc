@@ -374,6 +374,7 @@ NB_MODULE(_hairdeform, m) {
             a.attr("flags").attr("writeable") = false;
             return a;
           },
+          nb::for_getter(nb::sig("def offsets(self) -> numpy.typing.NDArray[numpy.int32]")),
           "Point offsets per curve (int32, curves + 1), a read-only view.")
       .def_prop_ro(
           "positions",
@@ -523,6 +524,8 @@ NB_MODULE(_hairdeform, m) {
             return nb::cast(&d.result().deformed, nb::rv_policy::reference_internal, self);
           },
           "guides_anim"_a, "skin_anim"_a = nb::none(),
+          nb::sig("def cook(self, guides_anim: Curves, skin_anim: "
+                  "numpy.typing.NDArray[numpy.float32] | None = None) -> Curves"),
           "Cooks one frame. Returns output 1 (the deformed curves, with `v`/`accel` when the "
           "guides carry them) as a view on the deformer's frame buffer: valid until the next "
           "cook, which overwrites it; `.copy()` to keep it.")
