@@ -30,8 +30,7 @@ namespace {
 
 using FloatArray = nb::ndarray<nb::numpy, float>;
 using IntArray = nb::ndarray<nb::numpy, std::int32_t>;
-/// Any array: dtype and shape are checked here so that the error names the argument.
-using AnyArray = nb::ndarray<nb::ro>;
+/// Any writable array: dtype and shape are checked here so that the error names the argument.
 using AnyWritableArray = nb::ndarray<>;
 
 PyObject* g_input_error = nullptr;
@@ -85,17 +84,13 @@ void check_array(const Array& a, const char* arg, int columns, std::int64_t rows
 }
 
 /// The (n, 3) float32 view of `points`, kept alive by `owner`.
-FloatArray points_view(Vec3f* points, std::size_t n, nb::handle owner, bool writable = true) {
+FloatArray points_view(Vec3f* points, std::size_t n, nb::handle owner) {
   static_assert(sizeof(Vec3f) == 3 * sizeof(float));
-  FloatArray a(reinterpret_cast<float*>(points), {n, std::size_t(3)}, owner);
-  if (!writable) {
-    nb::object arr = nb::cast(a);
-    arr.attr("flags").attr("writeable") = false;
-  }
-  return a;
+  return FloatArray(reinterpret_cast<float*>(points), {n, std::size_t(3)}, owner);
 }
 
-/// A Python object (int, float, str, a sequence or array) as a numeric attribute's values.
+/// An attribute's values for Python: a NumPy view (numeric), a list of str, or for array
+/// attributes a list of per-element arrays (copies).
 nb::object attribute_values(const Attribute& a, nb::handle owner) {
   if (a.is_array()) {
     // Arrays per element: a list of NumPy arrays (copies; array attributes are rare and small).
@@ -328,7 +323,6 @@ std::span<const Vec3f> skin_points(const std::optional<nb::ndarray<nb::ro>>& ski
 NB_MODULE(_hairdeform, m) {
   m.doc() = "hairdeform: deform a dense hair groom from animated guide curves.";
 
-  nb::object value_error = nb::borrow(PyExc_ValueError);
   static nb::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
   g_input_error = input_error.ptr();
   static nb::exception<io::ParamError> parameter_error(m, "ParameterError", PyExc_ValueError);
@@ -346,7 +340,6 @@ NB_MODULE(_hairdeform, m) {
       PyErr_SetString(PyExc_ValueError, e.what());
     }
   });
-  (void)value_error;
 
   nb::class_<CurveSet>(m, "Curves",
                        "Open polyline curves with point, prim (per curve) and detail attributes.")
