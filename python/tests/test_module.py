@@ -40,7 +40,8 @@ def cli_deform(demo, out_dir, mode, skin=True):
     args = [CLI, "deform", "--groom", str(demo / "groom.bgeo.sc"), "--guides-rest",
             str(demo / "guides_rest.bgeo.sc"), "--guides-anim",
             str(demo / "guides_anim.$F4.bgeo.sc"), "--frames", f"{FRAMES[0]}-{FRAMES[-1]}",
-            "--set", f"mode={mode}", "--out", str(out_dir / "groom.$F4.bgeo.sc")]
+            "--set", f"mode={mode}", "--out", str(out_dir / "groom.$F4.bgeo.sc"),
+            "--out", str(out_dir / "groom.$F4.vtp")]
     if skin:
         args += ["--skin-rest", str(demo / "skin_rest.obj"), "--skin-anim",
                  str(demo / "skin_anim.$F4.bgeo.sc")]
@@ -57,12 +58,15 @@ def test_files_are_byte_identical_to_the_cli(demo, tmp_path, mode):
     cli_deform(demo, tmp_path, mode)
     groom, guides, skin = rest_inputs(demo)
     deformer = hd.Deformer(groom, guides, skin, mode=mode)
+    fps = hd.params()["fps"]
     for frame in FRAMES:
         out = deformer.cook(hd.read(guides_anim(demo, frame)),
                             hd.read_mesh(skin_anim(demo, frame)).positions)
-        ours = tmp_path / f"py.{frame:04d}.bgeo.sc"
-        hd.write(str(ours), out)
-        assert filecmp.cmp(ours, tmp_path / f"groom.{frame:04d}.bgeo.sc", shallow=False), frame
+        for suffix in ("bgeo.sc", "vtp"):
+            ours = tmp_path / f"py.{frame:04d}.{suffix}"
+            hd.write(str(ours), out, time=frame / fps)  # the CLI's time of a frame
+            theirs = tmp_path / f"groom.{frame:04d}.{suffix}"
+            assert filecmp.cmp(ours, theirs, shallow=False), (frame, suffix)
 
 
 @pytest.mark.parametrize("mode", MODES)
