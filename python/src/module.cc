@@ -312,6 +312,40 @@ class Deformer {
   bool cooked_ = false;
 };
 
+/// A skin mesh from caller arrays, checked here (the Mesh constructor's preconditions) so that
+/// a bad array is a ValueError naming the argument and the element.
+Mesh make_mesh(const nb::ndarray<nb::ro>& positions, const nb::ndarray<nb::ro>& face_offsets,
+               const nb::ndarray<nb::ro>& corner_points) {
+  check_array<float>(positions, "positions", 3, -1);
+  check_array<std::int32_t>(face_offsets, "face_offsets", 0, -1);
+  check_array<std::int32_t>(corner_points, "corner_points", 0, -1);
+  const std::size_t faces = face_offsets.shape(0);
+  const auto* o = static_cast<const std::int32_t*>(face_offsets.data());
+  if (faces == 0 || o[0] != 0)
+    throw nb::value_error("face_offsets: must start with 0 (faces + 1 entries)");
+  for (std::size_t f = 0; f + 1 < faces; ++f) {
+    if (o[f + 1] - o[f] < 3)
+      throw nb::value_error(
+          ("face_offsets: face " + std::to_string(f) + " has fewer than 3 corners").c_str());
+  }
+  if (std::size_t(o[faces - 1]) != corner_points.shape(0))
+    throw nb::value_error(("face_offsets: ends at " + std::to_string(o[faces - 1]) +
+                           " but corner_points has " + std::to_string(corner_points.shape(0)) +
+                           " entries")
+                              .c_str());
+  const std::size_t points = positions.shape(0);
+  const auto* c = static_cast<const std::int32_t*>(corner_points.data());
+  for (std::size_t i = 0; i < corner_points.shape(0); ++i) {
+    if (c[i] < 0 || std::size_t(c[i]) >= points)
+      throw nb::value_error(("corner_points: corner " + std::to_string(i) + " names point " +
+                             std::to_string(c[i]) + ", not one of the " + std::to_string(points))
+                                .c_str());
+  }
+  const auto* p = static_cast<const Vec3f*>(positions.data());
+  return Mesh(std::vector<Vec3f>(p, p + points), std::vector<int>(o, o + faces),
+              std::vector<int>(c, c + corner_points.shape(0)));
+}
+
 std::span<const Vec3f> skin_points(const std::optional<nb::ndarray<nb::ro>>& skin_anim) {
   if (!skin_anim) return {};
   check_array<float>(*skin_anim, "skin_anim", 3, -1);
@@ -406,8 +440,40 @@ NB_MODULE(_hairdeform, m) {
       });
 
   nb::class_<Mesh>(m, "Mesh", "A polygon mesh (the skin).")
+      .def(
+          "__init__",
+          [](Mesh* self, nb::ndarray<nb::ro> positions, nb::ndarray<nb::ro> face_offsets,
+             nb::ndarray<nb::ro> corner_points) {
+            new (self) Mesh(make_mesh(positions, face_offsets, corner_points));
+          },
+          "positions"_a, "face_offsets"_a, "corner_points"_a,
+          "A mesh from `positions` (float32, (P, 3)), `face_offsets` (int32, faces + 1, from 0; "
+          "at least 3 corners per face) and `corner_points` (int32, the point of each corner), "
+          "all C-contiguous; the values are copied.")
       .def_prop_ro("points_num", &Mesh::points_num)
       .def_prop_ro("faces_num", &Mesh::faces_num)
+      .def_prop_ro(
+          "face_offsets",
+          [](nb::handle self) {
+            const Mesh& mesh = nb::cast<const Mesh&>(self);
+            nb::object a = nb::cast(IntArray(const_cast<int*>(mesh.face_offsets().data()),
+                                             {mesh.face_offsets().size()}, self));
+            a.attr("flags").attr("writeable") = false;
+            return a;
+          },
+          nb::for_getter(nb::sig("def face_offsets(self) -> numpy.typing.NDArray[numpy.int32]")),
+          "Corner offsets per face (int32, faces + 1), a read-only view.")
+      .def_prop_ro(
+          "corner_points",
+          [](nb::handle self) {
+            const Mesh& mesh = nb::cast<const Mesh&>(self);
+            nb::object a = nb::cast(IntArray(const_cast<int*>(mesh.corner_points().data()),
+                                             {mesh.corner_points().size()}, self));
+            a.attr("flags").attr("writeable") = false;
+            return a;
+          },
+          nb::for_getter(nb::sig("def corner_points(self) -> numpy.typing.NDArray[numpy.int32]")),
+          "The point of each corner (int32), a read-only view.")
       .def_prop_ro(
           "positions",
           [](nb::handle self) {
@@ -454,6 +520,19 @@ NB_MODULE(_hairdeform, m) {
       "Writes `curves` atomically in the format named by the suffix, as the command line does "
       "(`time`: the .vtp TimeValue). Returns the writer's warnings.");
   m.def("_params_json", [] { return io::params_to_json(Params()); });
+  m.def(
+      "param_choices",
+      [] {
+        nb::dict out;
+        for (const ParamEntry& e : param_entries(Params())) {
+          if (e.choices.empty()) continue;
+          nb::list names;
+          for (const std::string_view c : e.choices) names.append(std::string(c));
+          out[std::string(e.key).c_str()] = names;
+        }
+        return out;
+      },
+      "The allowed values of every choice parameter: key -> list of str, in SPEC order.");
   m.def("readable_suffixes", &io::readable_suffixes);
   m.def("writable_suffixes", &io::writable_suffixes);
 

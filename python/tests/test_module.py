@@ -202,6 +202,39 @@ def test_params_are_the_cli_defaults():
     assert hd.params() == json.loads(cli.stdout)
 
 
+def test_param_choices_are_what_the_cli_accepts(tmp_path):
+    choices = hd.param_choices()
+    assert choices["mode"] == ["swing_slide", "swing_pinned", "translate"]
+    assert set(choices) == {k for k, v in hd.params().items() if isinstance(v, str)}
+    # The CLI names the same set when a value is not one of them.
+    cli = subprocess.run([CLI, "params", "--set", "mode=bogus"], capture_output=True, text=True)
+    assert cli.returncode != 0
+    assert "expected one of " + ", ".join(choices["mode"]) in cli.stderr
+
+
+def test_mesh_from_arrays_deforms_as_the_read_skin(demo):
+    groom, guides, skin = rest_inputs(demo)
+    built = hd.Mesh(skin.positions.copy(), skin.face_offsets.copy(), skin.corner_points.copy())
+    assert (built.points_num, built.faces_num) == (skin.points_num, skin.faces_num)
+    anim = hd.read(guides_anim(demo, 2))
+    skin_points = hd.read_mesh(skin_anim(demo, 2)).positions
+    expected = hd.Deformer(groom, guides, skin).cook(anim, skin_points).positions.copy()
+    got = hd.Deformer(groom, guides, built).cook(anim, skin_points).positions
+    assert np.array_equal(got, expected)
+
+
+def test_bad_mesh_arrays_name_the_element():
+    points = np.zeros((4, 3), np.float32)
+    with pytest.raises(ValueError, match=r"face_offsets: face 1 has fewer than 3 corners"):
+        hd.Mesh(points, np.array([0, 3, 5], np.int32), np.array([0, 1, 2, 0, 1], np.int32))
+    with pytest.raises(ValueError, match=r"corner_points: corner 2 names point 4, not one of the 4"):
+        hd.Mesh(points, np.array([0, 3], np.int32), np.array([0, 1, 4], np.int32))
+    with pytest.raises(ValueError, match=r"face_offsets: ends at 3 but corner_points has 4"):
+        hd.Mesh(points, np.array([0, 3], np.int32), np.array([0, 1, 2, 3], np.int32))
+    with pytest.raises(TypeError, match=r"face_offsets: expected a int32"):
+        hd.Mesh(points, np.array([0, 3], np.int64), np.array([0, 1, 2], np.int32))
+
+
 def test_debug_geometry_holds_the_curve_and_its_guides(demo):
     groom, guides, skin = rest_inputs(demo)
     deformer = hd.Deformer(groom, guides, skin)
