@@ -3,4 +3,4 @@
 # format.clang_format checks).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-find apps bench core io tests viewer \( -name '*.cc' -o -name '*.h' \) -print0 | xargs -0 clang-format -i --style=file
+find apps bench core io python tests viewer \( -name '*.cc' -o -name '*.h' \) -print0 | xargs -0 clang-format -i --style=file

@@ -125,6 +125,18 @@ if(HAIR_BUILD_PYTHON)
                    ${CMAKE_CURRENT_BINARY_DIR}/readme_example)
   set_tests_properties(python.readme_example PROPERTIES LABELS "python" TIMEOUT 300
                        ENVIRONMENT "PYTHONPATH=${HAIR_PYTHON_PACKAGE_DIR}")
+  # The Blender add-on (blender/) headless in bpy, against the command line.
+  add_test(NAME blender.addon
+           COMMAND ${HAIR_VENV_PYTHON} -m pytest -q -p no:cacheprovider
+                   ${PROJECT_SOURCE_DIR}/blender/tests --basetemp=${CMAKE_CURRENT_BINARY_DIR}/blender_addon)
+  set_tests_properties(blender.addon PROPERTIES LABELS "python;client" TIMEOUT 600
+                       ENVIRONMENT "PYTHONPATH=${HAIR_PYTHON_PACKAGE_DIR}:${PROJECT_SOURCE_DIR}/blender;HAIRDEFORM_CLI=$<TARGET_FILE:hairdeform>")
+  add_test(NAME blender.readme_example
+           COMMAND ${HAIR_VENV_PYTHON} ${PROJECT_SOURCE_DIR}/python/tests/run_readme_example.py
+                   ${PROJECT_SOURCE_DIR}/README.md $<TARGET_FILE:hairdeform>
+                   ${CMAKE_CURRENT_BINARY_DIR}/blender_readme_example blender)
+  set_tests_properties(blender.readme_example PROPERTIES LABELS "python;client" TIMEOUT 300
+                       ENVIRONMENT "PYTHONPATH=${HAIR_PYTHON_PACKAGE_DIR}:${PROJECT_SOURCE_DIR}/blender")
 endif()
 
 # hair::core + hair::io alone, installed and used by another CMake project (find_package).

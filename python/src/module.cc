@@ -37,8 +37,8 @@ PyObject* g_input_error = nullptr;
 PyObject* g_parameter_error = nullptr;
 
 std::string dtype_name(const nb::dlpack::dtype& d) {
-  const char* kind = d.code == uint8_t(nb::dlpack::dtype_code::Float) ? "float"
-                     : d.code == uint8_t(nb::dlpack::dtype_code::Int) ? "int"
+  const char* kind = d.code == uint8_t(nb::dlpack::dtype_code::Float)  ? "float"
+                     : d.code == uint8_t(nb::dlpack::dtype_code::Int)  ? "int"
                      : d.code == uint8_t(nb::dlpack::dtype_code::UInt) ? "uint"
                                                                        : "other";
   return std::string(kind) + std::to_string(d.bits);
@@ -132,11 +132,20 @@ nb::object attribute_values(const Attribute& a, nb::handle owner) {
       result = nb::cast(nb::ndarray<nb::numpy, T>(const_cast<T*>(data), {rows, tuple}, owner));
   };
   switch (a.type()) {
-    case AttrType::Float32: view(a.values<float>().data()); break;
-    case AttrType::Float64: view(a.values<double>().data()); break;
-    case AttrType::Int32: view(a.values<std::int32_t>().data()); break;
-    case AttrType::Int64: view(a.values<std::int64_t>().data()); break;
-    case AttrType::String: break;
+    case AttrType::Float32:
+      view(a.values<float>().data());
+      break;
+    case AttrType::Float64:
+      view(a.values<double>().data());
+      break;
+    case AttrType::Int32:
+      view(a.values<std::int32_t>().data());
+      break;
+    case AttrType::Int64:
+      view(a.values<std::int64_t>().data());
+      break;
+    case AttrType::String:
+      break;
   }
   return result;
 }
@@ -190,9 +199,8 @@ void add_attribute(AttributeSet& set, const std::string& domain, const std::stri
   else if (d == nb::dtype<std::int64_t>())
     copy(std::int64_t{});
   else
-    throw nb::type_error((arg + ": expected float32, float64, int32 or int64 values, got " +
-                          dtype_name(d))
-                             .c_str());
+    throw nb::type_error(
+        (arg + ": expected float32, float64, int32 or int64 values, got " + dtype_name(d)).c_str());
 }
 
 CurveSet make_curves(const nb::ndarray<nb::ro>& offsets, const nb::ndarray<nb::ro>& positions,
@@ -235,7 +243,8 @@ Params params_from_kwargs(const nb::kwargs& kwargs) {
   nb::object json = nb::module_::import_("json");
   for (auto [key, value] : kwargs) {
     const std::string name = nb::cast<std::string>(key);
-    const std::string source = "Deformer(" + name + "=" + nb::cast<std::string>(nb::repr(value)) + ")";
+    const std::string source =
+        "Deformer(" + name + "=" + nb::cast<std::string>(nb::repr(value)) + ")";
     nb::dict one;
     one[key] = value;
     std::string text;
@@ -396,8 +405,8 @@ NB_MODULE(_hairdeform, m) {
           "offsets",
           [](nb::handle self) {
             const CurveSet& c = nb::cast<const CurveSet&>(self);
-            nb::object a = nb::cast(IntArray(const_cast<int*>(c.offsets().data()),
-                                             {c.offsets().size()}, self));
+            nb::object a = nb::cast(
+                IntArray(const_cast<int*>(c.offsets().data()), {c.offsets().size()}, self));
             a.attr("flags").attr("writeable") = false;
             return a;
           },
@@ -413,15 +422,13 @@ NB_MODULE(_hairdeform, m) {
       .def_prop_ro(
           "point",
           [](nb::handle self) {
-            return attributes_dict(nb::cast<const CurveSet&>(self).point_attributes(), self,
-                                   true);
+            return attributes_dict(nb::cast<const CurveSet&>(self).point_attributes(), self, true);
           },
           "Point attributes: name -> array view (strings and array attributes as lists).")
       .def_prop_ro(
           "prim",
           [](nb::handle self) {
-            return attributes_dict(nb::cast<const CurveSet&>(self).curve_attributes(), self,
-                                   false);
+            return attributes_dict(nb::cast<const CurveSet&>(self).curve_attributes(), self, false);
           },
           "Per-curve attributes: name -> array view.")
       .def_prop_ro(
@@ -539,8 +546,8 @@ NB_MODULE(_hairdeform, m) {
   nb::class_<Deformer>(m, "Deformer")
       .def(
           "__init__",
-          [](Deformer* self, const CurveSet& groom, const CurveSet& guides_rest,
-             const Mesh* skin, nb::kwargs kwargs) {
+          [](Deformer* self, const CurveSet& groom, const CurveSet& guides_rest, const Mesh* skin,
+             nb::kwargs kwargs) {
             const Params params = params_from_kwargs(kwargs);
             nb::gil_scoped_release release;
             new (self) Deformer(groom, guides_rest, skin, params);
@@ -659,18 +666,19 @@ NB_MODULE(_hairdeform, m) {
         else if (mode == "extrapolated")
           debug = DebugMode::ExtrapolatedGuides;
         else
-          throw std::invalid_argument("debug_geometry: mode must be 'guides' or 'extrapolated', "
-                                      "got '" +
-                                      mode + "'");
+          throw std::invalid_argument(
+              "debug_geometry: mode must be 'guides' or 'extrapolated', "
+              "got '" +
+              mode + "'");
         for (const int c : curves)
           if (c < 0 || c >= d.groom().curves_num())
             throw std::invalid_argument("debug_geometry: curve " + std::to_string(c) +
                                         " is not in the groom (" +
                                         std::to_string(d.groom().curves_num()) + " curves)");
-        return build_debug_geometry(d.setup(), debug, curves, d.groom(), d.guides_rest(),
-                                    *d.guides_anim(), d.workspace().state,
-                                    std::span<const Vec3f>(d.workspace().positions.data(),
-                                                           d.workspace().positions.size()));
+        return build_debug_geometry(
+            d.setup(), debug, curves, d.groom(), d.guides_rest(), *d.guides_anim(),
+            d.workspace().state,
+            std::span<const Vec3f>(d.workspace().positions.data(), d.workspace().positions.size()));
       },
       "deformer"_a, "curves"_a, "mode"_a = "guides",
       "The debug geometry of the last cooked frame for groom curve numbers `curves`: 'guides' "

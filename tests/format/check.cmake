@@ -2,7 +2,7 @@
 # repository's .clang-format says. Fix with: clang-format -i <file> (or scripts/format.sh).
 # Arguments: -DSOURCE_DIR=<checkout> -DCLANG_FORMAT=<clang-format>
 set(files)
-foreach(dir apps bench core io tests viewer)
+foreach(dir apps bench core io python tests viewer)
   file(GLOB_RECURSE found ${SOURCE_DIR}/${dir}/*.cc ${SOURCE_DIR}/${dir}/*.h)
   list(APPEND files ${found})
 endforeach()
