@@ -13,9 +13,12 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 
 #include "hair/deform.h"
+#include "hair/io/formats.h"
+#include "hair/io/geometry.h"
 #include "hair/large_pages.h"
 #include "hair/node.h"
 #include "hair/scene/demo_scene.h"
@@ -227,6 +230,24 @@ void BM_MotionWrites(benchmark::State& state) {
   }
 }
 
+/// One frame as the node cooks it (`cook_frame`: guide preparation, deformation, output 1
+/// gathered), swing_slide: what the Python module's `Deformer.cook` runs, for reading its
+/// figure (bench/python_bench.py) against.
+void BM_CookFrame(benchmark::State& state) {
+  Fixture& f = fixture();
+  static const NodeSetup setup =
+      setup_node(f.scene.groom, f.scene.guides_rest, nullptr, slide_params(f));
+  static FrameWorkspace workspace;
+  static FrameResult result;
+  const CurveSet& anim = f.scene.guides_anim[1];
+  for (auto _ : state) {
+    cook_frame(setup, f.scene.groom, f.scene.guides_rest, anim, nullptr, {}, workspace, result);
+    benchmark::DoNotOptimize(result.deformed.positions().data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state);
+}
+
 void BM_PeakMemory(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(fixture().out.data());
   rusage usage{};
@@ -250,6 +271,7 @@ BENCHMARK(BM_GuideMotion)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime
 BENCHMARK(BM_Velocity)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_StreamCopy)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_MotionWrites)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_CookFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_PeakMemory)->Iterations(1);
 
 }  // namespace
@@ -257,6 +279,17 @@ BENCHMARK(BM_PeakMemory)->Iterations(1);
 int main(int argc, char** argv) {
   // Which compiled blend the figures are of.
   benchmark::AddCustomContext("blend_kernel", hair::blend_kernel_name());
+  // HAIR_BENCH_WRITE_SCENE=DIR writes the benchmark's scene (groom, rest guides, the animated
+  // guides the frames are cooked from) as .bgeo.sc for the Python and Blender benchmarks.
+  if (const char* dir = std::getenv("HAIR_BENCH_WRITE_SCENE")) {
+    const Fixture& f = fixture();
+    const std::filesystem::path out(dir);
+    hair::io::write_geometry(out / "groom.bgeo.sc", hair::io::from_curves(f.scene.groom), nullptr);
+    hair::io::write_geometry(out / "guides_rest.bgeo.sc",
+                             hair::io::from_curves(f.scene.guides_rest), nullptr);
+    hair::io::write_geometry(out / "guides_anim.bgeo.sc",
+                             hair::io::from_curves(f.scene.guides_anim[1]), nullptr);
+  }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -19,6 +19,7 @@ cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DHAIR_BUILD_TES
 cmake --build build/release --target deform_bench >/dev/null
 raw=$(mktemp)
 trap 'rm -f "$raw"' EXIT
+taskset_cores=""
 cmd=(build/release/bench/deform_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
      --benchmark_format=json --benchmark_out="$raw" --benchmark_out_format=json)
 if [ -n "$threads" ]; then
@@ -26,9 +27,28 @@ if [ -n "$threads" ]; then
   cmd=(taskset -c "$taskset_cores" "${cmd[@]}")
 fi
 "${cmd[@]}" >/dev/null
-python3 - "$raw" "$json_out" "$(nproc)" "${threads:-$(nproc)}" <<'PY'
+
+# The Python module and the Blender add-on on the same scene, against cook_frame in the same
+# position-independent build the module needs (bench/python_bench.py, bench/blender_bench.py).
+cmake -S . -B build/release-python -G Ninja -DCMAKE_BUILD_TYPE=Release -DHAIR_BUILD_TESTS=OFF \
+  -DHAIR_BUILD_PYTHON=ON >/dev/null
+cmake --build build/release-python --target deform_bench hairdeform_python >/dev/null
+scene=$(mktemp -d)
+raw_py=$(mktemp)
+trap 'rm -rf "$raw" "$raw_py" "$scene"' EXIT
+prefix=()
+[ -n "$threads" ] && prefix=(taskset -c "$taskset_cores")
+HAIR_BENCH_WRITE_SCENE="$scene" "${prefix[@]}" build/release-python/bench/deform_bench \
+  --benchmark_filter=BM_CookFrame --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
+  --benchmark_format=json --benchmark_out="$raw_py" --benchmark_out_format=json >/dev/null
+py_json=$(PYTHONPATH=build/release-python/python "${prefix[@]}" .venv/bin/python bench/python_bench.py "$scene")
+blender_json=$(PYTHONPATH=build/release-python/python:blender "${prefix[@]}" .venv/bin/python \
+  bench/blender_bench.py "$scene" | tail -n 1)
+
+python3 - "$raw" "$json_out" "$(nproc)" "${threads:-$(nproc)}" "$raw_py" "$py_json" "$blender_json" <<'PY'
 import json, sys
 raw, out, cores, threads = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+raw_py, py, blender = sys.argv[5], json.loads(sys.argv[6]), json.loads(sys.argv[7])
 data = json.load(open(raw))
 med = {b["run_name"]: b for b in data["benchmarks"] if b.get("aggregate_name") == "median"}
 def ms(name):
@@ -49,7 +69,17 @@ result = {
     "swing_slide_with_stats_ms": ms(find("BM_DeformWithStats")),
     "twisted_ms": ms(find("BM_DeformTwisted")),
     "blend_kernel": data["context"].get("blend_kernel", "unknown"),
+    "cook_frame_ms": ms(find("BM_CookFrame")),
 }
+pic = {b["run_name"]: b for b in json.load(open(raw_py))["benchmarks"] if b.get("aggregate_name") == "median"}
+pic_cook = next(b for k, b in pic.items() if k.startswith("BM_CookFrame"))
+result["cook_frame_pic_ms"] = pic_cook["real_time"] * {"ms": 1.0, "us": 1e-3, "ns": 1e-6, "s": 1e3}[pic_cook["time_unit"]]
+result["python_cook_ms"] = py["cook_ms"]
+result["python_cook_into_ms"] = py["cook_into_ms"]
+result["python_overhead"] = py["cook_ms"] / result["cook_frame_pic_ms"] - 1
+result["blender_frame_ms"] = blender["blender_frame_ms"]
+result["blender_interpolate_curves_ms"] = blender["interpolate_curves_ms"]
+result["blender_still_frame_ms"] = blender["still_frame_ms"]
 print(f"hairdeform benchmark: {result['curves']} curves, {result['points']} points, "
       f"{result['guides']} guides, K = 4, {threads} thread(s) on {cores} core(s), "
       f"{result['blend_kernel']} blend; medians of 5")
@@ -63,6 +93,13 @@ print(f"  guide preparation  {ms(find('BM_PrepareGuides')):9.1f} ms   (per frame
 print(f"  guide motion       {ms(find('BM_GuideMotion')):9.1f} ms   (per frame, v / accel neighbours and angular rates, included in velocity)")
 print(f"  stream copy        {stream:9.1f} ms   (memcpy of 16 bytes per point, one thread)")
 print(f"  v + accel writes   {ms(find('BM_MotionWrites')):9.1f} ms   (24 bytes per point written alone, every thread, past the caches: the least velocity can add)")
+print(f"  cook_frame (slide) {result['cook_frame_ms']:9.1f} ms   (the node's whole frame: guides, velocity, output 1)")
+print(f"  cook_frame, PIC    {result['cook_frame_pic_ms']:9.1f} ms   (the same in the Python module's position-independent build)")
+print(f"  Python cook        {result['python_cook_ms']:9.1f} ms   {result['python_overhead']:+6.1%} over cook_frame (PIC)")
+print(f"  Python cook_into   {result['python_cook_into_ms']:9.1f} ms   (into a caller's float32 array)")
+print(f"  Blender frame      {result['blender_frame_ms']:9.1f} ms   (frame_set: guides read, cook_into, groom written, modifier)")
+print(f"  Interpolate Curves {result['blender_interpolate_curves_ms']:9.1f} ms   (Blender's node, 4 neighbours, the same curves; frame_set)")
+print(f"  Blender still      {result['blender_still_frame_ms']:9.1f} ms   (frame_set moving the guides alone)")
 print(f"  peak RSS           {peak:9.0f} MB")
 if out:
     with open(out, "w") as f:

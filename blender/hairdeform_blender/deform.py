@@ -153,6 +153,8 @@ def capture(groom, rest_frame=None, context=None):
     settings = groom.hairdeform
     _check_curves(groom, "groom")
     _check_curves(settings.guides, "guides")
+    if settings.guides == groom:
+        raise ValueError(f"'{groom.name}' cannot be its own guides")
     if settings.skin is not None and settings.skin.type != "MESH":
         raise ValueError(f"skin '{settings.skin.name}' is a {settings.skin.type} object, not a mesh")
     if rest_frame is not None:

@@ -99,8 +99,8 @@ def _parameter_property(key, default, choices):
     raise TypeError(f"parameter '{key}': no Blender property for {type(default).__name__}")
 
 
-def _poll_curves(_self, obj):
-    return obj.type == "CURVES"
+def _poll_curves(self, obj):
+    return obj.type == "CURVES" and obj != self.id_data
 
 
 def _poll_mesh(_self, obj):

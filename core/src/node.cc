@@ -1,5 +1,7 @@
 #include "hair/node.h"
 
+#include "hair/check.h"
+
 #include <algorithm>
 #include <chrono>
 #include <unordered_map>
@@ -103,11 +105,15 @@ NodeSetup setup_node(const CurveSet& groom_rest, const CurveSet& guides_rest, co
   return s;
 }
 
-void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& guides_rest,
-                const CurveSet& guides_anim, const Mesh* skin_rest,
-                std::span<const Vec3f> skin_anim, FrameWorkspace& ws, FrameResult& r,
-                std::span<const Vec3f> skin_velocity) {
+void cook_frame_points(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& guides_rest,
+                       const CurveSet& guides_anim, const Mesh* skin_rest,
+                       std::span<const Vec3f> skin_anim, FrameWorkspace& ws, const FramePoints& to,
+                       FrameResult& r, std::span<const Vec3f> skin_velocity) {
   const auto start = std::chrono::steady_clock::now();
+  const std::size_t points = static_cast<std::size_t>(groom_rest.points_num());
+  HAIR_CHECK_EQ(to.positions.size(), points);
+  HAIR_CHECK(to.velocity.empty() || to.velocity.size() == points);
+  HAIR_CHECK(to.acceleration.empty() || to.acceleration.size() == points);
   r.warnings.clear();
   check_guides_anim(guides_rest, guides_anim);
   const bool has_skin = skin_rest != nullptr && !s.skin.prim.empty();
@@ -139,9 +145,16 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
       std::chrono::duration<double>(std::chrono::steady_clock::now() - motion_start).count();
   const bool moving = r.velocity != VelocityMode::None;
   const bool accelerating = r.velocity == VelocityMode::Centred;
-  ws.positions.resize(groom_rest.points_num());
-  if (moving) ws.velocity.resize(groom_rest.points_num());
-  if (accelerating) ws.acceleration.resize(groom_rest.points_num());
+  std::span<Vec3f> velocity = to.velocity;
+  std::span<Vec3f> acceleration = to.acceleration;
+  if (moving && velocity.empty()) {
+    ws.velocity.resize(points);
+    velocity = ws.velocity;
+  }
+  if (accelerating && acceleration.empty()) {
+    ws.acceleration.resize(points);
+    acceleration = ws.acceleration;
+  }
   std::span<const Vec3f> targets;
   if (has_skin) {
     ws.root_targets.resize(groom_rest.curves_num());
@@ -151,18 +164,36 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
   DeformStats stats;
   deform_groom({groom_rest, s.capture, s.binding, s.guides, ws.state, s.params, targets,
                 moving ? &ws.motion : nullptr},
-               {ws.positions, ws.velocity, ws.acceleration, &stats});
+               {to.positions, moving ? velocity : std::span<Vec3f>(),
+                accelerating ? acceleration : std::span<Vec3f>(), &stats});
   if (!s.skin_curves.empty()) {
     const bool skin_moving =
         moving && static_cast<int>(skin_velocity.size()) == skin_rest->points_num();
     skin_deform_curves(groom_rest, *skin_rest, skin_rest->positions(), skin_anim, s.skin,
-                       s.skin_curves, ws.positions,
+                       s.skin_curves, to.positions,
                        skin_moving ? skin_velocity : std::span<const Vec3f>(),
-                       skin_moving ? std::span<Vec3f>(ws.velocity) : std::span<Vec3f>());
+                       skin_moving ? velocity : std::span<Vec3f>());
     if (moving && !skin_moving) {
       r.warnings.push_back("curves moved with the skin get v = 0 (the animated skin has no 'v')");
     }
   }
+  r.stats.max_segment_error = stats.max_segment_error;
+  r.stats.max_tightening_move = stats.max_tightening_move;
+  r.stats.deform_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() -
+      r.stats.velocity_s;
+}
+
+void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& guides_rest,
+                const CurveSet& guides_anim, const Mesh* skin_rest,
+                std::span<const Vec3f> skin_anim, FrameWorkspace& ws, FrameResult& r,
+                std::span<const Vec3f> skin_velocity) {
+  const auto start = std::chrono::steady_clock::now();
+  ws.positions.resize(groom_rest.points_num());
+  cook_frame_points(s, groom_rest, guides_rest, guides_anim, skin_rest, skin_anim, ws,
+                    {ws.positions, {}, {}}, r, skin_velocity);
+  const bool moving = r.velocity != VelocityMode::None;
+  const bool accelerating = r.velocity == VelocityMode::Centred;
   // Output 1: the template with the deformed positions of its curves.
   if (r.deformed.curves_num() != s.deformed_template.curves_num() ||
       r.deformed.points_num() != s.deformed_template.points_num()) {
@@ -213,8 +244,6 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
       v.set_qualifier("vector");
     }
   }
-  r.stats.max_segment_error = stats.max_segment_error;
-  r.stats.max_tightening_move = stats.max_tightening_move;
   if (s.params.debug != DebugMode::None) {
     r.debug = build_debug_geometry(s, groom_rest, guides_rest, guides_anim, ws.state, ws.positions);
   }

@@ -273,16 +273,23 @@ class Deformer {
 
   /// Cooks one frame into the deformer's buffers.
   void cook(const CurveSet& guides_anim, std::span<const Vec3f> skin_anim) {
-    if (skin_ && skin_anim.size() != std::size_t(skin_->points_num()))
-      throw InputError("skin_anim: expected " + std::to_string(skin_->points_num()) +
-                       " points (the rest skin's), got " + std::to_string(skin_anim.size()));
-    if (!skin_ && !skin_anim.empty())
-      throw std::invalid_argument("skin_anim given but the deformer has no skin");
+    check_skin(skin_anim);
     cook_frame(setup_, groom_, guides_rest_, guides_anim, skin_ ? &*skin_ : nullptr, skin_anim,
                workspace_, result_);
     // Kept for debug_geometry (guides are few; the caller's object may change or go).
     if (&guides_anim != &scratch_guides_) scratch_guides_ = guides_anim;
     cooked_ = true;
+    points_in_workspace_ = true;
+  }
+
+  /// Cooks one frame straight into the caller's buffers (no output is built, nothing copied).
+  void cook_into(const CurveSet& guides_anim, std::span<const Vec3f> skin_anim,
+                 const FramePoints& to) {
+    check_skin(skin_anim);
+    cook_frame_points(setup_, groom_, guides_rest_, guides_anim, skin_ ? &*skin_ : nullptr,
+                      skin_anim, workspace_, to, result_);
+    cooked_ = true;
+    points_in_workspace_ = false;
   }
 
   /// The guides of this deformer with positions (and `v` / `accel`) from caller arrays.
@@ -309,8 +316,18 @@ class Deformer {
   const FrameWorkspace& workspace() const { return workspace_; }
   /// The guides of the last cooked frame, or null before the first.
   const CurveSet* guides_anim() const { return cooked_ ? &scratch_guides_ : nullptr; }
+  /// Whether the last frame's points are in the workspace (cook) or only the caller's (cook_into).
+  bool points_in_workspace() const { return points_in_workspace_; }
 
  private:
+  void check_skin(std::span<const Vec3f> skin_anim) const {
+    if (skin_ && skin_anim.size() != std::size_t(skin_->points_num()))
+      throw InputError("skin_anim: expected " + std::to_string(skin_->points_num()) +
+                       " points (the rest skin's), got " + std::to_string(skin_anim.size()));
+    if (!skin_ && !skin_anim.empty())
+      throw std::invalid_argument("skin_anim given but the deformer has no skin");
+  }
+
   CurveSet groom_;
   CurveSet guides_rest_;
   std::optional<Mesh> skin_;
@@ -319,6 +336,7 @@ class Deformer {
   FrameResult result_;
   CurveSet scratch_guides_;
   bool cooked_ = false;
+  bool points_in_workspace_ = false;
 };
 
 /// A skin mesh from caller arrays, checked here (the Mesh constructor's preconditions) so that
@@ -632,27 +650,27 @@ NB_MODULE(_hairdeform, m) {
                 static_cast<const float*>(guide_positions.data()),
                 guide_v ? static_cast<const float*>(guide_v->data()) : nullptr,
                 guide_accel ? static_cast<const float*>(guide_accel->data()) : nullptr);
-            d.cook(guides, skin);
-            // The whole groom in groom order: the deformed points of every curve (uncaptured
-            // ones at rest, as the frame buffer holds them).
-            const FrameWorkspace& w = d.workspace();
-            std::memcpy(out.data(), w.positions.data(), std::size_t(groom_points) * sizeof(Vec3f));
-            const auto motion = [&](std::optional<AnyWritableArray>& a,
-                                    const LargeVector<Vec3f>& from) {
-              if (!a) return;
-              if (from.size() >= std::size_t(groom_points))
-                std::memcpy(a->data(), from.data(), std::size_t(groom_points) * sizeof(Vec3f));
-              else
-                std::memset(a->data(), 0, std::size_t(groom_points) * sizeof(Vec3f));
+            const auto span_of = [&](std::optional<AnyWritableArray>& a) {
+              return a ? std::span<Vec3f>(static_cast<Vec3f*>(a->data()), std::size_t(groom_points))
+                       : std::span<Vec3f>();
             };
-            motion(v, w.velocity);
-            motion(accel, w.acceleration);
+            d.cook_into(
+                guides, skin,
+                {std::span<Vec3f>(static_cast<Vec3f*>(out.data()), std::size_t(groom_points)),
+                 span_of(v), span_of(accel)});
+            // A frame without motion writes no v / accel: the caller's arrays get zeros.
+            const VelocityMode motion = d.result().velocity;
+            if (v && motion == VelocityMode::None)
+              std::memset(v->data(), 0, std::size_t(groom_points) * sizeof(Vec3f));
+            if (accel && motion != VelocityMode::Centred)
+              std::memset(accel->data(), 0, std::size_t(groom_points) * sizeof(Vec3f));
           },
           "guide_positions"_a, "out"_a, "v"_a = nb::none(), "accel"_a = nb::none(),
           "guide_v"_a = nb::none(), "guide_accel"_a = nb::none(), "skin_anim"_a = nb::none(),
           "The DCC path: cooks from the animated guide points ((G, 3) float32, the rest guides' "
-          "point order) and writes the groom's deformed points, in groom order, into `out` "
-          "((P, 3) float32) and, when given, `v` and `accel` (zero when the frame has none). "
+          "point order); the deformer writes the groom's points, in groom order (uncaptured "
+          "curves at rest), straight into `out` ((P, 3) float32) and, when given, `v` and "
+          "`accel` (zero when the frame has none), with no copy and no output built. "
           "`guide_v` / `guide_accel` are the guides' point velocity and acceleration.");
 
   m.def(
@@ -660,6 +678,10 @@ NB_MODULE(_hairdeform, m) {
       [](Deformer& d, std::vector<int> curves, const std::string& mode) {
         if (d.guides_anim() == nullptr)
           throw std::invalid_argument("debug_geometry: cook a frame first");
+        if (!d.points_in_workspace())
+          throw std::invalid_argument(
+              "debug_geometry: the last frame was cooked into the caller's arrays (cook_into); "
+              "cook() it to see its debug geometry");
         DebugMode debug;
         if (mode == "guides")
           debug = DebugMode::GuideSelection;

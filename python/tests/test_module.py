@@ -90,6 +90,31 @@ def test_cook_into_gives_the_bits_of_cook(demo, mode):
         assert np.array_equal(cooked.point["accel"], accel)
 
 
+def test_cook_into_writes_every_point_of_the_callers_arrays(demo):
+    # The groom's first curve once more, turned inside out, so that no guide captures it.
+    groom, guides, skin = rest_inputs(demo)
+    inward = groom.positions[: groom.offsets[1]][::-1].copy()
+    offsets = np.append(groom.offsets, groom.offsets[-1] + len(inward)).astype(np.int32)
+    with_inward = hd.Curves(offsets, np.concatenate([groom.positions, inward]))
+    deformer = hd.Deformer(with_inward, guides, skin)
+    assert deformer.capture_stats["uncaptured_curves"] == [with_inward.curves_num - 1]
+    out, v, accel = (np.full((with_inward.points_num, 3), np.nan, np.float32) for _ in range(3))
+    anim = hd.read(guides_anim(demo, 2))
+    skin_points = hd.read_mesh(skin_anim(demo, 2)).positions
+    deformer.cook_into(anim.positions, out=out, v=v, accel=accel, guide_v=anim.point["v"],
+                       guide_accel=anim.point["accel"], skin_anim=skin_points)
+    assert np.isfinite(out).all() and np.isfinite(v).all() and np.isfinite(accel).all()
+    assert np.array_equal(out[-len(inward):], inward)
+    assert not v[-len(inward):].any() and not accel[-len(inward):].any()
+    # A frame without motion: v and accel are zeros.
+    deformer = hd.Deformer(with_inward, guides, skin)
+    deformer.cook_into(anim.positions, out=out, v=v, accel=accel, skin_anim=skin_points)
+    assert not v.any() and not accel.any()
+    # The points are only in the caller's arrays: no debug geometry from them.
+    with pytest.raises(ValueError, match=r"debug_geometry: the last frame was cooked into the caller"):
+        hd.debug_geometry(deformer, [0], "guides")
+
+
 def test_views_follow_the_frame_buffer_and_copies_keep_their_values(demo):
     groom, guides, skin = rest_inputs(demo)
     deformer = hd.Deformer(groom, guides, skin)

@@ -105,6 +105,24 @@ void cook_frame(const NodeSetup& setup, const CurveSet& groom_rest, const CurveS
                 std::span<const Vec3f> skin_anim, FrameWorkspace& workspace, FrameResult& r_result,
                 std::span<const Vec3f> skin_velocity = {});
 
+/// Where `cook_frame_points` writes a frame: the deformed points of the whole groom in groom
+/// order (uncaptured curves at rest), and, when the frame has motion, their `v` and `accel`.
+/// Each span has the groom's size; an empty `velocity` / `acceleration` means the workspace's own.
+struct FramePoints {
+  std::span<Vec3f> positions;
+  std::span<Vec3f> velocity;
+  std::span<Vec3f> acceleration;
+};
+
+/// The per-point part of `cook_frame`, into the caller's buffers: guide preparation, velocity
+/// reconstruction, deformation and the skin's curves. Fills `r_result`'s warnings, velocity and
+/// stats, and leaves its outputs untouched (a DCC writing into its own arrays builds none).
+void cook_frame_points(const NodeSetup& setup, const CurveSet& groom_rest,
+                       const CurveSet& guides_rest, const CurveSet& guides_anim,
+                       const Mesh* skin_rest, std::span<const Vec3f> skin_anim,
+                       FrameWorkspace& workspace, const FramePoints& to, FrameResult& r_result,
+                       std::span<const Vec3f> skin_velocity = {});
+
 /// Builds the debug geometry of SPEC §8 for the selected curves from a cooked frame.
 /// `deformed` holds the deformed positions of the whole groom.
 CurveSet build_debug_geometry(const NodeSetup& setup, const CurveSet& groom_rest,
