@@ -9,7 +9,9 @@ usage (bpy): blender_bench.py SCENE_DIR   prints JSON:
   interpolate_curves_ms   scene.frame_set with a Geometry Nodes Interpolate Curves modifier
                           (max 4 neighbours) growing the groom's curves at its roots instead
   still_frame_ms          scene.frame_set with the same guide change and nothing deformed
-Each is the median of 5 rounds of the mean of several frames.
+  cook_into_ms, write_ms  the add-on's cook and its foreach_set of the groom attribute, alone
+The add-on's and the node's frames are timed alternately, three rounds each, and the fastest
+round kept; a round is the median of 3 means of several frames.
 """
 
 import json
@@ -95,20 +97,45 @@ def main(scene_dir):
     groom.hairdeform.mode = "swing_slide"
     groom.hairdeform.max_guides = 4
     hdb.capture(groom, rest_frame=0)
-    frame_ms = timed()
     status = hdb.status(groom)
     if status["error"]:
         sys.exit(f"blender_bench: {status['error']}")
-    bpy.data.objects.remove(groom)
-
     interpolated = interpolate_curves_object(groom_curves, guides)
-    interpolate_ms = timed()
     made = interpolated.evaluated_get(bpy.context.evaluated_depsgraph_get()).evaluated_geometry()
     made_points = len(made.curves.points) if made.curves is not None else 0
+
+    def use(addon):
+        """Only the add-on's groom, or only Blender's node, is evaluated on frame changes."""
+        groom.hairdeform.enabled = addon
+        groom.hide_viewport = not addon
+        interpolated.hide_viewport = addon
+
+    # Alternately, three rounds each: the shared machine's speed drifts between runs.
+    frame_ms, interpolate_ms = [], []
+    for _ in range(3):
+        use(True)
+        frame_ms.append(timed(rounds=3))
+        use(False)
+        interpolate_ms.append(timed(rounds=3))
+    use(True)
+
+    # The add-on's parts alone: the cook into a float32 buffer, the attribute's foreach_set.
+    state = hdb.deform.state(groom)
+    guide_points = np.ascontiguousarray(anim.positions)
+    cook_ms = min(timed_call(lambda: state.deformer.cook_into(guide_points, out=state.out)) for _ in range(3))
+    write_ms = min(timed_call(lambda: bridge.write_deformed(groom.data, state.out)) for _ in range(3))
     print(json.dumps({"curves": groom_curves.curves_num, "points": groom_curves.points_num,
-                      "blender_frame_ms": frame_ms, "interpolate_curves_ms": interpolate_ms,
-                      "interpolate_curves_points": made_points,
-                      "still_frame_ms": still_ms}))
+                      "blender_frame_ms": min(frame_ms), "interpolate_curves_ms": min(interpolate_ms),
+                      "interpolate_curves_points": made_points, "still_frame_ms": still_ms,
+                      "cook_into_ms": cook_ms, "write_ms": write_ms}))
+
+
+def timed_call(step, calls=6):
+    step()
+    start = time.perf_counter()
+    for _ in range(calls):
+        step()
+    return (time.perf_counter() - start) / calls * 1e3
 
 
 if __name__ == "__main__":

@@ -271,8 +271,9 @@ BENCHMARK(BM_GuideMotion)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime
 BENCHMARK(BM_Velocity)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_StreamCopy)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_MotionWrites)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
-BENCHMARK(BM_CookFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_PeakMemory)->Iterations(1);
+// After the peak: its second node set-up is not the deformer's memory.
+BENCHMARK(BM_CookFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 }  // namespace
 

@@ -35,13 +35,23 @@ cmake -S . -B build/release-python -G Ninja -DCMAKE_BUILD_TYPE=Release -DHAIR_BU
 cmake --build build/release-python --target deform_bench hairdeform_python >/dev/null
 scene=$(mktemp -d)
 raw_py=$(mktemp)
-trap 'rm -rf "$raw" "$raw_py" "$scene"' EXIT
+trap 'rm -rf "$raw" "$raw_py"* "$scene"' EXIT
 prefix=()
 [ -n "$threads" ] && prefix=(taskset -c "$taskset_cores")
-HAIR_BENCH_WRITE_SCENE="$scene" "${prefix[@]}" build/release-python/bench/deform_bench \
-  --benchmark_filter=BM_CookFrame --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
-  --benchmark_format=json --benchmark_out="$raw_py" --benchmark_out_format=json >/dev/null
-py_json=$(PYTHONPATH=build/release-python/python "${prefix[@]}" .venv/bin/python bench/python_bench.py "$scene")
+# The shared machine's speed drifts by tens of percent between runs: the C++ cook_frame and the
+# module's cook are timed alternately, three rounds, and the fastest of each compared.
+HAIR_BENCH_WRITE_SCENE="$scene" build/release-python/bench/deform_bench --benchmark_filter=BM_PeakMemory >/dev/null
+py_rounds=()
+for round in 1 2 3; do
+  "${prefix[@]}" build/release-python/bench/deform_bench --benchmark_filter=BM_CookFrame \
+    --benchmark_repetitions=3 --benchmark_report_aggregates_only=true --benchmark_format=json \
+    --benchmark_out="$raw_py.$round" --benchmark_out_format=json >/dev/null
+  py_rounds+=("$(PYTHONPATH=build/release-python/python "${prefix[@]}" .venv/bin/python bench/python_bench.py "$scene")")
+done
+py_json=$(printf '%s\n' "${py_rounds[@]}" | python3 -c "
+import json, sys
+rounds = [json.loads(l) for l in sys.stdin if l.strip()]
+print(json.dumps({k: min(r[k] for r in rounds) for k in ('cook_ms', 'cook_into_ms')}))")
 blender_json=$(PYTHONPATH=build/release-python/python:blender "${prefix[@]}" .venv/bin/python \
   bench/blender_bench.py "$scene" | tail -n 1)
 
@@ -71,15 +81,19 @@ result = {
     "blend_kernel": data["context"].get("blend_kernel", "unknown"),
     "cook_frame_ms": ms(find("BM_CookFrame")),
 }
-pic = {b["run_name"]: b for b in json.load(open(raw_py))["benchmarks"] if b.get("aggregate_name") == "median"}
-pic_cook = next(b for k, b in pic.items() if k.startswith("BM_CookFrame"))
-result["cook_frame_pic_ms"] = pic_cook["real_time"] * {"ms": 1.0, "us": 1e-3, "ns": 1e-6, "s": 1e3}[pic_cook["time_unit"]]
+def pic_cook_ms(path):
+    b = next(b for b in json.load(open(path))["benchmarks"]
+             if b.get("aggregate_name") == "median" and b["run_name"].startswith("BM_CookFrame"))
+    return b["real_time"] * {"ms": 1.0, "us": 1e-3, "ns": 1e-6, "s": 1e3}[b["time_unit"]]
+result["cook_frame_pic_ms"] = min(pic_cook_ms(f"{raw_py}.{r}") for r in (1, 2, 3))
 result["python_cook_ms"] = py["cook_ms"]
 result["python_cook_into_ms"] = py["cook_into_ms"]
 result["python_overhead"] = py["cook_ms"] / result["cook_frame_pic_ms"] - 1
 result["blender_frame_ms"] = blender["blender_frame_ms"]
 result["blender_interpolate_curves_ms"] = blender["interpolate_curves_ms"]
 result["blender_still_frame_ms"] = blender["still_frame_ms"]
+result["blender_cook_into_ms"] = blender["cook_into_ms"]
+result["blender_write_ms"] = blender["write_ms"]
 print(f"hairdeform benchmark: {result['curves']} curves, {result['points']} points, "
       f"{result['guides']} guides, K = 4, {threads} thread(s) on {cores} core(s), "
       f"{result['blend_kernel']} blend; medians of 5")
@@ -94,10 +108,11 @@ print(f"  guide motion       {ms(find('BM_GuideMotion')):9.1f} ms   (per frame, 
 print(f"  stream copy        {stream:9.1f} ms   (memcpy of 16 bytes per point, one thread)")
 print(f"  v + accel writes   {ms(find('BM_MotionWrites')):9.1f} ms   (24 bytes per point written alone, every thread, past the caches: the least velocity can add)")
 print(f"  cook_frame (slide) {result['cook_frame_ms']:9.1f} ms   (the node's whole frame: guides, velocity, output 1)")
-print(f"  cook_frame, PIC    {result['cook_frame_pic_ms']:9.1f} ms   (the same in the Python module's position-independent build)")
-print(f"  Python cook        {result['python_cook_ms']:9.1f} ms   {result['python_overhead']:+6.1%} over cook_frame (PIC)")
-print(f"  Python cook_into   {result['python_cook_into_ms']:9.1f} ms   (into a caller's float32 array)")
+print(f"  cook_frame, PIC    {result['cook_frame_pic_ms']:9.1f} ms   (the same in the Python module's position-independent build, fastest of 3 rounds)")
+print(f"  Python cook        {result['python_cook_ms']:9.1f} ms   {result['python_overhead']:+6.1%} over cook_frame (PIC; fastest of 3 alternating rounds each)")
+print(f"  Python cook_into   {result['python_cook_into_ms']:9.1f} ms   (straight into a caller's float32 array: no output 1)")
 print(f"  Blender frame      {result['blender_frame_ms']:9.1f} ms   (frame_set: guides read, cook_into, groom written, modifier)")
+print(f"    of which cook    {result['blender_cook_into_ms']:9.1f} ms   and the attribute's foreach_set {result['blender_write_ms']:.1f} ms (timed alone)")
 print(f"  Interpolate Curves {result['blender_interpolate_curves_ms']:9.1f} ms   (Blender's node, 4 neighbours, the same curves; frame_set)")
 print(f"  Blender still      {result['blender_still_frame_ms']:9.1f} ms   (frame_set moving the guides alone)")
 print(f"  peak RSS           {peak:9.0f} MB")

@@ -7,7 +7,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-build/blender}"
 bash scripts/setup.sh
-blender_ext=$(.venv/bin/python -c "import bpy, pathlib; print(next(pathlib.Path(bpy.__file__).parent.glob('*/scripts/addons_core/bl_pkg/cli/blender_ext.py')))" | tail -n 1)
+# Blender's extension command line, shipped in the bpy wheel (found without importing bpy).
+blender_ext=$(.venv/bin/python -c "
+import importlib.util, pathlib
+root = pathlib.Path(importlib.util.find_spec('bpy').origin).parent
+print(next(root.glob('*/scripts/addons_core/bl_pkg/cli/blender_ext.py')))")
 stage=$(mktemp -d)
 trap 'rm -rf "$stage"' EXIT
 mkdir -p "$out" "$stage/hairdeform/wheels"

@@ -137,6 +137,16 @@ if(HAIR_BUILD_PYTHON)
                    ${CMAKE_CURRENT_BINARY_DIR}/blender_readme_example blender)
   set_tests_properties(blender.readme_example PROPERTIES LABELS "python;client" TIMEOUT 300
                        ENVIRONMENT "PYTHONPATH=${HAIR_PYTHON_PACKAGE_DIR}:${PROJECT_SOURCE_DIR}/blender")
+  # The packages as users get them: `pip install .` into a fresh venv, and the extension .zip
+  # installed by Blender itself. Each builds the module from source with pip (a few minutes).
+  add_test(NAME python.pip_install
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/check_pip_install.sh ${PROJECT_SOURCE_DIR}
+                   $<TARGET_FILE:hairdeform> ${CMAKE_CURRENT_BINARY_DIR}/pip_install)
+  set_tests_properties(python.pip_install PROPERTIES LABELS "python;package" TIMEOUT 1200)
+  add_test(NAME blender.extension
+           COMMAND bash ${PROJECT_SOURCE_DIR}/blender/tests/check_extension.sh ${PROJECT_SOURCE_DIR}
+                   $<TARGET_FILE:hairdeform> ${CMAKE_CURRENT_BINARY_DIR}/blender_extension)
+  set_tests_properties(blender.extension PROPERTIES LABELS "python;client;package" TIMEOUT 1200)
 endif()
 
 # hair::core + hair::io alone, installed and used by another CMake project (find_package).
