@@ -13,6 +13,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "hair/check.h"
@@ -259,6 +260,44 @@ Params params_from_kwargs(const nb::kwargs& kwargs) {
       throw io::ParamError(source + ": " + error);
   }
   return params;
+}
+
+/// The Python signature of `Deformer(...)`: the rest inputs, then every parameter as a keyword
+/// with its type and default (`typing.Literal` of the allowed values for a choice).
+std::string deformer_init_signature() {
+  std::string sig =
+      "def __init__(self, groom: Curves, guides_rest: Curves, skin: Mesh | None = None, *";
+  for (const ParamEntry& e : param_entries(Params())) {
+    std::string type;
+    std::string value;
+    switch (e.kind) {
+      case ParamKind::Bool:
+        type = "bool";
+        value = std::get<bool>(e.value) ? "True" : "False";
+        break;
+      case ParamKind::Int:
+        type = "int";
+        value = std::to_string(std::get<std::int64_t>(e.value));
+        break;
+      case ParamKind::Real:
+        type = "float";
+        value = nb::cast<std::string>(nb::repr(nb::float_(std::get<double>(e.value))));
+        break;
+      case ParamKind::Choice:
+        type = "typing.Literal[";
+        for (std::size_t i = 0; i < e.choices.size(); ++i)
+          type += (i ? ", '" : "'") + std::string(e.choices[i]) + "'";
+        type += "]";
+        value = "'" + std::get<std::string>(e.value) + "'";
+        break;
+      case ParamKind::IntList:
+        type = "list[int]";
+        value = "[]";
+        break;
+    }
+    sig += ", " + std::string(e.key) + ": " + type + " = " + value;
+  }
+  return sig + ") -> None";
 }
 
 /// The node set up once, its frame buffers, and copies of its rest inputs.
@@ -561,6 +600,9 @@ NB_MODULE(_hairdeform, m) {
   m.def("readable_suffixes", &io::readable_suffixes);
   m.def("writable_suffixes", &io::writable_suffixes);
 
+  // help() and the stubs list every parameter with its type and default (they are read from
+  // **params, one at a time, by params_from_kwargs).
+  static const std::string deformer_signature = deformer_init_signature();
   nb::class_<Deformer>(m, "Deformer")
       .def(
           "__init__",
@@ -571,6 +613,7 @@ NB_MODULE(_hairdeform, m) {
             new (self) Deformer(groom, guides_rest, skin, params);
           },
           "groom"_a, "guides_rest"_a, "skin"_a = nb::none(), "params"_a,
+          nb::sig(deformer_signature.c_str()),
           "Sets the node up (capture, binding, skin binding) for `groom` and `guides_rest`, with "
           "the parameters of `hairdeform params` as keyword arguments. The rest inputs are "
           "copied.")

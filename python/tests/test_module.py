@@ -237,6 +237,25 @@ def test_param_choices_are_what_the_cli_accepts(tmp_path):
     assert "expected one of " + ", ".join(choices["mode"]) in cli.stderr
 
 
+def test_help_and_stubs_show_every_parameter_with_its_default():
+    import ast
+    import pathlib
+
+    def keywords(init):
+        assert [a.arg for a in init.args.kwonlyargs] == list(hd.params())
+        return {a.arg: ast.literal_eval(d) for a, d in zip(init.args.kwonlyargs, init.args.kw_defaults)}
+
+    # help(): the signature nanobind puts first in the docstring.
+    signature = hd.Deformer.__init__.__doc__.splitlines()[0]
+    assert keywords(ast.parse(f"def {signature}: pass").body[0]) == hd.params()
+    # The stubs an IDE reads.
+    stub = pathlib.Path(hd._hairdeform.__file__).with_name("_hairdeform.pyi")
+    tree = ast.parse(stub.read_text())
+    deformer = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Deformer")
+    init = next(n for n in deformer.body if isinstance(n, ast.FunctionDef) and n.name == "__init__")
+    assert keywords(init) == hd.params()
+
+
 def test_mesh_from_arrays_deforms_as_the_read_skin(demo):
     groom, guides, skin = rest_inputs(demo)
     built = hd.Mesh(skin.positions.copy(), skin.face_offsets.copy(), skin.corner_points.copy())
