@@ -15,9 +15,7 @@ round kept; a round is the median of 3 means of several frames.
 """
 
 import json
-import statistics
 import sys
-import time
 
 import bpy
 import numpy as np
@@ -25,6 +23,7 @@ import numpy as np
 import hairdeform as hd
 import hairdeform_blender as hdb
 from hairdeform_blender import bridge
+from timing import median_ms
 
 
 def curves_object(name, curves):
@@ -35,21 +34,15 @@ def curves_object(name, curves):
 
 
 def timed(frames=6, rounds=5):
+    """Milliseconds per `scene.frame_set`, alternating frames 1 and 2 so the guides change."""
     scene = bpy.context.scene
     frame = [0]
 
     def step():
-        frame[0] = frame[0] % 2 + 1  # 1, 2, 1, ...: the guides change every frame
+        frame[0] = frame[0] % 2 + 1
         scene.frame_set(frame[0])
 
-    step()
-    means = []
-    for _ in range(rounds):
-        start = time.perf_counter()
-        for _ in range(frames):
-            step()
-        means.append((time.perf_counter() - start) / frames * 1e3)
-    return statistics.median(means)
+    return median_ms(step, calls=frames, rounds=rounds)
 
 
 def interpolate_curves_object(groom_curves, guides):
@@ -122,20 +115,12 @@ def main(scene_dir):
     # The add-on's parts alone: the cook into a float32 buffer, the attribute's foreach_set.
     state = hdb.deform.state(groom)
     guide_points = np.ascontiguousarray(anim.positions)
-    cook_ms = min(timed_call(lambda: state.deformer.cook_into(guide_points, out=state.out)) for _ in range(3))
-    write_ms = min(timed_call(lambda: bridge.write_deformed(groom.data, state.out)) for _ in range(3))
+    cook_ms = median_ms(lambda: state.deformer.cook_into(guide_points, out=state.out), calls=6, rounds=3)
+    write_ms = median_ms(lambda: bridge.write_deformed(groom.data, state.out), calls=6, rounds=3)
     print(json.dumps({"curves": groom_curves.curves_num, "points": groom_curves.points_num,
                       "blender_frame_ms": min(frame_ms), "interpolate_curves_ms": min(interpolate_ms),
                       "interpolate_curves_points": made_points, "still_frame_ms": still_ms,
                       "cook_into_ms": cook_ms, "write_ms": write_ms}))
-
-
-def timed_call(step, calls=6):
-    step()
-    start = time.perf_counter()
-    for _ in range(calls):
-        step()
-    return (time.perf_counter() - start) / calls * 1e3
 
 
 if __name__ == "__main__":

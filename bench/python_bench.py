@@ -8,24 +8,12 @@ Each is the median of 5 rounds of the mean of several frames.
 """
 
 import json
-import statistics
 import sys
-import time
 
 import numpy as np
 
 import hairdeform as hd
-
-
-def timed(step, frames=10, rounds=5):
-    step()  # warm: first-frame allocations
-    means = []
-    for _ in range(rounds):
-        start = time.perf_counter()
-        for _ in range(frames):
-            step()
-        means.append((time.perf_counter() - start) / frames * 1e3)
-    return statistics.median(means)
+from timing import median_ms
 
 
 def main(scene):
@@ -33,11 +21,11 @@ def main(scene):
     guides_rest = hd.read(f"{scene}/guides_rest.bgeo.sc")
     anim = hd.read(f"{scene}/guides_anim.bgeo.sc")
     deformer = hd.Deformer(groom, guides_rest, mode="swing_slide", max_guides=4)
-    cook_ms = timed(lambda: deformer.cook(anim))
+    cook_ms = median_ms(lambda: deformer.cook(anim))
     out = np.empty((groom.points_num, 3), np.float32)
     motion = {k: anim.point[k] for k in ("v", "accel") if k in anim.point}
     kwargs = {"guide_v": motion.get("v"), "guide_accel": motion.get("accel")}
-    cook_into_ms = timed(lambda: deformer.cook_into(anim.positions, out, **kwargs))
+    cook_into_ms = median_ms(lambda: deformer.cook_into(anim.positions, out, **kwargs))
     print(json.dumps({"curves": groom.curves_num, "points": groom.points_num,
                       "cook_ms": cook_ms, "cook_into_ms": cook_into_ms}))
 

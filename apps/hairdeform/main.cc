@@ -261,6 +261,9 @@ int main(int argc, char** argv) {
                      "Animated skin: per-frame pattern or a .pc2 cache");
   std::string deform_report;
   deform->add_option("--report", job.report, "Write a JSON run report");
+  deform->add_flag("--skip-existing", job.skip_existing,
+                   "Skip the frames whose every output file exists (a retried farm chunk redoes "
+                   "only the missing ones; outputs are written atomically)");
   add_param_options(deform, deform_params);
   add_usd_options(deform, job.usd);
   std::string camera_text;
@@ -274,6 +277,23 @@ int main(int argc, char** argv) {
       "Preview camera EX,EY,EZ,TX,TY,TZ[,FOV] (eye, target, vertical field of view in degrees; "
       "default: framed on the first frame, looking along -Z)");
   deform->add_option("--size", size_text, "Preview size WxH")->default_val("960x540");
+
+  hair::app::CheckJob check_job;
+  std::string check_frames;
+  CLI::App* check = app.add_subcommand(
+      "check",
+      "Validate a whole shot's inputs before a farm starts (every frame, read as deform does)");
+  check->add_option("--groom", check_job.groom,
+                    "Dense groom at rest (optional: also read and checked)");
+  check->add_option("--guides-rest", check_job.guides_rest, "Guide curves at rest")->required();
+  check
+      ->add_option("--guides-anim", check_job.guides_anim,
+                   "Animated guides: pattern with $F/$F4/#### or one .usda layer")
+      ->required();
+  check->add_option("--frames", check_frames, "Frames: A-B, A-BxS or one frame")->required();
+  check->add_option("--skin-rest", check_job.skin_rest, "Skin mesh at rest");
+  check->add_option("--skin-anim", check_job.skin_anim, "Animated skin: pattern, or a .pc2 cache");
+  check->add_option("--report", check_job.report, "Write a JSON report (also when a frame fails)");
 
   std::string capture_groom, capture_guides, capture_out, capture_report;
   ParamOptions capture_params;
@@ -337,6 +357,12 @@ int main(int argc, char** argv) {
       if (!camera_text.empty()) job.camera = parse_camera(camera_text);
       parse_size(size_text, job.render_width, job.render_height);
       hair::app::run_deform(job);
+      return 0;
+    }
+    if (*check) {
+      check_job.frames = hair::io::parse_frame_range(check_frames);
+      hair::app::run_check(check_job);
+      std::printf("check: %zu frames ok\n", check_job.frames.size());
       return 0;
     }
     if (*capture) {

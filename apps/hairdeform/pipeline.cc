@@ -6,11 +6,13 @@
 #include <tbb/task_group.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <future>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <tuple>
 
 #include "hair/check.h"
 #include "hair/deform.h"
@@ -117,6 +119,51 @@ struct FrameInput {
   std::string guides_path;
 };
 
+/// A shot's per-frame inputs: the animated guides (per-frame files, or one .usda layer sampled
+/// at each frame) and the skin. `deform` and `check` read frames through it.
+class FrameSource {
+ public:
+  FrameSource(const std::string& guides_anim, std::size_t frames_num, const std::string& skin_anim,
+              const Mesh* skin_rest)
+      : guides_anim_(guides_anim), skin_(skin_anim, skin_rest) {
+    if (!io::has_frame_token(guides_anim) && io::format_suffix(guides_anim) == ".usda") {
+      guides_layer_.emplace(guides_anim);
+    }
+    if (!io::has_frame_token(guides_anim) && !guides_layer_ && frames_num > 1) {
+      throw std::invalid_argument("--guides-anim '" + guides_anim +
+                                  "' has no frame token but --frames names " +
+                                  std::to_string(frames_num) + " frames");
+    }
+  }
+
+  /// The guides' file of `frame` (the pattern expanded, or the layer's name).
+  std::string guides_path(int frame) const {
+    return io::has_frame_token(guides_anim_) ? io::expand_frame_path(guides_anim_, frame)
+                                             : guides_anim_;
+  }
+
+  FrameInput load(int frame) const {
+    const auto start = Clock::now();
+    FrameInput in;
+    in.frame = frame;
+    in.guides_path = guides_path(frame);
+    io::Warnings w;
+    if (guides_layer_) {
+      in.guides = io::to_curves(guides_layer_->geometry(frame, &w), in.guides_path, &w);
+    } else {
+      in.guides = io::read_curves(in.guides_path, &w);
+    }
+    in.skin = skin_.frame(frame, &in.skin_velocity);
+    in.read_s = seconds_since(start);
+    return in;
+  }
+
+ private:
+  std::string guides_anim_;
+  std::optional<io::UsdLayer> guides_layer_;
+  SkinSource skin_;
+};
+
 ordered_json capture_json(const NodeSetup& setup, double seconds) {
   const CaptureStats& s = setup.capture_stats;
   return {{"seconds", seconds},
@@ -216,7 +263,7 @@ void OutputSink::write(const io::Geometry& geometry, int frame, double time,
     layer_->add_frame(geometry, frame, &r_warnings);
     return;
   }
-  const std::string path = sequence_ ? io::expand_frame_path(pattern_, frame) : pattern_;
+  const std::string path = frame_path(frame);
   const std::string suffix = io::format_suffix(path);
   if (suffix == ".usda") {
     if (sequence_) {  // one frame's file, time-sampled at its frame (usable as a value clip)
@@ -233,14 +280,90 @@ void OutputSink::write(const io::Geometry& geometry, int frame, double time,
     collection_.push_back({time, std::filesystem::path(path).filename().string()});
 }
 
+std::string OutputSink::frame_path(int frame) const {
+  return sequence_ ? io::expand_frame_path(pattern_, frame) : pattern_;
+}
+
+void OutputSink::add_existing(int frame, double time) {
+  const std::string path = frame_path(frame);
+  if (io::format_suffix(path) == ".vtp" && sequence_)
+    collection_.push_back({time, std::filesystem::path(path).filename().string()});
+}
+
 void OutputSink::finish() {
   if (layer_) layer_->finish();
+  // Frame order, whichever frames were written and which were found (--skip-existing).
+  std::stable_sort(collection_.begin(), collection_.end(),
+                   [](const io::PvdEntry& a, const io::PvdEntry& b) { return a.time < b.time; });
   if (!collection_.empty()) io::write_pvd(io::collection_path_for(pattern_), collection_);
 }
 
 void run_deform(const DeformJob& job) {
   const auto total_start = Clock::now();
   std::vector<std::string> warnings;
+  io::UsdOptions usd = job.usd;
+  usd.fps = job.params.fps;
+  std::vector<std::unique_ptr<OutputSink>> outputs;
+  for (const std::string& pattern : job.out)
+    outputs.push_back(std::make_unique<OutputSink>(pattern, job.frames.size(), usd));
+  std::unique_ptr<OutputSink> uncaptured_output;
+  if (!job.uncaptured_out.empty())
+    uncaptured_output = std::make_unique<OutputSink>(job.uncaptured_out, job.frames.size(), usd);
+  std::unique_ptr<OutputSink> debug_output;
+  if (!job.debug_out.empty() && job.params.debug != DebugMode::None) {
+    debug_output = std::make_unique<OutputSink>(job.debug_out, job.frames.size(), usd);
+  }
+  const auto path_for = [&](const std::string& pattern, int frame) {
+    return io::has_frame_token(pattern) ? io::expand_frame_path(pattern, frame) : pattern;
+  };
+  // --skip-existing: the frames whose every file is there are not cooked again.
+  std::vector<int> frames = job.frames;
+  std::vector<int> skipped;
+  if (job.skip_existing) {
+    std::vector<OutputSink*> sinks;
+    for (const auto& output : outputs) sinks.push_back(output.get());
+    if (uncaptured_output) sinks.push_back(uncaptured_output.get());
+    if (debug_output) sinks.push_back(debug_output.get());
+    for (const OutputSink* sink : sinks) {
+      if (sink->holds_whole_run())
+        throw std::invalid_argument("--skip-existing: output '" + sink->frame_path(0) +
+                                    "' holds the whole run in one layer; give it a frame token");
+    }
+    frames.clear();
+    for (const int frame : job.frames) {
+      bool done = job.render.empty() || std::filesystem::exists(path_for(job.render, frame));
+      for (const OutputSink* sink : sinks)
+        done = done && std::filesystem::exists(sink->frame_path(frame));
+      if (!done) {
+        frames.push_back(frame);
+        continue;
+      }
+      skipped.push_back(frame);
+      for (OutputSink* sink : sinks) sink->add_existing(frame, frame / job.params.fps);
+    }
+    if (!skipped.empty()) {
+      std::fprintf(stderr, "hairdeform: skipping %zu of %zu frames (their outputs exist): %s\n",
+                   skipped.size(), job.frames.size(), io::frame_list_text(skipped).c_str());
+    }
+  }
+  if (frames.empty()) {
+    // Nothing to cook: no rest data is read, no capture run; the collections are rewritten.
+    for (const auto& output : outputs) output->finish();
+    if (uncaptured_output) uncaptured_output->finish();
+    if (debug_output) debug_output->finish();
+    if (!job.report.empty()) {
+      ordered_json report;
+      report["version"] = HAIR_VERSION;
+      report["params"] = params_json(job.params);
+      report["capture"] = nullptr;
+      report["frames"] = ordered_json::array();
+      report["skipped_frames"] = skipped;
+      report["warnings"] = ordered_json::array();
+      report["seconds"] = seconds_since(total_start);
+      write_report(job.report, report);
+    }
+    return;
+  }
   io::Warnings io_warnings;
   const CurveSet groom = io::read_curves(job.groom, &io_warnings);
   const CurveSet guides_rest = io::read_curves(job.guides_rest, &io_warnings);
@@ -261,7 +384,8 @@ void run_deform(const DeformJob& job) {
   const double capture_s = seconds_since(capture_start);
   print_warnings(setup.warnings, job.groom);
   warnings.insert(warnings.end(), setup.warnings.begin(), setup.warnings.end());
-  const SkinSource skin_source(job.skin_anim, skin_rest ? &*skin_rest : nullptr);
+  const FrameSource source(job.guides_anim, job.frames.size(), job.skin_anim,
+                           skin_rest ? &*skin_rest : nullptr);
 
   ordered_json report;
   report["version"] = HAIR_VERSION;
@@ -270,50 +394,10 @@ void run_deform(const DeformJob& job) {
   report["params"] = params_json(job.params);
   report["capture"] = capture_json(setup, capture_s);
   report["frames"] = ordered_json::array();
+  if (job.skip_existing) report["skipped_frames"] = skipped;
   report["velocity"] = "none";
 
-  // Animated guides: per-frame files, or one .usda layer sampled at each frame.
-  std::optional<io::UsdLayer> guides_layer;
-  if (!io::has_frame_token(job.guides_anim) && io::format_suffix(job.guides_anim) == ".usda") {
-    guides_layer.emplace(job.guides_anim);
-  }
-  const bool sequence = io::has_frame_token(job.guides_anim) || guides_layer.has_value();
-  if (!sequence && job.frames.size() > 1) {
-    throw std::invalid_argument("--guides-anim '" + job.guides_anim +
-                                "' has no frame token but --frames names " +
-                                std::to_string(job.frames.size()) + " frames");
-  }
-  const auto path_for = [&](const std::string& pattern, int frame) {
-    return sequence && io::has_frame_token(pattern) ? io::expand_frame_path(pattern, frame)
-                                                    : pattern;
-  };
-  io::UsdOptions usd = job.usd;
-  usd.fps = job.params.fps;
-  std::vector<std::unique_ptr<OutputSink>> outputs;
-  for (const std::string& pattern : job.out)
-    outputs.push_back(std::make_unique<OutputSink>(pattern, job.frames.size(), usd));
-  std::unique_ptr<OutputSink> uncaptured_output;
-  if (!job.uncaptured_out.empty())
-    uncaptured_output = std::make_unique<OutputSink>(job.uncaptured_out, job.frames.size(), usd);
-  std::unique_ptr<OutputSink> debug_output;
-  if (!job.debug_out.empty() && job.params.debug != DebugMode::None) {
-    debug_output = std::make_unique<OutputSink>(job.debug_out, job.frames.size(), usd);
-  }
-  const auto load = [&](int frame) {
-    const auto start = Clock::now();
-    FrameInput in;
-    in.frame = frame;
-    in.guides_path = path_for(job.guides_anim, frame);
-    io::Warnings w;
-    if (guides_layer) {
-      in.guides = io::to_curves(guides_layer->geometry(frame, &w), in.guides_path, &w);
-    } else {
-      in.guides = io::read_curves(in.guides_path, &w);
-    }
-    in.skin = skin_source.frame(frame, &in.skin_velocity);
-    in.read_s = seconds_since(start);
-    return in;
-  };
+  const auto load = [&](int frame) { return source.load(frame); };
 
   FrameResult results[2];
   FrameWorkspace workspace;
@@ -323,7 +407,7 @@ void run_deform(const DeformJob& job) {
       tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism) == 1
           ? std::launch::deferred
           : std::launch::async;
-  std::future<FrameInput> next = std::async(policy, load, job.frames.front());
+  std::future<FrameInput> next = std::async(policy, load, frames.front());
   // A write's duration and the warnings of its writers (reported once each, not every frame).
   struct Written {
     double seconds = 0.0;
@@ -357,7 +441,7 @@ void run_deform(const DeformJob& job) {
     }
   }
   std::size_t points_done = 0;
-  for (std::size_t i = 0; i < job.frames.size(); ++i) {
+  for (std::size_t i = 0; i < frames.size(); ++i) {
     FrameInput input;
     try {
       input = next.get();
@@ -365,7 +449,7 @@ void run_deform(const DeformJob& job) {
       finish_write();
       throw;
     }
-    if (i + 1 < job.frames.size()) next = std::async(policy, load, job.frames[i + 1]);
+    if (i + 1 < frames.size()) next = std::async(policy, load, frames[i + 1]);
     FrameResult& result = results[i % 2];
     // The buffer about to be filled was last used by the write two frames back: done by now.
     try {
@@ -445,9 +529,8 @@ void run_deform(const DeformJob& job) {
       const double elapsed = seconds_since(total_start);
       const double per_frame = elapsed / double(i + 1);
       std::fprintf(stderr, "\rframe %d (%zu/%zu)  %.2fM curves/s  ETA %.0fs   ", frame, i + 1,
-                   job.frames.size(),
-                   groom.curves_num() / std::max(result.stats.deform_s, 1e-9) * 1e-6,
-                   per_frame * double(job.frames.size() - i - 1));
+                   frames.size(), groom.curves_num() / std::max(result.stats.deform_s, 1e-9) * 1e-6,
+                   per_frame * double(frames.size() - i - 1));
       std::fflush(stderr);
     }
   }
@@ -458,6 +541,111 @@ void run_deform(const DeformJob& job) {
   if (debug_output) debug_output->finish();
   report["warnings"] = warnings;
   report["seconds"] = seconds_since(total_start);
+  if (!job.report.empty()) write_report(job.report, report);
+}
+
+namespace {
+
+/// Throws io::IoError naming `path` and the first point whose `what` is not finite.
+void check_finite(std::span<const float> values, int tuple, const std::string& path,
+                  const char* what) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (!std::isfinite(values[i])) {
+      throw io::IoError(path, "point " + std::to_string(i / std::size_t(tuple)) + ": non-finite " +
+                                  what + " (" + std::to_string(values[i]) + ")");
+    }
+  }
+}
+
+void check_finite_points(std::span<const Vec3f> points, const std::string& path) {
+  check_finite({points.data()->data(), points.size() * 3}, 3, path, "P");
+}
+
+/// The curves' P, and `v` / `accel` when present, finite (else io::IoError naming `path`).
+void check_finite_curves(const CurveSet& curves, const std::string& path) {
+  check_finite_points(curves.positions(), path);
+  for (const char* name : {"v", "accel"}) {
+    const Attribute* a = curves.point_attributes().find(name);
+    if (a != nullptr && a->type() == AttrType::Float32 && !a->is_array())
+      check_finite(a->values<float>(), a->tuple_size(), path, name);
+  }
+}
+
+}  // namespace
+
+void run_check(const CheckJob& job) {
+  const auto start = Clock::now();
+  ordered_json report;
+  report["version"] = HAIR_VERSION;
+  report["frames"] = job.frames;
+  report["frames_checked"] = 0;
+  std::optional<int> current;
+  try {
+    io::Warnings warnings;
+    if (!job.groom.empty()) {
+      const CurveSet groom = io::read_curves(job.groom, &warnings);
+      check_finite_curves(groom, job.groom);
+      report["groom"] = {{"curves", groom.curves_num()}, {"points", groom.points_num()}};
+    }
+    const CurveSet guides_rest = io::read_curves(job.guides_rest, &warnings);
+    check_finite_curves(guides_rest, job.guides_rest);
+    report["guides"] = {{"curves", guides_rest.curves_num()}, {"points", guides_rest.points_num()}};
+    std::optional<Mesh> skin_rest;
+    if (!job.skin_rest.empty()) {
+      if (job.skin_anim.empty()) throw std::invalid_argument("--skin-rest needs --skin-anim");
+      skin_rest = io::read_mesh(job.skin_rest, &warnings);
+      check_finite_points(skin_rest->positions(), job.skin_rest);
+      report["skin"] = {{"points", skin_rest->points_num()}, {"faces", skin_rest->faces_num()}};
+    } else if (!job.skin_anim.empty()) {
+      throw std::invalid_argument("--skin-anim needs --skin-rest");
+    }
+    const FrameSource source(job.guides_anim, job.frames.size(), job.skin_anim,
+                             skin_rest ? &*skin_rest : nullptr);
+    // Whether the first frame's guides carry `v` / `accel`: every frame must say the same.
+    std::optional<std::pair<bool, bool>> motion;
+    int first = 0;
+    for (const int frame : job.frames) {
+      current = frame;
+      const FrameInput in = source.load(frame);
+      with_file(in.guides_path, [&] {
+        check_guides_anim(guides_rest, in.guides);
+        return 0;
+      });
+      check_finite_curves(in.guides, in.guides_path);
+      if (!in.skin.empty()) {
+        const bool per_frame = io::has_frame_token(job.skin_anim);
+        check_finite_points(
+            in.skin, per_frame ? io::expand_frame_path(job.skin_anim, frame) : job.skin_anim);
+      }
+      const std::pair<bool, bool> has{in.guides.point_attributes().contains("v"),
+                                      in.guides.point_attributes().contains("accel")};
+      if (!motion) {
+        motion = has;
+        first = frame;
+      }
+      for (const auto& [name, here, there] :
+           {std::tuple{"v", has.first, motion->first}, {"accel", has.second, motion->second}}) {
+        if (here != there) {
+          throw io::IoError(in.guides_path, std::string(here ? "has point '" : "has no point '") +
+                                                name + "' but frame " + std::to_string(first) +
+                                                (here ? " has none" : " has it") +
+                                                ": give every frame the same attributes");
+        }
+      }
+      report["frames_checked"] = report["frames_checked"].get<int>() + 1;
+    }
+    report["velocity"] = !motion || !motion->first ? "none" : motion->second ? "v and accel" : "v";
+    report["warnings"] = warnings;
+  } catch (const std::exception& e) {
+    report["ok"] = false;
+    report["bad_frame"] = current ? ordered_json(*current) : ordered_json(nullptr);
+    report["error"] = e.what();
+    report["seconds"] = seconds_since(start);
+    if (!job.report.empty()) write_report(job.report, report);
+    throw;
+  }
+  report["ok"] = true;
+  report["seconds"] = seconds_since(start);
   if (!job.report.empty()) write_report(job.report, report);
 }
 

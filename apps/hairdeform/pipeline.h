@@ -33,6 +33,9 @@ struct DeformJob {
   Params params;
   std::string report;
   bool progress = false;
+  /// Skip the frames whose every output file exists (outputs are written atomically, so an
+  /// existing file is a finished one): a retried farm chunk redoes only what is missing.
+  bool skip_existing = false;
   /// Stage settings of .usda outputs (fps comes from the parameters).
   io::UsdOptions usd;
   /// EXR preview pattern (empty: none), its camera (empty: framed on the first frame) and size.
@@ -54,6 +57,12 @@ class OutputSink {
              std::vector<std::string>& r_warnings);
   /// Writes what spans the sequence (the .usda layer, the .pvd collection).
   void finish();
+  /// Whether one file holds the whole run (a .usda layer without a frame token).
+  bool holds_whole_run() const { return layer_.has_value(); }
+  /// The file `frame` goes to.
+  std::string frame_path(int frame) const;
+  /// Counts `frame`'s existing file as written (for the .pvd collection) without writing it.
+  void add_existing(int frame, double time);
 
  private:
   std::string pattern_;
@@ -66,6 +75,24 @@ class OutputSink {
 /// Runs the job. Throws io::IoError / InputError (with the file named) on bad input; frames
 /// finished before an error stay written.
 void run_deform(const DeformJob& job);
+
+/// `hairdeform check`: a whole shot's inputs, validated before a farm starts.
+struct CheckJob {
+  /// Optional: the groom is read (and its points checked) only when given.
+  std::string groom;
+  std::string guides_rest;
+  std::string guides_anim;
+  std::vector<int> frames;
+  std::string skin_rest;
+  std::string skin_anim;
+  std::string report;
+};
+
+/// Reads every frame of the shot as `deform` would and checks it: the files exist and read, the
+/// animated guides (and skin) match the rest topology, `v` / `accel` are on every frame or on
+/// none, every value is finite. Writes the JSON report (also on failure), then throws
+/// io::IoError naming the first bad frame's file and element.
+void run_check(const CheckJob& job);
 
 /// `hairdeform capture`: writes the groom with `guides`, `weights`, `capture_iteration`.
 void run_capture(const std::string& groom, const std::string& guides_rest, const std::string& out,

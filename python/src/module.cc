@@ -90,6 +90,13 @@ FloatArray points_view(Vec3f* points, std::size_t n, nb::handle owner) {
   return FloatArray(reinterpret_cast<float*>(points), {n, std::size_t(3)}, owner);
 }
 
+/// A read-only int32 view of `values`, kept alive by `owner`.
+nb::object readonly_ints(std::span<const int> values, nb::handle owner) {
+  nb::object a = nb::cast(IntArray(const_cast<int*>(values.data()), {values.size()}, owner));
+  a.attr("flags").attr("writeable") = false;
+  return a;
+}
+
 /// An attribute's values for Python: a NumPy view (numeric), a list of str, or for array
 /// attributes a list of per-element arrays (copies).
 nb::object attribute_values(const Attribute& a, nb::handle owner) {
@@ -461,11 +468,7 @@ NB_MODULE(_hairdeform, m) {
       .def_prop_ro(
           "offsets",
           [](nb::handle self) {
-            const CurveSet& c = nb::cast<const CurveSet&>(self);
-            nb::object a = nb::cast(
-                IntArray(const_cast<int*>(c.offsets().data()), {c.offsets().size()}, self));
-            a.attr("flags").attr("writeable") = false;
-            return a;
+            return readonly_ints(nb::cast<const CurveSet&>(self).offsets(), self);
           },
           nb::for_getter(nb::sig("def offsets(self) -> numpy.typing.NDArray[numpy.int32]")),
           "Point offsets per curve (int32, curves + 1), a read-only view.")
@@ -519,22 +522,14 @@ NB_MODULE(_hairdeform, m) {
       .def_prop_ro(
           "face_offsets",
           [](nb::handle self) {
-            const Mesh& mesh = nb::cast<const Mesh&>(self);
-            nb::object a = nb::cast(IntArray(const_cast<int*>(mesh.face_offsets().data()),
-                                             {mesh.face_offsets().size()}, self));
-            a.attr("flags").attr("writeable") = false;
-            return a;
+            return readonly_ints(nb::cast<const Mesh&>(self).face_offsets(), self);
           },
           nb::for_getter(nb::sig("def face_offsets(self) -> numpy.typing.NDArray[numpy.int32]")),
           "Corner offsets per face (int32, faces + 1), a read-only view.")
       .def_prop_ro(
           "corner_points",
           [](nb::handle self) {
-            const Mesh& mesh = nb::cast<const Mesh&>(self);
-            nb::object a = nb::cast(IntArray(const_cast<int*>(mesh.corner_points().data()),
-                                             {mesh.corner_points().size()}, self));
-            a.attr("flags").attr("writeable") = false;
-            return a;
+            return readonly_ints(nb::cast<const Mesh&>(self).corner_points(), self);
           },
           nb::for_getter(nb::sig("def corner_points(self) -> numpy.typing.NDArray[numpy.int32]")),
           "The point of each corner (int32), a read-only view.")

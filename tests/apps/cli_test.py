@@ -21,6 +21,11 @@ def run(*args, cwd=None):
     return subprocess.run([HAIRDEFORM, *args], capture_output=True, text=True, cwd=cwd, timeout=120)
 
 
+def read_bytes(*path):
+    with open(os.path.join(*path), "rb") as f:
+        return f.read()
+
+
 def fixture(name):
     path = os.path.join(DATA, "houdini", name)
     if not os.path.exists(path):
@@ -242,6 +247,98 @@ class Deform(unittest.TestCase):
         self.assertIn("generic", outs)
         for ran, data in outs.items():
             self.assertEqual(data, outs["generic"], ran)
+
+    def test_skip_existing_cooks_only_the_missing_frames(self):
+        out = os.path.join(self.dir, "skip")
+        extra = ("--out", os.path.join(out, "vtk", "groom.$F4.vtp"))
+        r = run(*self.args(out, "1-3", *extra))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        names = ["groom.%04d.bgeo.sc" % f for f in (1, 2, 3)] + ["vtk/groom.%04d.vtp" % f for f in (1, 2, 3)]
+        first = {n: read_bytes(out, n) for n in names + ["vtk/groom.pvd"]}
+        stamps = {n: os.stat(os.path.join(out, n)).st_mtime_ns for n in names}
+        os.remove(os.path.join(out, "vtk", "groom.0002.vtp"))  # frame 2 lacks one of its outputs
+        report = os.path.join(self.dir, "skip.json")
+        r = run(*self.args(out, "1-3", *extra), "--skip-existing", "--report", report)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("skipping 2 of 3 frames (their outputs exist): 1, 3", r.stderr)
+        with open(report) as f:
+            rep = json.load(f)
+        self.assertEqual(rep["skipped_frames"], [1, 3])
+        self.assertEqual([f["frame"] for f in rep["frames"]], [2])
+        for n in names + ["vtk/groom.pvd"]:
+            self.assertEqual(read_bytes(out, n), first[n], n)
+        for n in names:
+            if "0002" not in n:
+                self.assertEqual(os.stat(os.path.join(out, n)).st_mtime_ns, stamps[n], n + " rewritten")
+        # Every frame there: nothing is read, not even the rest groom.
+        args = self.args(out, "1-3", *extra)
+        args[args.index("--groom") + 1] = os.path.join(self.dir, "no-such-groom.bgeo.sc")
+        r = run(*args, "--skip-existing", "--report", report)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(report) as f:
+            rep = json.load(f)
+        self.assertEqual((rep["skipped_frames"], rep["frames"], rep["capture"]), ([1, 2, 3], [], None))
+        self.assertEqual(read_bytes(out, "vtk/groom.pvd"), first["vtk/groom.pvd"])
+        # A layer holding the whole run cannot be partly skipped.
+        r = run(*self.args(out, "1-3", "--out", os.path.join(out, "all.usda")), "--skip-existing")
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("--skip-existing: output", r.stderr)
+        self.assertIn("all.usda", r.stderr)
+        self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+
+    def check_args(self, guides_anim, frames="1-3", report=None):
+        i = self.inputs
+        args = ["check", "--groom", os.path.join(i, "groom.bgeo.sc"),
+                "--guides-rest", os.path.join(i, "guides_rest.bgeo.sc"), "--guides-anim", guides_anim,
+                "--frames", frames, "--skin-rest", os.path.join(i, "skin_rest.obj"),
+                "--skin-anim", os.path.join(i, "skin_anim.$F4.bgeo.sc")]
+        return args + (["--report", report] if report else [])
+
+    def test_check_passes_the_shot_and_names_the_first_bad_frame(self):
+        report = os.path.join(self.dir, "check.json")
+        r = run(*self.check_args(os.path.join(self.inputs, "guides_anim.$F4.bgeo.sc"), "1-3", report))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(report) as f:
+            rep = json.load(f)
+        self.assertEqual((rep["ok"], rep["frames_checked"], rep["velocity"]), (True, 3, "v and accel"))
+        self.assertGreater(rep["guides"]["curves"], 0)
+        # A shot whose frame 2 is bad in each way check looks for: the first bad frame is named.
+        shots = os.path.join(self.dir, "shots")
+        os.makedirs(shots, exist_ok=True)
+        frame = lambda n: os.path.join(self.inputs, "guides_anim.%04d.bgeo.sc" % n)
+        bad = {"other_topology": os.path.join(self.inputs, "groom.bgeo.sc"),
+               "no_v": os.path.join(self.inputs, "guides_rest.bgeo.sc")}
+        for name, second in bad.items():
+            for n, source in ((1, frame(1)), (2, second), (3, frame(3))):
+                shutil.copy(source, os.path.join(shots, "%s.%04d.bgeo.sc" % (name, n)))
+        expected = {"other_topology": "the animated guides have", "no_v": "has no point 'v' but frame 1 has it"}
+        for name, message in expected.items():
+            r = run(*self.check_args(os.path.join(shots, name + ".$F4.bgeo.sc"), "1-3", report))
+            self.assertEqual(r.returncode, 1, name)
+            self.assertIn(name + ".0002.bgeo.sc", r.stderr, name)
+            self.assertIn(message, r.stderr, name)
+            self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+            with open(report) as f:
+                rep = json.load(f)
+            self.assertEqual((rep["ok"], rep["bad_frame"], rep["frames_checked"]), (False, 2, 1), name)
+            self.assertEqual(rep["error"], r.stderr.strip()[len("error: "):], name)
+        # A missing frame, and a non-finite v (float32 overflow in an ASCII file).
+        r = run(*self.check_args(os.path.join(self.inputs, "guides_anim.$F4.bgeo.sc"), "2-5"))
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("guides_anim.0004.bgeo.sc", r.stderr)
+        geo = os.path.join(shots, "inf.0002.geo")
+        self.assertEqual(run("convert", frame(2), geo).returncode, 0)
+        with open(geo) as f:
+            d = json.load(f)
+        attrs = d[d.index("attributes") + 1]
+        v = next(a for a in attrs[attrs.index("pointattributes") + 1] if a[0][5] == "v")[1]
+        values = v[v.index("values") + 1]
+        values[values.index("tuples") + 1][5][1] = 1e39
+        with open(geo, "w") as f:
+            json.dump(d, f)
+        r = run(*self.check_args(os.path.join(shots, "inf.$F4.geo"), "2"))
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("inf.0002.geo: guide 0, point 5: attribute 'v' is not finite", r.stderr)
 
     def test_missing_frame_keeps_finished_frames_and_names_the_file(self):
         out = os.path.join(self.dir, "missing")

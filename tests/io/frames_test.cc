@@ -44,6 +44,13 @@ TEST(Frames, ParsesRanges) {
   EXPECT_THROW(parse_frame_range(""), std::invalid_argument);
 }
 
+TEST(Frames, ListTextJoinsRunsOfConsecutiveFrames) {
+  EXPECT_EQ(frame_list_text({}), "");
+  EXPECT_EQ(frame_list_text({7}), "7");
+  EXPECT_EQ(frame_list_text({1, 2, 3, 7, 9, 10}), "1-3, 7, 9-10");
+  EXPECT_EQ(frame_list_text({-2, -1, 0, 5}), "-2-0, 5");
+}
+
 TEST(ParamsIo, JsonAndOverridesApplyInOrder) {
   Params p;
   apply_params_json(R"({"mode": "translate", "max_guides": 6, "radius": 2, "debug_ids": [3, 17]})",

@@ -26,4 +26,7 @@ std::filesystem::path collection_path_for(std::string_view pattern);
 /// Throws std::invalid_argument with a message naming the text.
 std::vector<int> parse_frame_range(std::string_view text);
 
+/// `frames` (ascending) as runs of consecutive frames: "1-3, 7, 9-10".
+std::string frame_list_text(const std::vector<int>& frames);
+
 }  // namespace hair::io
