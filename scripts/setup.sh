@@ -10,7 +10,7 @@ packages=(
   libeigen3-dev libnanoflann-dev libtbb-dev
   libvtk9-dev libopenmpi-dev libopenexr-dev libblosc-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev nlohmann-json3-dev
+  libcli11-dev nlohmann-json3-dev libssl-dev
   python3 python3-dev python3-numpy python3-vtk9 python3-venv
   xvfb xauth
 )

@@ -301,8 +301,14 @@ int main(int argc, char** argv) {
       app.add_subcommand("capture", "Capture guides once and store guides/weights on the groom");
   capture->add_option("--groom", capture_groom, "Dense groom at rest")->required();
   capture->add_option("--guides-rest", capture_guides, "Guide curves at rest")->required();
-  capture->add_option("--out", capture_out, "Groom with prim guides, weights, capture_iteration")
-      ->required();
+  std::string capture_out_dir;
+  CLI::Option* capture_out_option = capture->add_option(
+      "--out", capture_out, "Groom with prim guides, weights, capture_iteration");
+  capture
+      ->add_option("--out-dir", capture_out_dir,
+                   "Cache folder: writes DIR/capture-<SHA-256 of version, parameters and input "
+                   "bytes>.bgeo.sc unless it exists, and prints its path")
+      ->excludes(capture_out_option);
   capture->add_option("--report", capture_report, "Write a JSON report");
   add_param_options(capture, capture_params);
 
@@ -366,8 +372,23 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*capture) {
-      hair::app::run_capture(capture_groom, capture_guides, capture_out,
-                             make_params(capture_params), capture_report);
+      const hair::Params capture_with = make_params(capture_params);
+      if (capture_out_dir.empty()) {
+        if (capture_out.empty()) throw std::invalid_argument("capture needs --out or --out-dir");
+        hair::app::run_capture(capture_groom, capture_guides, capture_out, capture_with,
+                               capture_report);
+        return 0;
+      }
+      const std::filesystem::path cached = hair::app::capture_cache_path(
+          capture_out_dir, capture_groom, capture_guides, capture_with);
+      if (std::filesystem::exists(cached)) {
+        std::fprintf(stderr, "capture: cached %s\n", cached.c_str());
+      } else {
+        std::filesystem::create_directories(capture_out_dir);
+        hair::app::run_capture(capture_groom, capture_guides, cached.string(), capture_with,
+                               capture_report);
+      }
+      std::printf("%s\n", cached.c_str());
       return 0;
     }
     if (*prepare) {

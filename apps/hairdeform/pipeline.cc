@@ -1,5 +1,7 @@
 #include "pipeline.h"
 
+#include "content_hash.h"
+
 #include <unistd.h>
 
 #include <tbb/global_control.h>
@@ -684,6 +686,17 @@ void run_capture(const std::string& groom_path, const std::string& guides_path,
     report["warnings"] = all;
     write_report(report_path, report);
   }
+}
+
+std::filesystem::path capture_cache_path(const std::filesystem::path& dir, const std::string& groom,
+                                         const std::string& guides_rest, const Params& params) {
+  ContentHash hash;
+  hash.add_text("hairdeform capture");
+  hash.add_text(HAIR_VERSION);
+  hash.add_text(io::params_to_json(params));
+  hash.add_file(groom);
+  hash.add_file(guides_rest);
+  return dir / ("capture-" + hash.hex() + ".bgeo.sc");
 }
 
 void run_prepare(const std::string& groom_path, const std::string& skin_path,

@@ -98,6 +98,12 @@ void run_check(const CheckJob& job);
 void run_capture(const std::string& groom, const std::string& guides_rest, const std::string& out,
                  const Params& params, const std::string& report);
 
+/// The cached capture's file in `dir` for these inputs: `capture-<SHA-256>.bgeo.sc`, the hash
+/// over the program version, the effective parameters and the bytes of both files, so that any
+/// change to them names another file.
+std::filesystem::path capture_cache_path(const std::filesystem::path& dir, const std::string& groom,
+                                         const std::string& guides_rest, const Params& params);
+
 /// `hairdeform prepare`: writes the groom with `skinprim` / `skinprimuv`.
 void run_prepare(const std::string& groom, const std::string& skin, const std::string& out);
 

@@ -282,7 +282,21 @@ Capture capture_guides(const CurveSet& groom, const CurveSet& guides_rest, const
       stats.warnings.push_back("existing weights do not sum to 1 and were renormalised on curves " +
                                curve_list(renormalised, renormalised_total));
     }
-    stats.per_iteration.assign(1, 0);
+    // The passes that made the capture, when the groom keeps them (a capture written by
+    // `hairdeform capture` does), so that deforming from it writes what capturing did.
+    const Attribute* passes = groom.curve_attributes().find("capture_iteration");
+    const bool keep_passes = passes != nullptr && !passes->is_array() &&
+                             passes->type() == AttrType::Int32 && passes->tuple_size() == 1;
+    int last_pass = 0;
+    for (int c = 0; c < curves_num; ++c) {
+      if (capture.iteration[c] < 0) continue;
+      if (keep_passes) capture.iteration[c] = std::max(0, passes->values<std::int32_t>()[c]);
+      last_pass = std::max(last_pass, capture.iteration[c]);
+    }
+    stats.per_iteration.assign(last_pass + 1, 0);
+    for (int c = 0; c < curves_num; ++c) {
+      if (capture.iteration[c] >= 0) ++stats.per_iteration[capture.iteration[c]];
+    }
   } else {
     if (existing_guides != nullptr || existing_weights != nullptr) {
       stats.warnings.push_back("the groom has only one of 'guides' and 'weights'; capturing anew");

@@ -286,6 +286,44 @@ class Deform(unittest.TestCase):
         self.assertIn("all.usda", r.stderr)
         self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
 
+    def test_cached_capture_is_named_by_content_and_deforms_as_capturing(self):
+        cache = os.path.join(self.dir, "cache")
+        groom = os.path.join(self.inputs, "groom.bgeo.sc")
+        guides = os.path.join(self.inputs, "guides_rest.bgeo.sc")
+        capture = lambda g, *extra: run("capture", "--groom", g, "--guides-rest", guides,
+                                        "--out-dir", cache, *extra)
+        r = capture(groom)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        path = r.stdout.strip()
+        self.assertRegex(os.path.basename(path), r"^capture-[0-9a-f]{64}\.bgeo\.sc$")
+        stamp = os.stat(path).st_mtime_ns
+        again = capture(groom)
+        self.assertEqual((again.returncode, again.stdout.strip()), (0, path))
+        self.assertIn("capture: cached", again.stderr)
+        self.assertEqual(os.stat(path).st_mtime_ns, stamp)
+        # Named by content: a copy under another name hits the same file; other bytes or other
+        # parameters name another.
+        copy = os.path.join(self.dir, "groom_copy.bgeo.sc")
+        shutil.copy(groom, copy)
+        self.assertEqual(capture(copy).stdout.strip(), path)
+        self.assertNotEqual(capture(groom, "--set", "max_guides=3").stdout.strip(), path)
+        other = os.path.join(self.dir, "groom_other.geo")
+        self.assertEqual(run("convert", groom, other).returncode, 0)
+        self.assertNotEqual(capture(other).stdout.strip(), path)
+        # Deforming from the cached capture writes the bytes of deforming from the groom.
+        plain, cached = os.path.join(self.dir, "uncached"), os.path.join(self.dir, "cached")
+        self.assertEqual(run(*self.args(plain)).returncode, 0)
+        args = self.args(cached)
+        args[args.index("--groom") + 1] = path
+        r = run(*args)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        for f in (1, 2, 3):
+            name = "groom.%04d.bgeo.sc" % f
+            self.assertEqual(read_bytes(cached, name), read_bytes(plain, name), name)
+        self.assertEqual(run("capture", "--groom", groom, "--guides-rest", guides).returncode, 2)
+        self.assertEqual(run("capture", "--groom", groom, "--guides-rest", guides, "--out-dir",
+                             cache, "--out", os.path.join(self.dir, "x.bgeo.sc")).returncode, 2)
+
     def check_args(self, guides_anim, frames="1-3", report=None):
         i = self.inputs
         args = ["check", "--groom", os.path.join(i, "groom.bgeo.sc"),

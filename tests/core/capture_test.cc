@@ -285,5 +285,30 @@ TEST(Capture, WritesAndReadsBackItsAttributes) {
   EXPECT_EQ(second.weights, first.weights);
 }
 
+TEST(Capture, ReadBackKeepsThePassOfEachCurve) {
+  // SPEC §2: the groom's own capture_iteration survives a stored capture (the passes of
+  // LaterPassesCaptureWhatTheStrictPassMissed: 0, 1, 2).
+  const CurveSet guides = straight_curves({{{0, 0, 0}, {0, 0, 1}}, {{5, 0, 0}, {5, 0, 1}}});
+  CurveSet groom = straight_curves({{{0.2f, 0, 0}, {0.2f, 0, 1}},
+                                    {{-0.2f, 0, 0}, {-0.2f + std::sin(1.0f), 0, std::cos(1.0f)}},
+                                    {{2.5f, 2.5f, 0}, {2.5f, 2.5f, 1}}});
+  Params p;
+  p.radius_mode = RadiusMode::Explicit;
+  p.radius = 1.0;
+  p.radius_scale = 1.0;
+  p.radius_scale_relaxed = 4.0;
+  const Capture first = capture_guides(groom, guides, p);
+  ASSERT_EQ(first.iteration, (std::vector<int>{0, 1, 2}));
+  write_capture_attributes(first, groom);
+  CaptureStats stats;
+  const Capture second = capture_guides(groom, guides, p, &stats);
+  EXPECT_TRUE(stats.from_attributes);
+  EXPECT_EQ(second.iteration, first.iteration);
+  EXPECT_EQ(stats.per_iteration, (std::vector<int>{1, 1, 1}));
+  // Without the attribute, a read capture is pass 0.
+  groom.curve_attributes().remove("capture_iteration");
+  EXPECT_EQ(capture_guides(groom, guides, p).iteration, (std::vector<int>{0, 0, 0}));
+}
+
 }  // namespace
 }  // namespace hair
