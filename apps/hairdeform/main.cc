@@ -261,6 +261,10 @@ int main(int argc, char** argv) {
                      "Animated skin: per-frame pattern or a .pc2 cache");
   std::string deform_report;
   deform->add_option("--report", job.report, "Write a JSON run report");
+  std::string shot_text;
+  deform->add_option("--shot-frames", shot_text,
+                     "The shot's frames A-B (velocity_source=frames: differences are one-sided "
+                     "only at its ends, so chunks of a shot write the bytes of one run)");
   deform->add_flag("--skip-existing", job.skip_existing,
                    "Skip the frames whose every output file exists (a retried farm chunk redoes "
                    "only the missing ones; outputs are written atomically)");
@@ -359,6 +363,10 @@ int main(int argc, char** argv) {
     if (*deform) {
       job.params = make_params(deform_params);
       job.frames = hair::io::parse_frame_range(frames_text);
+      if (!shot_text.empty()) {
+        const std::vector<int> shot = hair::io::parse_frame_range(shot_text);
+        job.shot = std::pair{shot.front(), shot.back()};
+      }
       job.progress = progress;
       if (!camera_text.empty()) job.camera = parse_camera(camera_text);
       parse_size(size_text, job.render_width, job.render_height);

@@ -7,11 +7,13 @@
 #include <tbb/global_control.h>
 #include <tbb/task_group.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
 #include <future>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <tuple>
@@ -24,6 +26,7 @@
 #include "hair/io/params_io.h"
 #include "hair/io/usd.h"
 #include "hair/node.h"
+#include "hair/velocity.h"
 
 namespace hair::app {
 namespace {
@@ -121,13 +124,24 @@ struct FrameInput {
   std::string guides_path;
 };
 
+/// `velocity_source = frames`: the shot's frame range, the frame interval and the rest guides
+/// (every neighbouring frame read must match them).
+struct MotionFromFrames {
+  int first = 0;
+  int last = 0;
+  double h = 1.0 / 24.0;
+  const CurveSet* guides_rest = nullptr;
+};
+
 /// A shot's per-frame inputs: the animated guides (per-frame files, or one .usda layer sampled
-/// at each frame) and the skin. `deform` and `check` read frames through it.
+/// at each frame) and the skin. `deform` and `check` read frames through it. With
+/// `MotionFromFrames`, each frame's guides get `v` and `accel` from their positions on the
+/// neighbouring frames (SPEC §6), read once each and kept while later frames need them.
 class FrameSource {
  public:
   FrameSource(const std::string& guides_anim, std::size_t frames_num, const std::string& skin_anim,
-              const Mesh* skin_rest)
-      : guides_anim_(guides_anim), skin_(skin_anim, skin_rest) {
+              const Mesh* skin_rest, std::optional<MotionFromFrames> motion = {})
+      : guides_anim_(guides_anim), skin_(skin_anim, skin_rest), motion_(motion) {
     if (!io::has_frame_token(guides_anim) && io::format_suffix(guides_anim) == ".usda") {
       guides_layer_.emplace(guides_anim);
     }
@@ -149,21 +163,74 @@ class FrameSource {
     FrameInput in;
     in.frame = frame;
     in.guides_path = guides_path(frame);
-    io::Warnings w;
-    if (guides_layer_) {
-      in.guides = io::to_curves(guides_layer_->geometry(frame, &w), in.guides_path, &w);
-    } else {
-      in.guides = io::read_curves(in.guides_path, &w);
-    }
+    in.guides = read_guides(frame);
     in.skin = skin_.frame(frame, &in.skin_velocity);
+    if (motion_) add_motion_from_frames(in);
     in.read_s = seconds_since(start);
     return in;
   }
 
  private:
+  CurveSet read_guides(int frame) const {
+    io::Warnings w;
+    const std::string path = guides_path(frame);
+    return guides_layer_ ? io::to_curves(guides_layer_->geometry(frame, &w), path, &w)
+                         : io::read_curves(path, &w);
+  }
+
+  /// The guides' points of `frame`: `current` when it is that frame, else read (once).
+  const std::vector<Vec3f>& positions_at(int frame, const FrameInput& current) const {
+    if (frame == current.frame) {
+      const auto p = current.guides.positions();
+      return positions_[frame] = std::vector<Vec3f>(p.begin(), p.end());
+    }
+    if (const auto it = positions_.find(frame); it != positions_.end()) return it->second;
+    const CurveSet guides = read_guides(frame);
+    with_file(guides_path(frame), [&] {
+      check_guides_anim(*motion_->guides_rest, guides);
+      return 0;
+    });
+    const auto p = guides.positions();
+    return positions_[frame] = std::vector<Vec3f>(p.begin(), p.end());
+  }
+
+  void add_motion_from_frames(FrameInput& in) const {
+    const MotionFromFrames& m = *motion_;
+    const int frame = in.frame;
+    with_file(in.guides_path, [&] {
+      check_guides_anim(*m.guides_rest, in.guides);
+      return 0;
+    });
+    // Centred inside the shot, one-sided only at its ends; two frames: the line through them.
+    const int f0 = m.last - m.first == 1 ? m.first : std::clamp(frame - 1, m.first, m.last - 2);
+    const std::vector<Vec3f>& p0 = positions_at(f0, in);
+    const std::vector<Vec3f>& p1 = positions_at(f0 + 1, in);
+    const std::vector<Vec3f> none;
+    const std::vector<Vec3f>& p2 = m.last - m.first == 1 ? none : positions_at(f0 + 2, in);
+    const std::size_t n = p0.size();
+    std::vector<Vec3f> v(n), accel(n);
+    motion_from_positions(p0, p1, p2, frame - f0, m.h, v, accel);
+    AttributeSet& points = in.guides.point_attributes();
+    for (const auto& [name, values] : {std::pair{"v", &v}, {"accel", &accel}}) {
+      points.remove(name);
+      Attribute& a = points.add(name, AttrType::Float32, 3);
+      a.set_qualifier("vector");
+      std::vector<float> flat(3 * n);
+      for (std::size_t i = 0; i < n; ++i)
+        for (int k = 0; k < 3; ++k) flat[3 * i + k] = (*values)[i][k];
+      a.set_values(std::move(flat));
+    }
+    // Frames before the next one's window are not needed again.
+    for (auto it = positions_.begin(); it != positions_.end() && it->first < frame - 1;)
+      it = positions_.erase(it);
+  }
+
   std::string guides_anim_;
   std::optional<io::UsdLayer> guides_layer_;
   SkinSource skin_;
+  std::optional<MotionFromFrames> motion_;
+  /// Guide points of the frames read lately (loads run one at a time).
+  mutable std::map<int, std::vector<Vec3f>> positions_;
 };
 
 ordered_json capture_json(const NodeSetup& setup, double seconds) {
@@ -386,8 +453,22 @@ void run_deform(const DeformJob& job) {
   const double capture_s = seconds_since(capture_start);
   print_warnings(setup.warnings, job.groom);
   warnings.insert(warnings.end(), setup.warnings.begin(), setup.warnings.end());
+  std::optional<MotionFromFrames> motion;
+  if (job.params.velocity_source == VelocitySource::Frames) {
+    const auto [low, high] = std::minmax_element(job.frames.begin(), job.frames.end());
+    const auto [first, last] = job.shot.value_or(std::pair{*low, *high});
+    if (last <= first) {
+      throw std::invalid_argument(
+          "velocity_source = frames needs a shot of at least 2 frames (--shot-frames A-B)");
+    }
+    if (*low < first || *high > last) {
+      throw std::invalid_argument("--frames reaches outside --shot-frames " +
+                                  std::to_string(first) + "-" + std::to_string(last));
+    }
+    motion = MotionFromFrames{first, last, 1.0 / job.params.fps, &guides_rest};
+  }
   const FrameSource source(job.guides_anim, job.frames.size(), job.skin_anim,
-                           skin_rest ? &*skin_rest : nullptr);
+                           skin_rest ? &*skin_rest : nullptr, motion);
 
   ordered_json report;
   report["version"] = HAIR_VERSION;

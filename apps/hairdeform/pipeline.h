@@ -36,6 +36,9 @@ struct DeformJob {
   /// Skip the frames whose every output file exists (outputs are written atomically, so an
   /// existing file is a finished one): a retried farm chunk redoes only what is missing.
   bool skip_existing = false;
+  /// The shot's first and last frame (`--shot-frames`), for `velocity_source = frames`: only
+  /// there are the differences one-sided. Unset: the first and last of `frames`.
+  std::optional<std::pair<int, int>> shot;
   /// Stage settings of .usda outputs (fps comes from the parameters).
   io::UsdOptions usd;
   /// EXR preview pattern (empty: none), its camera (empty: framed on the first frame) and size.

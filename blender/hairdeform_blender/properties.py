@@ -13,8 +13,9 @@ import hairdeform as hd
 from . import deform
 
 #: Parameters the add-on does not expose: `fps` is the scene's; the debug outputs and the
-#: `delete` of uncaptured curves change the topology, which a Blender groom keeps.
-HIDDEN = {"fps", "debug", "debug_ids"}
+#: `delete` of uncaptured curves change the topology, which a Blender groom keeps; the add-on
+#: writes no velocity, and `velocity_source = frames` is the command line's (it reads files).
+HIDDEN = {"fps", "debug", "debug_ids", "velocity_source"}
 HIDDEN_CHOICES = {"uncaptured": {"delete"}}
 ANGLES = {"max_angle", "max_angle_relaxed", "twist"}
 DISTANCES = {"radius"}

@@ -123,7 +123,8 @@ void cook_frame_points(const NodeSetup& s, const CurveSet& groom_rest, const Cur
   }
   prepare_guides_anim(s.guides, guides_anim, s.params, ws.state, &r.warnings);
   const auto motion_start = std::chrono::steady_clock::now();
-  if (ws.skip_velocity) {
+  const bool no_velocity = ws.skip_velocity || s.params.velocity_source == VelocitySource::None;
+  if (no_velocity) {
     ws.motion.mode = VelocityMode::None;
   } else {
     compute_guide_motion(s.guides, guides_anim, ws.state, s.params, ws.motion_workspace, ws.motion,
@@ -132,7 +133,7 @@ void cook_frame_points(const NodeSetup& s, const CurveSet& groom_rest, const Cur
   r.velocity = ws.motion.mode;
   if (!ws.sequence_velocity) {
     ws.sequence_velocity = r.velocity;
-    if (r.velocity == VelocityMode::None && !ws.skip_velocity) {
+    if (r.velocity == VelocityMode::None && !no_velocity) {
       r.warnings.push_back("the animated guides have no 'v': no velocity is written");
     }
   } else if (*ws.sequence_velocity != r.velocity) {

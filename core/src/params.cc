@@ -40,6 +40,11 @@ constexpr std::array<ChoiceName<WeightKernel>, 3> kWeightKernels{
      {WeightKernel::Gaussian, "gaussian"},
      {WeightKernel::Uniform, "uniform"}}};
 
+constexpr std::array<ChoiceName<VelocitySource>, 3> kVelocitySources{
+    {{VelocitySource::Attribute, "attribute"},
+     {VelocitySource::Frames, "frames"},
+     {VelocitySource::None, "none"}}};
+
 /// How one key is read and written.
 struct Accessor {
   std::string_view key;
@@ -176,6 +181,7 @@ const std::vector<Accessor>& accessors() {
                  {}});
     t.push_back(int_key("frame_neighbors", &Params::frame_neighbors));
     t.push_back(choice_key("weight_kernel", &Params::weight_kernel, kWeightKernels));
+    t.push_back(choice_key("velocity_source", &Params::velocity_source, kVelocitySources));
     return t;
   }();
   return table;

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <numbers>
 
+#include "hair/check.h"
 #include "parallel.h"
 
 namespace hair {
@@ -160,6 +161,30 @@ void compute_guide_motion(const GuideRest& rest, const CurveSet& guides_anim,
           "velocity aliases): " +
           list + (count > 10 ? " and " + std::to_string(count - 10) + " more" : ""));
     }
+  }
+}
+
+void motion_from_positions(std::span<const Vec3f> p0, std::span<const Vec3f> p1,
+                           std::span<const Vec3f> p2, int at, double h, std::span<Vec3f> r_v,
+                           std::span<Vec3f> r_accel) {
+  const std::size_t n = p0.size();
+  HAIR_CHECK(p1.size() == n && r_v.size() == n && r_accel.size() == n);
+  HAIR_CHECK(p2.empty() ? (at == 0 || at == 1) : (p2.size() == n && at >= 0 && at <= 2));
+  HAIR_CHECK(h > 0.0);
+  // Velocity weights of p0, p1, p2 for each position (the parabola's slope there, times 2h).
+  static constexpr double kSlope[3][3] = {{-3.0, 4.0, -1.0}, {-1.0, 0.0, 1.0}, {1.0, -4.0, 3.0}};
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3d a = p0[i].cast<double>();
+    const Vec3d b = p1[i].cast<double>();
+    if (p2.empty()) {
+      r_v[i] = ((b - a) / h).cast<float>();
+      r_accel[i] = Vec3f::Zero();
+      continue;
+    }
+    const Vec3d c = p2[i].cast<double>();
+    const double* w = kSlope[at];
+    r_v[i] = ((w[0] * a + w[1] * b + w[2] * c) / (2.0 * h)).cast<float>();
+    r_accel[i] = ((a - 2.0 * b + c) / (h * h)).cast<float>();
   }
 }
 

@@ -265,6 +265,11 @@ Params params_from_kwargs(const nb::kwargs& kwargs) {
     io::apply_params_json(text, source, params);
     if (const std::string error = validate(params); !error.empty())
       throw io::ParamError(source + ": " + error);
+    if (params.velocity_source == VelocitySource::Frames)
+      throw io::ParamError(source +
+                           ": parameter 'velocity_source' = 'frames' needs the "
+                           "neighbouring frames, which the command line reads; pass guide_v / "
+                           "guide_accel to cook_into (or v / accel on the guides) instead");
   }
   return params;
 }

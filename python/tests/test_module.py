@@ -192,6 +192,8 @@ def test_errors_carry_the_cli_messages(demo, tmp_path):
         hd.Deformer(groom, guides, max_guides=0)
     with pytest.raises(hd.ParameterError, match=r"unknown value 'swirl'"):
         hd.Deformer(groom, guides, mode="swirl")
+    with pytest.raises(hd.ParameterError, match=r"'velocity_source' = 'frames' needs the neighbouring"):
+        hd.Deformer(groom, guides, velocity_source="frames")
     bad = tmp_path / "bad.geo"
     bad.write_text("[\"fileversion\",")
     cli = subprocess.run([CLI, "info", str(bad)], capture_output=True, text=True)

@@ -324,6 +324,48 @@ class Deform(unittest.TestCase):
         self.assertEqual(run("capture", "--groom", groom, "--guides-rest", guides, "--out-dir",
                              cache, "--out", os.path.join(self.dir, "x.bgeo.sc")).returncode, 2)
 
+    def test_velocity_from_frames_does_not_depend_on_the_chunks(self):
+        # Guides without v (OBJ keeps positions only), as a plain cache would have them.
+        plain = os.path.join(self.dir, "plain_guides")
+        os.makedirs(plain, exist_ok=True)
+        for f in (1, 2, 3):
+            r = run("convert", os.path.join(self.inputs, "guides_anim.%04d.bgeo.sc" % f),
+                    os.path.join(plain, "guides.%04d.obj" % f))
+            self.assertEqual(r.returncode, 0, r.stderr)
+
+        def deform(out, frames, *extra):
+            args = self.args(out, frames, "--set", "velocity_source=frames", *extra)
+            args[args.index("--guides-anim") + 1] = os.path.join(plain, "guides.$F4.obj")
+            r = run(*args)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            return r
+
+        whole = os.path.join(self.dir, "vel_whole")
+        r = deform(whole, "1-3")
+        self.assertNotIn("no velocity", r.stderr)
+        info = json.loads(run("info", "--json", os.path.join(whole, "groom.0002.bgeo.sc")).stdout)
+        names = {a["name"] for a in info["attributes"] if a["domain"] == "point"}
+        self.assertTrue({"v", "accel"} <= names, names)
+        chunked = os.path.join(self.dir, "vel_chunked")
+        deform(chunked, "1-2", "--shot-frames", "1-3")
+        deform(chunked, "3", "--shot-frames", "1-3")
+        for f in (1, 2, 3):
+            name = "groom.%04d.bgeo.sc" % f
+            self.assertEqual(read_bytes(chunked, name), read_bytes(whole, name), name)
+        # Without the shot, a chunk's last frame is an end: one-sided there, other bytes.
+        alone = os.path.join(self.dir, "vel_alone")
+        deform(alone, "1-2")
+        self.assertNotEqual(read_bytes(alone, "groom.0002.bgeo.sc"), read_bytes(whole, "groom.0002.bgeo.sc"))
+        # A missing neighbour is named; a one-frame shot is refused.
+        args = self.args(os.path.join(self.dir, "vel_bad"), "3", "--set", "velocity_source=frames",
+                         "--shot-frames", "1-4")
+        args[args.index("--guides-anim") + 1] = os.path.join(plain, "guides.$F4.obj")
+        r = run(*args)
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("guides.0004.obj", r.stderr)
+        args[args.index("--shot-frames") + 1] = "3"
+        self.assertEqual(run(*args).returncode, 2)
+
     def check_args(self, guides_anim, frames="1-3", report=None):
         i = self.inputs
         args = ["check", "--groom", os.path.join(i, "groom.bgeo.sc"),

@@ -117,6 +117,73 @@ TEST(Velocity, RigidSpinMatchesTheAnalyticMotion) {
   }
 }
 
+// SPEC §6, velocity_source = frames: the parabola through three frames is exact for motion of
+// constant acceleration, wherever in the three the frame is.
+TEST(Velocity, FromPositionsIsExactForConstantAcceleration) {
+  const Vec3d x0(1.0, -2.0, 0.5), v0(0.3, 2.0, -1.0), a(-9.81, 0.5, 2.0);
+  const double h = 1.0 / 24.0;
+  const auto at_time = [&](double t) {
+    return Vec3f((x0 + v0 * t + 0.5 * a * t * t).cast<float>());
+  };
+  const std::vector<Vec3f> p0{at_time(0.0)}, p1{at_time(h)}, p2{at_time(2 * h)};
+  for (int at = 0; at < 3; ++at) {
+    std::vector<Vec3f> v(1), accel(1);
+    motion_from_positions(p0, p1, p2, at, h, v, accel);
+    const Vec3d expected_v = v0 + a * (at * h);
+    EXPECT_LT((v[0].cast<double>() - expected_v).norm(), 2e-4 * expected_v.norm()) << at;
+    EXPECT_LT((accel[0].cast<double>() - a).norm(), 2e-2 * a.norm())
+        << at;  // float positions / h^2
+  }
+  std::vector<Vec3f> v(1), accel(1);
+  motion_from_positions(p0, p1, {}, 1, h, v, accel);  // two frames: the chord, no acceleration
+  EXPECT_LT((v[0] - (p1[0] - p0[0]) / float(h)).norm(), 1e-5f);
+  EXPECT_EQ(accel[0], Vec3f::Zero());
+}
+
+// The guides of a rigid spin at t - h, t, t + h, with v and accel from their positions alone
+// (no attributes): centred inside the shot the neighbouring guides are reproduced, so w is the
+// spin's and v = v_B + w x r is off by the chord's phi^2 / 6; one-sided at a shot's end the
+// error stays second order (bound phi^2).
+TEST(Velocity, FromFramesOfARigidSpinMatchesTheAnalyticMotion) {
+  const CurveSet guides = test::patch_guides(6, 16, 4.0f, 5);
+  const CurveSet groom = test::patch_groom(6, 300, 20, 4.0f, 6);
+  const Vec3f centre(2.5f, 2.5f, 0.0f);
+  Params p;
+  p.fps = 24.0;
+  const double h = 1.0 / p.fps;
+  for (const float omega : {2.0f, 0.5f}) {
+    const double phi = omega * h;
+    const auto positions = [&](int k) {
+      const CurveSet g = spun(guides, centre, omega, float(0.3 + k * h), false);
+      return std::vector<Vec3f>(g.positions().begin(), g.positions().end());
+    };
+    const std::vector<Vec3f> p0 = positions(0), p1 = positions(1), p2 = positions(2);
+    for (int at = 0; at < 3; ++at) {
+      SCOPED_TRACE("omega " + std::to_string(omega) + ", frame " + std::to_string(at) + " of 3");
+      CurveSet anim = spun(guides, centre, omega, float(0.3 + at * h), false);
+      anim.point_attributes().remove("v");
+      std::vector<Vec3f> v(p0.size()), accel(p0.size());
+      motion_from_positions(p0, p1, p2, at, h, v, accel);
+      const auto flat = [](const std::vector<Vec3f>& x) {
+        std::vector<float> out;
+        for (const Vec3f& e : x) out.insert(out.end(), {e.x(), e.y(), e.z()});
+        return out;
+      };
+      anim.point_attributes().add("v", AttrType::Float32, 3).set_values(flat(v));
+      anim.point_attributes().add("accel", AttrType::Float32, 3).set_values(flat(accel));
+      const VelocityRun r = run(groom, guides, anim, p);
+      ASSERT_EQ(r.mode, VelocityMode::Centred);
+      std::vector<Vec3f> v_expected;
+      const Vec3f w(0, 0, omega);
+      for (const Vec3f& x : r.positions) v_expected.push_back(w.cross(x - centre));
+      const double v_error = relative_error(r.velocity, v_expected);
+      std::printf("  omega %.1f (phi %.4f) frame %d of 3: relative v error %.3g\n", omega, phi, at,
+                  v_error);
+      EXPECT_LT(v_error, at == 1 ? phi * phi / 6.0 + 1e-5 : phi * phi);
+    }
+  }
+}
+
 TEST(Velocity, TranslateUsesTheBlendedGuideVelocity) {
   const CurveSet guides = test::patch_guides(5, 12, 3.0f, 2);
   const CurveSet groom = test::patch_groom(5, 200, 16, 3.0f, 3);

@@ -19,6 +19,8 @@ enum class TwistExtension { Extrapolate, Hold, Normalize };
 enum class UncapturedMode { Separate, Delete, Skin };
 enum class DebugMode { None, GuideSelection, ExtrapolatedGuides };
 enum class WeightKernel { Shepard, Gaussian, Uniform };
+/// Where the guides' `v` / `accel` come from (SPEC §6).
+enum class VelocitySource { Attribute, Frames, None };
 
 struct Params {
   /// How the capture search radius is found: from the local guide spacing or `radius`.
@@ -75,6 +77,9 @@ struct Params {
   int frame_neighbors = 6;
   /// Kernel turning root distances into blend weights.
   WeightKernel weight_kernel = WeightKernel::Shepard;
+  /// `attribute`: the guides' own `v` / `accel`; `frames`: differences of the neighbouring
+  /// frames' guide positions (the command line reads them); `none`: no velocity.
+  VelocitySource velocity_source = VelocitySource::Attribute;
 };
 
 /// A parameter value as it appears in JSON or on the command line.

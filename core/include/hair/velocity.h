@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,14 @@ enum class VelocityMode {
   Backward,  ///< `v` only: G(t - h) = G(t) - h v
   Centred,   ///< `v` and `accel`: G(t +- h) = G(t) +- h v + h^2/2 a
 };
+
+/// SPEC §6, `velocity_source = frames`: point `v` and `accel` at frame `f0 + at` (0, 1 or 2) of
+/// three consecutive frames whose positions are `p0`, `p1`, `p2`, `h` seconds apart: the
+/// derivatives there of the parabola through the three (centred at 1, one-sided at 0 and 2).
+/// With `p2` empty (a two-frame shot) the line through `p0`, `p1`: `accel = 0`.
+void motion_from_positions(std::span<const Vec3f> p0, std::span<const Vec3f> p1,
+                           std::span<const Vec3f> p2, int at, double h, std::span<Vec3f> r_v,
+                           std::span<Vec3f> r_accel);
 
 /// Returns "none", "backward" or "centred" (the report's spelling).
 const char* velocity_mode_name(VelocityMode mode);
