@@ -552,7 +552,17 @@ class Params(unittest.TestCase):
         r = run("params")
         self.assertEqual(r.returncode, 0, r.stderr)
         params = json.loads(r.stdout)
-        self.assertEqual(len(params), 27)
+        # Every key of SPEC §10's table, no other.
+        spec = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "docs", "SPEC.md")
+        with open(spec, encoding="utf-8") as f:
+            text = f.read()
+        table = text[text.index("## 10. Parameters"):text.index("## 11. Command line")]
+        keys = set()
+        for line in table.splitlines():
+            if line.startswith("| `"):
+                cells = [c.strip() for c in line.strip("|").split("|")]
+                keys.update(c.strip("`") for c in (cells[0], cells[4] if len(cells) > 4 else "") if c)
+        self.assertEqual(set(params), keys)
         self.assertEqual(params["mode"], "swing_slide")
         self.assertEqual(params["max_guides"], 4)
         self.assertEqual(params["max_angle_relaxed"], 1.5708)
