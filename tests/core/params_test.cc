@@ -11,7 +11,7 @@ TEST(Params, DefaultsAreThoseOfTheSpec) {
   const Params p;
   std::map<std::string, ParamValue> values;
   for (const ParamEntry& e : param_entries(p)) values[std::string(e.key)] = e.value;
-  EXPECT_EQ(values.size(), 27u);
+  EXPECT_EQ(values.size(), 28u);
   EXPECT_EQ(std::get<std::string>(values["radius_mode"]), "computed");
   EXPECT_EQ(std::get<double>(values["radius"]), 1.0);
   EXPECT_EQ(std::get<double>(values["radius_scale"]), 1.5);
@@ -38,6 +38,7 @@ TEST(Params, DefaultsAreThoseOfTheSpec) {
   EXPECT_EQ(std::get<std::string>(values["debug"]), "none");
   EXPECT_TRUE(std::get<std::vector<std::int64_t>>(values["debug_ids"]).empty());
   EXPECT_EQ(std::get<std::int64_t>(values["frame_neighbors"]), 6);
+  EXPECT_EQ(std::get<std::string>(values["velocity_source"]), "attribute");
   EXPECT_EQ(std::get<std::string>(values["weight_kernel"]), "shepard");
   EXPECT_EQ(validate(p), "");
 }
