@@ -299,6 +299,24 @@ int main(int argc, char** argv) {
   check->add_option("--skin-anim", check_job.skin_anim, "Animated skin: pattern, or a .pc2 cache");
   check->add_option("--report", check_job.report, "Write a JSON report (also when a frame fails)");
 
+  hair::app::AssembleJob assemble_job;
+  std::string assemble_frames;
+  CLI::App* assemble = app.add_subcommand(
+      "assemble",
+      "After a chunked run: one .usda layer or .pvd from the per-frame files, one "
+      "shot report from the chunks' reports");
+  assemble->add_option("--frames", assemble_frames, "The shot's frames: A-B, A-BxS or one frame");
+  assemble->add_option("--in", assemble_job.in, "Per-frame files: 'out/groom.$F4.usda' or '.vtp'");
+  assemble->add_option("--out", assemble_job.out,
+                       "One .usda layer (from .usda) or a .pvd (from .vtp)");
+  assemble->add_option("--reports", assemble_job.reports, "Per-chunk deform --report files")
+      ->take_all();
+  assemble->add_option("--report", assemble_job.report_out, "The merged shot report");
+  add_usd_options(assemble, assemble_job.usd);
+  assemble->add_option("--fps", assemble_job.usd.fps, "Frames per second (the run's fps)")
+      ->default_val(24.0)
+      ->check(CLI::PositiveNumber);
+
   std::string capture_groom, capture_guides, capture_out, capture_report;
   ParamOptions capture_params;
   CLI::App* capture =
@@ -371,6 +389,16 @@ int main(int argc, char** argv) {
       if (!camera_text.empty()) job.camera = parse_camera(camera_text);
       parse_size(size_text, job.render_width, job.render_height);
       hair::app::run_deform(job);
+      return 0;
+    }
+    if (*assemble) {
+      if (!assemble_job.in.empty()) {
+        if (assemble_frames.empty()) throw std::invalid_argument("assemble: --in needs --frames");
+        assemble_job.frames = hair::io::parse_frame_range(assemble_frames);
+      }
+      if (assemble_job.in.empty() && assemble_job.reports.empty())
+        throw std::invalid_argument("assemble: give --in/--out, --reports/--report or both");
+      hair::app::run_assemble(assemble_job);
       return 0;
     }
     if (*check) {

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <functional>
 #include <future>
 #include <map>
@@ -766,6 +767,89 @@ void run_capture(const std::string& groom_path, const std::string& guides_path,
     all.insert(all.end(), setup.warnings.begin(), setup.warnings.end());
     report["warnings"] = all;
     write_report(report_path, report);
+  }
+}
+
+void run_assemble(const AssembleJob& job) {
+  if (!job.in.empty()) {
+    if (job.out.empty()) throw std::invalid_argument("assemble: --in needs --out");
+    if (!io::has_frame_token(job.in))
+      throw std::invalid_argument("assemble: --in '" + job.in + "' has no frame token");
+    const std::string in_suffix = io::format_suffix(job.in);
+    const std::string out_suffix = io::format_suffix(job.out);
+    if (in_suffix == ".usda" && out_suffix == ".usda") {
+      // The layer a single run writes: each frame's samples, read back, in frame order.
+      io::UsdSequenceWriter layer(job.out, job.usd);
+      for (const int frame : job.frames) {
+        const std::string path = io::expand_frame_path(job.in, frame);
+        io::Warnings w;
+        layer.add_frame(io::UsdLayer(path).geometry(double(frame), &w), frame, &w);
+        print_warnings(w, path);
+      }
+      layer.finish();
+    } else if (in_suffix == ".vtp" && out_suffix == ".pvd") {
+      std::vector<io::PvdEntry> entries;
+      for (const int frame : job.frames) {
+        const std::filesystem::path path = io::expand_frame_path(job.in, frame);
+        if (!std::filesystem::exists(path)) throw io::IoError(path, "no such file");
+        entries.push_back({frame / job.usd.fps, path.filename().string()});
+      }
+      io::write_pvd(job.out, entries);
+    } else {
+      throw std::invalid_argument("assemble: --in '" + job.in + "' to --out '" + job.out +
+                                  "': per-frame .usda to one .usda layer, or .vtp to a .pvd");
+    }
+  }
+  if (!job.reports.empty()) {
+    if (job.report_out.empty()) throw std::invalid_argument("assemble: --reports needs --report");
+    // One shot report: the first chunk's header (version, parameters, capture), every chunk's
+    // frames in frame order, their warnings and skipped frames, and the chunks' seconds.
+    ordered_json shot;
+    std::vector<ordered_json> frames;
+    std::vector<std::string> warnings;
+    std::vector<int> skipped;
+    double seconds = 0.0;
+    for (const std::string& path : job.reports) {
+      ordered_json chunk;
+      std::ifstream file(path);
+      if (!file) throw io::IoError(path, "no such file");
+      try {
+        chunk = ordered_json::parse(file);
+      } catch (const ordered_json::exception& e) {
+        throw io::IoError(path, std::string("not a report: ") + e.what());
+      }
+      if (!chunk.is_object() || !chunk.contains("frames"))
+        throw io::IoError(path, "not a deform report (no 'frames')");
+      if (shot.empty()) {
+        for (const char* key : {"version", "blend_kernel", "params", "capture", "velocity"})
+          if (chunk.contains(key)) shot[key] = chunk[key];
+      } else if (chunk.contains("params") && chunk["params"] != shot["params"]) {
+        throw io::IoError(path, "its parameters differ from " + job.reports.front() + "'s");
+      }
+      if (shot["capture"].is_null() && chunk.contains("capture"))
+        shot["capture"] = chunk["capture"];
+      for (const auto& f : chunk["frames"]) frames.push_back(f);
+      for (const auto& w : chunk.value("warnings", ordered_json::array())) warnings.push_back(w);
+      for (const auto& f : chunk.value("skipped_frames", ordered_json::array()))
+        skipped.push_back(f);
+      seconds += chunk.value("seconds", 0.0);
+    }
+    std::stable_sort(frames.begin(), frames.end(),
+                     [](const ordered_json& a, const ordered_json& b) {
+                       return a["frame"].get<int>() < b["frame"].get<int>();
+                     });
+    for (std::size_t i = 1; i < frames.size(); ++i) {
+      if (frames[i]["frame"] == frames[i - 1]["frame"])
+        throw io::IoError(job.report_out,
+                          "frame " + frames[i]["frame"].dump() + " is in two of the chunk reports");
+    }
+    std::sort(skipped.begin(), skipped.end());
+    shot["frames"] = frames;
+    shot["skipped_frames"] = skipped;
+    shot["warnings"] = warnings;
+    shot["chunks"] = job.reports.size();
+    shot["chunk_seconds"] = seconds;
+    write_report(job.report_out, shot);
   }
 }
 

@@ -97,6 +97,22 @@ struct CheckJob {
 /// io::IoError naming the first bad frame's file and element.
 void run_check(const CheckJob& job);
 
+/// `hairdeform assemble`: what spans a shot, made from the per-frame files a chunked run wrote.
+struct AssembleJob {
+  std::vector<int> frames;
+  /// Per-frame pattern (`.usda` or `.vtp`) and what it becomes: one `.usda` layer holding every
+  /// frame as time samples (as a single run writes it), or the `.pvd` collection of the `.vtp`s.
+  std::string in;
+  std::string out;
+  io::UsdOptions usd;
+  /// Per-chunk `deform --report` files, merged into `report_out` (one shot report).
+  std::vector<std::string> reports;
+  std::string report_out;
+};
+
+/// Throws io::IoError naming the missing or bad file (nothing is written then).
+void run_assemble(const AssembleJob& job);
+
 /// `hairdeform capture`: writes the groom with `guides`, `weights`, `capture_iteration`.
 void run_capture(const std::string& groom, const std::string& guides_rest, const std::string& out,
                  const Params& params, const std::string& report);

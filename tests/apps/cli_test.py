@@ -366,6 +366,43 @@ class Deform(unittest.TestCase):
         args[args.index("--shot-frames") + 1] = "3"
         self.assertEqual(run(*args).returncode, 2)
 
+    def test_assemble_makes_what_one_run_writes_from_chunks(self):
+        one, chunks = os.path.join(self.dir, "asm_one"), os.path.join(self.dir, "asm_chunks")
+        r = run(*self.args(one, "1-3", "--out", os.path.join(one, "all.usda"),
+                           "--out", os.path.join(one, "vtk", "groom.$F4.vtp")))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        reports = []
+        for frames in ("1-2", "3"):
+            reports.append(os.path.join(self.dir, "asm_%s.json" % frames))
+            r = run(*self.args(chunks, frames, "--out", os.path.join(chunks, "groom.$F4.usda"),
+                               "--out", os.path.join(chunks, "vtk", "groom.$F4.vtp"),
+                               "--report", reports[-1]))
+            self.assertEqual(r.returncode, 0, r.stderr)
+        shot = os.path.join(self.dir, "asm_shot.json")
+        r = run("assemble", "--frames", "1-3", "--in", os.path.join(chunks, "groom.$F4.usda"),
+                "--out", os.path.join(chunks, "all.usda"), "--reports", *reports, "--report", shot)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = run("assemble", "--frames", "1-3", "--in", os.path.join(chunks, "vtk", "groom.$F4.vtp"),
+                "--out", os.path.join(chunks, "vtk", "groom.pvd"))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        # The chunks' last .pvd listed only frame 3; assembled, it is the single run's.
+        self.assertEqual(read_bytes(chunks, "all.usda"), read_bytes(one, "all.usda"))
+        self.assertEqual(read_bytes(chunks, "vtk", "groom.pvd"), read_bytes(one, "vtk", "groom.pvd"))
+        with open(shot) as f:
+            rep = json.load(f)
+        self.assertEqual([f["frame"] for f in rep["frames"]], [1, 2, 3])
+        self.assertEqual((rep["chunks"], rep["capture"]["curves"]), (2, 800))
+        # A missing frame is named, and nothing is written.
+        r = run("assemble", "--frames", "1-4", "--in", os.path.join(chunks, "groom.$F4.usda"),
+                "--out", os.path.join(chunks, "four.usda"))
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("groom.0004.usda", r.stderr)
+        self.assertFalse(os.path.exists(os.path.join(chunks, "four.usda")))
+        # The same frame in two chunk reports is an error.
+        r = run("assemble", "--reports", reports[0], reports[0], "--report", shot)
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("frame 1 is in two of the chunk reports", r.stderr)
+
     def check_args(self, guides_anim, frames="1-3", report=None):
         i = self.inputs
         args = ["check", "--groom", os.path.join(i, "groom.bgeo.sc"),
