@@ -23,19 +23,20 @@ for p in "${packages[@]}"; do
 done
 
 setup_venv() {
-  # The USD, OpenEXR and Alembic Python packages the ctest checks use as independent clients;
+  # The USD, OpenEXR and Alembic Python packages the ctest checks use as independent clients,
+  # and openjd-cli (runs the Open Job Description template, jobs/, locally);
   # nanobind (the Python module's bindings), pytest (its tests) and Blender as a module (bpy, the
   # add-on's tests; it needs Python 3.11, Debian 12's). bpy is looked up, not imported: importing
   # it takes a second.
   local venv
   venv="$(cd "$(dirname "$0")/.." && pwd)/.venv"
-  if [ -x "$venv/bin/python" ] && "$venv/bin/python" -c "import importlib.util, pxr.UsdValidation, OpenEXR, alembic3d, numpy, nanobind, pytest; assert importlib.util.find_spec('bpy')" 2>/dev/null; then
+  if [ -x "$venv/bin/python" ] && "$venv/bin/python" -c "import importlib.util, pxr.UsdValidation, OpenEXR, alembic3d, numpy, nanobind, pytest, openjd.cli; assert importlib.util.find_spec('bpy')" 2>/dev/null; then
     return 0
   fi
-  echo "setup: creating $venv (usd-core, OpenEXR, alembic3d, nanobind, pytest, bpy)" >&2
+  echo "setup: creating $venv (usd-core, OpenEXR, alembic3d, nanobind, pytest, bpy, openjd-cli)" >&2
   /usr/bin/python3 -m venv "$venv"
   "$venv/bin/pip" install -q --disable-pip-version-check usd-core==25.8 OpenEXR==3.5.3 numpy==1.26.4 \
-    alembic3d==1.8.12.1 nanobind==3.1.0 pytest==8.3.4 bpy==5.0.1
+    alembic3d==1.8.12.1 nanobind==3.1.0 pytest==8.3.4 bpy==5.0.1 openjd-cli==0.8.0
 }
 
 if [ ${#missing[@]} -eq 0 ]; then

@@ -149,6 +149,12 @@ if(HAIR_BUILD_PYTHON)
   set_tests_properties(blender.extension PROPERTIES LABELS "python;client;package" TIMEOUT 1200)
 endif()
 
+# The farm job (jobs/hairdeform.openjd.yaml) run by openjd-cli in chunks: byte-identical to one run.
+add_test(NAME farm.openjd
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/farm/check_openjd.sh ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:hairdeform> ${CMAKE_CURRENT_BINARY_DIR}/farm_openjd)
+set_tests_properties(farm.openjd PROPERTIES LABELS "farm;client" TIMEOUT 600)
+
 # hair::core + hair::io alone, installed and used by another CMake project (find_package).
 add_test(NAME install.consumer
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
