@@ -179,19 +179,29 @@ TEST(Capture, ACurveOnAGuideTakesOnlyThatGuide) {
   EXPECT_EQ(capture.weights_of(0)[0], 1.0f);
 }
 
+/// Three curves that three passes capture one by one: guide 0 is within the strict radius of
+/// curve 0; curve 1 leans 1 rad; curve 2 reaches both guides only with the relaxed radius.
+struct ThreePassScene {
+  CurveSet guides = straight_curves({{{0, 0, 0}, {0, 0, 1}}, {{5, 0, 0}, {5, 0, 1}}});
+  CurveSet groom = straight_curves({{{0.2f, 0, 0}, {0.2f, 0, 1}},
+                                    {{-0.2f, 0, 0}, {-0.2f + std::sin(1.0f), 0, std::cos(1.0f)}},
+                                    {{2.5f, 2.5f, 0}, {2.5f, 2.5f, 1}}});
+  Params p = [] {
+    Params p;
+    p.radius_mode = RadiusMode::Explicit;
+    p.radius = 1.0;
+    p.radius_scale = 1.0;
+    p.radius_scale_relaxed = 4.0;
+    p.iterations = 3;
+    return p;
+  }();
+};
+
 TEST(Capture, LaterPassesCaptureWhatTheStrictPassMissed) {
-  // Guide 0 is within the strict radius; guide 1 only within the relaxed one; curve 1 leans 1 rad.
-  const CurveSet guides = straight_curves({{{0, 0, 0}, {0, 0, 1}}, {{5, 0, 0}, {5, 0, 1}}});
-  const CurveSet groom =
-      straight_curves({{{0.2f, 0, 0}, {0.2f, 0, 1}},
-                       {{-0.2f, 0, 0}, {-0.2f + std::sin(1.0f), 0, std::cos(1.0f)}},
-                       {{2.5f, 2.5f, 0}, {2.5f, 2.5f, 1}}});
-  Params p;
-  p.radius_mode = RadiusMode::Explicit;
-  p.radius = 1.0;
-  p.radius_scale = 1.0;
-  p.radius_scale_relaxed = 4.0;
-  p.iterations = 3;
+  ThreePassScene scene;
+  const CurveSet& guides = scene.guides;
+  const CurveSet& groom = scene.groom;
+  Params& p = scene.p;
   CaptureStats stats;
   const Capture capture = capture_guides(groom, guides, p, &stats);
   EXPECT_EQ(capture.iteration[0], 0);
@@ -286,17 +296,11 @@ TEST(Capture, WritesAndReadsBackItsAttributes) {
 }
 
 TEST(Capture, ReadBackKeepsThePassOfEachCurve) {
-  // SPEC §2: the groom's own capture_iteration survives a stored capture (the passes of
-  // LaterPassesCaptureWhatTheStrictPassMissed: 0, 1, 2).
-  const CurveSet guides = straight_curves({{{0, 0, 0}, {0, 0, 1}}, {{5, 0, 0}, {5, 0, 1}}});
-  CurveSet groom = straight_curves({{{0.2f, 0, 0}, {0.2f, 0, 1}},
-                                    {{-0.2f, 0, 0}, {-0.2f + std::sin(1.0f), 0, std::cos(1.0f)}},
-                                    {{2.5f, 2.5f, 0}, {2.5f, 2.5f, 1}}});
-  Params p;
-  p.radius_mode = RadiusMode::Explicit;
-  p.radius = 1.0;
-  p.radius_scale = 1.0;
-  p.radius_scale_relaxed = 4.0;
+  // SPEC §2: the groom's own capture_iteration survives a stored capture (passes 0, 1, 2).
+  ThreePassScene scene;
+  const CurveSet& guides = scene.guides;
+  CurveSet& groom = scene.groom;
+  const Params& p = scene.p;
   const Capture first = capture_guides(groom, guides, p);
   ASSERT_EQ(first.iteration, (std::vector<int>{0, 1, 2}));
   write_capture_attributes(first, groom);
