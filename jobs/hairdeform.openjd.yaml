@@ -128,9 +128,8 @@ steps:
       data: |
         set -euo pipefail
         out='{{Param.OutDir}}'
-        fps=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1])).get('fps', 24))" "$out/params.json")
-        '{{Param.Hairdeform}}' assemble --frames '{{Param.Frames}}' --fps "$fps" \
+        '{{Param.Hairdeform}}' assemble --frames '{{Param.Frames}}' --params "$out/params.json" \
           --in "$out/usd/groom."'$F4'".usda" --out "$out/groom.usda" \
           --reports "$out"/reports/chunk.*.json --report "$out/shot.json"
-        '{{Param.Hairdeform}}' assemble --frames '{{Param.Frames}}' --fps "$fps" \
+        '{{Param.Hairdeform}}' assemble --frames '{{Param.Frames}}' --params "$out/params.json" \
           --in "$out/vtk/groom."'$F4'".vtp" --out "$out/vtk/groom.pvd"

@@ -13,6 +13,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libssl-dev
   python3 python3-dev python3-numpy python3-vtk9 python3-venv
   xvfb xauth
+  munge slurmctld slurmd slurm-client
 )
 
 missing=()

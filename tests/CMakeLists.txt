@@ -154,6 +154,11 @@ add_test(NAME farm.openjd
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/farm/check_openjd.sh ${PROJECT_SOURCE_DIR}
                  $<TARGET_FILE:hairdeform> ${CMAKE_CURRENT_BINARY_DIR}/farm_openjd)
 set_tests_properties(farm.openjd PROPERTIES LABELS "farm;client" TIMEOUT 600)
+# The SLURM array job (jobs/hairdeform.slurm.sh) on a single-node SLURM the test starts and stops.
+add_test(NAME farm.slurm
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/farm/check_slurm.sh ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:hairdeform> ${CMAKE_CURRENT_BINARY_DIR}/farm_slurm)
+set_tests_properties(farm.slurm PROPERTIES LABELS "farm;client" TIMEOUT 600)
 
 # hair::core + hair::io alone, installed and used by another CMake project (find_package).
 add_test(NAME install.consumer

@@ -313,9 +313,15 @@ int main(int argc, char** argv) {
       ->take_all();
   assemble->add_option("--report", assemble_job.report_out, "The merged shot report");
   add_usd_options(assemble, assemble_job.usd);
-  assemble->add_option("--fps", assemble_job.usd.fps, "Frames per second (the run's fps)")
-      ->default_val(24.0)
-      ->check(CLI::PositiveNumber);
+  CLI::Option* assemble_fps =
+      assemble->add_option("--fps", assemble_job.usd.fps, "Frames per second (the run's fps)")
+          ->default_val(24.0)
+          ->check(CLI::PositiveNumber);
+  std::string assemble_params;
+  assemble
+      ->add_option("--params", assemble_params,
+                   "The run's JSON parameter file: its fps (instead of --fps)")
+      ->excludes(assemble_fps);
 
   std::string capture_groom, capture_guides, capture_out, capture_report;
   ParamOptions capture_params;
@@ -396,6 +402,8 @@ int main(int argc, char** argv) {
         if (assemble_frames.empty()) throw std::invalid_argument("assemble: --in needs --frames");
         assemble_job.frames = hair::io::parse_frame_range(assemble_frames);
       }
+      if (!assemble_params.empty())
+        assemble_job.usd.fps = hair::io::load_params(assemble_params, {}).fps;
       if (assemble_job.in.empty() && assemble_job.reports.empty())
         throw std::invalid_argument("assemble: give --in/--out, --reports/--report or both");
       hair::app::run_assemble(assemble_job);

@@ -245,6 +245,18 @@ ordered_json capture_json(const NodeSetup& setup, double seconds) {
           {"from_attributes", s.from_attributes}};
 }
 
+/// Bytes this process has read from files and pipes so far (`rchar` of /proc/self/io: page-cache
+/// hits included, so a farm's I/O is counted whatever the cache holds); null where there is none.
+ordered_json bytes_read_so_far() {
+  std::ifstream io("/proc/self/io");
+  std::string key;
+  unsigned long long value = 0;
+  while (io >> key >> value) {
+    if (key == "rchar:") return value;
+  }
+  return nullptr;
+}
+
 ordered_json params_json(const Params& params) {
   return ordered_json::parse(io::params_to_json(params));
 }
@@ -430,6 +442,7 @@ void run_deform(const DeformJob& job) {
       report["skipped_frames"] = skipped;
       report["warnings"] = ordered_json::array();
       report["seconds"] = seconds_since(total_start);
+      report["read_bytes"] = bytes_read_so_far();
       write_report(job.report, report);
     }
     return;
@@ -477,6 +490,8 @@ void run_deform(const DeformJob& job) {
   report["blend_kernel"] = blend_kernel_name();
   report["params"] = params_json(job.params);
   report["capture"] = capture_json(setup, capture_s);
+  // Start-up: reading the rest data and setting up, before the first frame is read.
+  report["startup_s"] = seconds_since(total_start);
   report["frames"] = ordered_json::array();
   if (job.skip_existing) report["skipped_frames"] = skipped;
   report["velocity"] = "none";
@@ -625,6 +640,7 @@ void run_deform(const DeformJob& job) {
   if (debug_output) debug_output->finish();
   report["warnings"] = warnings;
   report["seconds"] = seconds_since(total_start);
+  report["read_bytes"] = bytes_read_so_far();
   if (!job.report.empty()) write_report(job.report, report);
 }
 
@@ -809,6 +825,9 @@ void run_assemble(const AssembleJob& job) {
     std::vector<std::string> warnings;
     std::vector<int> skipped;
     double seconds = 0.0;
+    ordered_json runs = ordered_json::array();
+    std::uint64_t read_bytes = 0;
+    bool read_bytes_known = true;
     for (const std::string& path : job.reports) {
       ordered_json chunk;
       std::ifstream file(path);
@@ -833,6 +852,16 @@ void run_assemble(const AssembleJob& job) {
       for (const auto& f : chunk.value("skipped_frames", ordered_json::array()))
         skipped.push_back(f);
       seconds += chunk.value("seconds", 0.0);
+      std::vector<int> chunk_frames;
+      for (const auto& f : chunk["frames"]) chunk_frames.push_back(f.value("frame", 0));
+      const ordered_json chunk_read = chunk.value("read_bytes", ordered_json(nullptr));
+      runs.push_back({{"report", path},
+                      {"frames", io::frame_list_text(chunk_frames)},
+                      {"startup_s", chunk.value("startup_s", ordered_json(nullptr))},
+                      {"seconds", chunk.value("seconds", 0.0)},
+                      {"read_bytes", chunk_read}});
+      read_bytes_known = read_bytes_known && chunk_read.is_number_unsigned();
+      if (read_bytes_known) read_bytes += chunk_read.get<std::uint64_t>();
     }
     std::stable_sort(frames.begin(), frames.end(),
                      [](const ordered_json& a, const ordered_json& b) {
@@ -849,6 +878,8 @@ void run_assemble(const AssembleJob& job) {
     shot["warnings"] = warnings;
     shot["chunks"] = job.reports.size();
     shot["chunk_seconds"] = seconds;
+    shot["read_bytes"] = read_bytes_known ? ordered_json(read_bytes) : ordered_json(nullptr);
+    shot["chunk_runs"] = runs;
     write_report(job.report_out, shot);
   }
 }

@@ -190,6 +190,14 @@ class Deform(unittest.TestCase):
             for key in ("read_s", "deform_s", "velocity_s", "write_s", "max_segment_error", "max_tightening_move"):
                 self.assertIn(key, f)
             self.assertLess(f["max_segment_error"], 1e-3)
+        self.assertLess(rep["startup_s"], rep["seconds"])
+        # Every input file was read whole: at least the sum of their sizes, less than twice it.
+        i = self.inputs
+        inputs = ["groom.bgeo.sc", "guides_rest.bgeo.sc"] + \
+            ["guides_anim.%04d.bgeo.sc" % f for f in (1, 2, 3)]
+        size = sum(os.path.getsize(os.path.join(i, n)) for n in inputs)
+        self.assertGreaterEqual(rep["read_bytes"], size)
+        self.assertLess(rep["read_bytes"], 2 * size)
 
     def test_identical_for_any_thread_count(self):
         # --threads goes before the subcommand or after it (SPEC §11 writes it after).
@@ -392,6 +400,8 @@ class Deform(unittest.TestCase):
             rep = json.load(f)
         self.assertEqual([f["frame"] for f in rep["frames"]], [1, 2, 3])
         self.assertEqual((rep["chunks"], rep["capture"]["curves"]), (2, 800))
+        self.assertEqual([c["frames"] for c in rep["chunk_runs"]], ["1-2", "3"])
+        self.assertEqual(rep["read_bytes"], sum(c["read_bytes"] for c in rep["chunk_runs"]))
         # A missing frame is named, and nothing is written.
         r = run("assemble", "--frames", "1-4", "--in", os.path.join(chunks, "groom.$F4.usda"),
                 "--out", os.path.join(chunks, "four.usda"))
@@ -402,6 +412,29 @@ class Deform(unittest.TestCase):
         r = run("assemble", "--reports", reports[0], reports[0], "--report", shot)
         self.assertEqual(r.returncode, 1)
         self.assertIn("frame 1 is in two of the chunk reports", r.stderr)
+
+    def test_assemble_takes_the_fps_from_the_runs_params(self):
+        one, chunks = os.path.join(self.dir, "fps_one"), os.path.join(self.dir, "fps_chunks")
+        params = os.path.join(self.dir, "fps30.json")
+        with open(params, "w") as f:
+            json.dump({"fps": 30}, f)
+        r = run(*self.args(one, "1-2", "--params", params, "--out", os.path.join(one, "all.usda")))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = run(*self.args(chunks, "1-2", "--params", params,
+                           "--out", os.path.join(chunks, "groom.$F4.usda")))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        layer = os.path.join(chunks, "groom.$F4.usda")
+        r = run("assemble", "--frames", "1-2", "--in", layer, "--params", params,
+                "--out", os.path.join(chunks, "all.usda"))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(read_bytes(chunks, "all.usda"), read_bytes(one, "all.usda"))
+        # At the default 24 fps the layer's time codes differ from the run's.
+        r = run("assemble", "--frames", "1-2", "--in", layer, "--out", os.path.join(chunks, "at24.usda"))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertNotEqual(read_bytes(chunks, "at24.usda"), read_bytes(one, "all.usda"))
+        r = run("assemble", "--frames", "1-2", "--in", layer, "--params", params, "--fps", "30",
+                "--out", os.path.join(chunks, "both.usda"))
+        self.assertEqual(r.returncode, 2)
 
     def check_args(self, guides_anim, frames="1-3", report=None):
         i = self.inputs

@@ -10,9 +10,8 @@ openjd="$source_dir/.venv/bin/openjd"
 template="$source_dir/jobs/hairdeform.openjd.yaml"
 rm -rf "$work"
 mkdir -p "$work"
-"$hairdeform" demo --curves 800 --frames 6 --out "$work/demo" >/dev/null
-in="$work/demo/inputs"
-settings='{"mode": "swing_pinned", "velocity_source": "frames"}'
+source "$source_dir/tests/farm/shot.sh"
+make_shot
 
 "$openjd" check "$template"
 run_job() {
@@ -25,28 +24,11 @@ run_job() {
 }
 run_job first
 
-# One process over the whole shot, from the groom itself (not the cached capture).
-"$hairdeform" deform --groom "$in/groom.bgeo.sc" --guides-rest "$in/guides_rest.bgeo.sc" \
-  --guides-anim "$in/guides_anim.\$F4.bgeo.sc" --skin-rest "$in/skin_rest.obj" \
-  --skin-anim "$in/skin_anim.\$F4.bgeo.sc" --frames 1-6 --set mode=swing_pinned \
-  --set velocity_source=frames --out "$work/one/groom.\$F4.bgeo.sc" --out "$work/one/groom.usda" \
-  --out "$work/one/vtk/groom.\$F4.vtp" 2>/dev/null
-
-compared=0
-while IFS= read -r file; do
-  cmp "$work/one/$file" "$work/job/$file" || { echo "farm.openjd: $file differs from one run"; exit 1; }
-  compared=$((compared + 1))
-done < <(cd "$work/one" && find . -type f | sort)
-[ "$compared" -eq 14 ] || { echo "farm.openjd: compared $compared files, expected 14"; exit 1; }
+one_run
+same_as_one_run farm.openjd "$work/job"
 chunks=$(ls "$work/job/reports" | wc -l)
 [ "$chunks" -ge 3 ] || { echo "farm.openjd: $chunks chunk reports, expected 3 or more"; exit 1; }
-python3 - "$work/job/shot.json" <<'PY'
-import json, sys
-shot = json.load(open(sys.argv[1]))
-frames = [f["frame"] for f in shot["frames"]]
-assert frames == [1, 2, 3, 4, 5, 6], frames
-assert shot["params"]["velocity_source"] == "frames" and shot["velocity"] == "centred", shot["velocity"]
-PY
+shot_report_covers_the_shot "$work/job/shot.json"
 
 # A retry: every chunk finds its frames written and cooks nothing; the files stay as they were.
 before=$(cd "$work/job" && find . -name 'groom.*.bgeo.sc' -printf '%p %T@\n' | sort)
@@ -55,4 +37,4 @@ after=$(cd "$work/job" && find . -name 'groom.*.bgeo.sc' -printf '%p %T@\n' | so
 [ "$before" = "$after" ] || { echo "farm.openjd: the retry rewrote frames"; exit 1; }
 grep -q "skipping 2 of 2 frames" "$work/openjd.retry.log" ||
   { echo "farm.openjd: the retry did not skip"; exit 1; }
-echo "farm.openjd: $chunks chunks, $compared files byte-identical to one run; the retry skipped every frame"
+echo "farm.openjd: $chunks chunks, 14 files byte-identical to one run; the retry skipped every frame"
