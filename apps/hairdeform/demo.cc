@@ -12,7 +12,8 @@
 
 namespace hair::app {
 
-void run_demo(const std::string& out_dir, int curves, int frames, int guides, bool progress) {
+void run_demo(const std::string& out_dir, int curves, int frames, int guides, bool inputs_only,
+              bool progress) {
   namespace fs = std::filesystem;
   const auto start = std::chrono::steady_clock::now();
   scene::DemoSceneOptions options;
@@ -42,6 +43,11 @@ void run_demo(const std::string& out_dir, int curves, int frames, int guides, bo
               skin.positions_for_write().begin());
     io::write_houdini(io::expand_frame_path(skin_anim, f + 1), io::from_mesh(skin),
                       io::HoudiniEncoding::BinaryCompressed);
+  }
+
+  if (inputs_only) {
+    std::printf("demo: the scene's inputs are in %s\n", inputs.string().c_str());
+    return;
   }
 
   DeformJob job;

@@ -6,6 +6,8 @@
 namespace hair::app {
 
 /// Runs the demo into `out_dir`; `frames`, `curves` and `guides` scale the scene (0: defaults).
-void run_demo(const std::string& out_dir, int curves, int frames, int guides, bool progress);
+/// With `inputs_only` it writes `out_dir/inputs/` and stops.
+void run_demo(const std::string& out_dir, int curves, int frames, int guides, bool inputs_only,
+              bool progress);
 
 }  // namespace hair::app

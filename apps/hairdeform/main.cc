@@ -360,6 +360,9 @@ int main(int argc, char** argv) {
   demo->add_option("--guides", demo_guides,
                    "Guides to choose from the groom (default: curves/160; bear 1200, ponytail 150)")
       ->check(CLI::PositiveNumber);
+  bool demo_inputs_only = false;
+  demo->add_flag("--inputs-only", demo_inputs_only,
+                 "Write the default scene's inputs (DIR/inputs/) and stop, without deforming");
   std::string demo_scene = "default";
   std::string demo_data;
   demo->add_option(
@@ -441,8 +444,9 @@ int main(int argc, char** argv) {
     }
     if (*demo) {
       if (demo_scene != "default") {
-        if (demo_curves > 0 || demo_frames > 0)
-          throw std::invalid_argument("--curves and --frames are for the default scene");
+        if (demo_curves > 0 || demo_frames > 0 || demo_inputs_only)
+          throw std::invalid_argument(
+              "--curves, --frames and --inputs-only are for the default scene");
         const std::filesystem::path data = demo_data.empty() ? hair::app::default_data_dir(argv[0])
                                                              : std::filesystem::path(demo_data);
         hair::app::run_real_scene(demo_scene, data,
@@ -450,7 +454,8 @@ int main(int argc, char** argv) {
                                   demo_guides, progress);
         return 0;
       }
-      hair::app::run_demo(demo_out, demo_curves, demo_frames, demo_guides, progress);
+      hair::app::run_demo(demo_out, demo_curves, demo_frames, demo_guides, demo_inputs_only,
+                          progress);
       return 0;
     }
     if (*info) return run_info(info_file, info_json);

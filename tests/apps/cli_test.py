@@ -166,6 +166,20 @@ class Deform(unittest.TestCase):
                      "vtk/groom.0003.vtp", "vtk/groom.pvd", "report.json", "inputs/skin_rest.obj"):
             self.assertTrue(os.path.exists(os.path.join(d, name)), name)
 
+    def test_demo_inputs_only_writes_the_scene_and_stops(self):
+        d = os.path.join(self.dir, "demo_inputs")
+        r = run("demo", "--curves", "300", "--frames", "2", "--inputs-only", "--out", d)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(sorted(os.listdir(d)), ["inputs"])
+        self.assertEqual(sorted(os.listdir(os.path.join(d, "inputs"))),
+                         ["groom.bgeo.sc", "guides_anim.0001.bgeo.sc", "guides_anim.0002.bgeo.sc",
+                          "guides_rest.bgeo.sc", "skin_anim.0001.bgeo.sc", "skin_anim.0002.bgeo.sc",
+                          "skin_rest.obj"])
+        info = json.loads(run("info", "--json", os.path.join(d, "inputs", "groom.bgeo.sc")).stdout)
+        self.assertEqual(info["open_curves"], 300)
+        r = run("demo", "--scene", "bear", "--inputs-only", "--out", d)
+        self.assertEqual(r.returncode, 2)
+
     def test_outputs_attributes_and_report(self):
         out = os.path.join(self.dir, "plain")
         report = os.path.join(out, "run.json")
