@@ -40,7 +40,7 @@ run_step() {
       "$HAIRDEFORM" "${threads[@]}" check --groom "$GROOM" --guides-rest "$GUIDES_REST" \
         --guides-anim "$GUIDES_ANIM" --frames "$FRAMES" "${skin[@]}" --report "$OUT/check.json"
       "$HAIRDEFORM" "${threads[@]}" capture --groom "$GROOM" --guides-rest "$GUIDES_REST" "${params[@]}" \
-        --out-dir "$OUT/cache" > "$OUT/slurm/capture.path.tmp"
+        --out-dir "$OUT/cache" --report "$OUT/slurm/capture.json" > "$OUT/slurm/capture.path.tmp"
       mv "$OUT/slurm/capture.path.tmp" "$OUT/slurm/capture.path"
       ;;
     deform)

@@ -741,16 +741,19 @@ void run_check(const CheckJob& job) {
     report["bad_frame"] = current ? ordered_json(*current) : ordered_json(nullptr);
     report["error"] = e.what();
     report["seconds"] = seconds_since(start);
+    report["read_bytes"] = bytes_read_so_far();
     if (!job.report.empty()) write_report(job.report, report);
     throw;
   }
   report["ok"] = true;
   report["seconds"] = seconds_since(start);
+  report["read_bytes"] = bytes_read_so_far();
   if (!job.report.empty()) write_report(job.report, report);
 }
 
 void run_capture(const std::string& groom_path, const std::string& guides_path,
                  const std::string& out, const Params& params, const std::string& report_path) {
+  const auto total_start = Clock::now();
   io::Warnings warnings;
   CurveSet groom = io::read_curves(groom_path, &warnings);
   const CurveSet guides = io::read_curves(guides_path, &warnings);
@@ -782,6 +785,8 @@ void run_capture(const std::string& groom_path, const std::string& guides_path,
     std::vector<std::string> all = warnings;
     all.insert(all.end(), setup.warnings.begin(), setup.warnings.end());
     report["warnings"] = all;
+    report["seconds"] = seconds_since(total_start);
+    report["read_bytes"] = bytes_read_so_far();
     write_report(report_path, report);
   }
 }

@@ -465,6 +465,8 @@ class Deform(unittest.TestCase):
         with open(report) as f:
             rep = json.load(f)
         self.assertEqual((rep["ok"], rep["frames_checked"], rep["velocity"]), (True, 3, "v and accel"))
+        anim = sum(os.path.getsize(os.path.join(self.inputs, "guides_anim.%04d.bgeo.sc" % f)) for f in (1, 2, 3))
+        self.assertGreaterEqual(rep["read_bytes"], anim)
         self.assertGreater(rep["guides"]["curves"], 0)
         # A shot whose frame 2 is bad in each way check looks for: the first bad frame is named.
         shots = os.path.join(self.dir, "shots")
