@@ -61,7 +61,8 @@ steps:
         mkdir -p '{{Param.OutDir}}'
         skin=()
         [ -n '{{Param.SkinRest}}' ] && skin=(--skin-rest '{{Param.SkinRest}}' --skin-anim '{{Param.SkinAnim}}')
-        '{{Param.Hairdeform}}' check --groom '{{Param.Groom}}' --guides-rest '{{Param.GuidesRest}}' \
+        # The groom is left to the capture step, which reads it anyway and fails as cleanly.
+        '{{Param.Hairdeform}}' check --guides-rest '{{Param.GuidesRest}}' \
           --guides-anim '{{Param.GuidesAnim}}' --frames '{{Param.Frames}}' "${skin[@]}" \
           --report '{{Param.OutDir}}/check.json'
 - name: Capture

@@ -37,7 +37,8 @@ run_step() {
   [[ ",$FORMATS," == *,vtp,* ]] && outs+=(--out "$OUT/vtk/groom.\$F4.vtp")
   case "$step" in
     prepare)
-      "$HAIRDEFORM" "${threads[@]}" check --groom "$GROOM" --guides-rest "$GUIDES_REST" \
+      # check leaves the groom to capture, which reads it anyway and fails as cleanly.
+      "$HAIRDEFORM" "${threads[@]}" check --guides-rest "$GUIDES_REST" \
         --guides-anim "$GUIDES_ANIM" --frames "$FRAMES" "${skin[@]}" --report "$OUT/check.json"
       "$HAIRDEFORM" "${threads[@]}" capture --groom "$GROOM" --guides-rest "$GUIDES_REST" "${params[@]}" \
         --out-dir "$OUT/cache" --report "$OUT/slurm/capture.json" > "$OUT/slurm/capture.path.tmp"
