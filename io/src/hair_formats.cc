@@ -152,7 +152,7 @@ Geometry read_cyhair_bytes(std::span<const std::uint8_t> bytes, const std::files
   const auto read_floats = [&](int k, const char* what) {
     in.require(at, std::uint64_t{points} * k * 4, std::string("the ") + what + " array");
     std::vector<float> v(std::size_t{points} * k);
-    std::memcpy(v.data(), bytes.data() + at, v.size() * 4);
+    if (!v.empty()) std::memcpy(v.data(), bytes.data() + at, v.size() * 4);
     at += v.size() * 4;
     return v;
   };
@@ -208,7 +208,8 @@ PointCache read_pc2_bytes(std::span<const std::uint8_t> bytes, const std::filesy
                             std::to_string(32 + values * 4));
   }
   cache.positions.resize(values / 3);
-  std::memcpy(static_cast<void*>(cache.positions.data()), bytes.data() + 32, values * 4);
+  if (values > 0)
+    std::memcpy(static_cast<void*>(cache.positions.data()), bytes.data() + 32, values * 4);
   for (std::size_t i = 0; i < cache.positions.size(); ++i) {
     if (!cache.positions[i].allFinite()) {
       throw IoError(path, "sample " + std::to_string(i / cache.points_num) + ", point " +

@@ -82,10 +82,22 @@ class Parser {
   [[noreturn]] void fail(const std::string& what) const {
     throw IoError(path_, "line " + std::to_string(line_at(pos_)) + ": " + what);
   }
+  /// The 1-based line of `pos`. Counted on from the last position asked for (the parser asks in
+  /// increasing order), so numbering every prim and property stays linear in the layer's size.
   int line_at(std::size_t pos) const {
-    return 1 +
-           static_cast<int>(std::count(s_.begin(), s_.begin() + std::min(pos, s_.size()), '\n'));
+    pos = std::min(pos, s_.size());
+    if (pos < line_pos_) {
+      line_pos_ = 0;
+      line_ = 1;
+    }
+    line_ += static_cast<int>(std::count(s_.begin() + line_pos_, s_.begin() + pos, '\n'));
+    line_pos_ = pos;
+    return line_;
   }
+  /// Nesting deeper than this is refused (each level is a stack frame): tuples hold at most a
+  /// matrix's two levels in practice, prim hierarchies a few dozen.
+  static constexpr int kMaxTupleNesting = 32;
+  static constexpr int kMaxPrimNesting = 512;
   bool at_end() const { return pos_ >= s_.size(); }
   char peek() const { return at_end() ? '\0' : s_[pos_]; }
 
@@ -192,16 +204,18 @@ class Parser {
   }
 
   /// One scalar or tuple element into `r`; returns its component count.
-  int element(Value& r) {
+  int element(Value& r, int depth = 0) {
     skip_space();
     const char c = peek();
     if (c == '(') {
+      if (depth >= kMaxTupleNesting)
+        fail("tuples nested deeper than " + std::to_string(kMaxTupleNesting) + " levels");
       ++pos_;
       int n = 0;
       while (!accept(')')) {
         if (n > 0) expect(',');
         if (accept(')')) break;  // trailing comma
-        n += element(r);
+        n += element(r, depth + 1);
       }
       return n;
     }
@@ -326,7 +340,9 @@ class Parser {
     }
   }
 
-  void parse_prim(std::vector<PrimSpec>& r_prims, int parent) {
+  void parse_prim(std::vector<PrimSpec>& r_prims, int parent, int depth = 0) {
+    if (depth >= kMaxPrimNesting)
+      fail("prims nested deeper than " + std::to_string(kMaxPrimNesting) + " levels");
     const std::string_view specifier = word();
     if (specifier != "def" && specifier != "over" && specifier != "class") {
       fail("expected a prim ('def', 'over' or 'class'), found '" + std::string(specifier) + "'");
@@ -350,7 +366,7 @@ class Parser {
       const std::string_view w = word();
       if (w == "def" || w == "over" || w == "class") {
         pos_ = start;
-        parse_prim(r_prims, index);
+        parse_prim(r_prims, index, depth + 1);
       } else if (w == "variantSet" || w == "variantSets") {
         fail("variant sets are not supported; flatten the layer first");
       } else if (w == "reorder") {
@@ -419,6 +435,8 @@ class Parser {
   std::string_view s_;
   const fs::path& path_;
   std::size_t pos_ = 0;
+  mutable std::size_t line_pos_ = 0;  // line_at's cache: line_ is the line of line_pos_
+  mutable int line_ = 1;
 };
 
 /// How a USD value type maps onto an attribute.

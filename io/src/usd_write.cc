@@ -284,7 +284,8 @@ std::vector<Property> curve_properties(const Geometry& g, const UsdOptions& opti
   {
     Attribute p("P", AttrType::Float32, 3, false, g.points_num());
     std::vector<float> flat(3 * positions.size());
-    std::memcpy(flat.data(), positions.data(), flat.size() * sizeof(float));
+    // memcpy of no bytes still needs valid pointers, which empty vectors need not have.
+    if (!flat.empty()) std::memcpy(flat.data(), positions.data(), flat.size() * sizeof(float));
     p.set_values(std::move(flat));
     props.push_back({"point3f[] points", "", array_text(p, vertex_points, false), true, false});
   }

@@ -230,6 +230,42 @@ TEST(Usd, BadLayersNameTheLineOrPrim) {
   }
 }
 
+// Nesting is bounded (each level is a stack frame): a million nested tuples or twenty thousand
+// nested prims are refused naming the line where the limit is crossed, not a stack overflow.
+TEST(Usd, DeepNestingIsRefusedNamingTheLine) {
+  test::TempDir dir;
+  const std::string head = "#usda 1.0\ndef BasisCurves \"c\"\n{\n    point3f[] points = [";
+  std::ofstream(dir / "tuples.usda", std::ios::binary)
+      << head << std::string(1000000, '(') << std::string(1000000, ')') << "]\n}\n";
+  std::string prims = "#usda 1.0\n";
+  for (int i = 0; i < 20000; ++i) prims += "def \"p\" {\n";
+  prims += std::string(20000, '}');
+  std::ofstream(dir / "prims.usda", std::ios::binary) << prims;
+  // 32 levels of tuples and 512 of prims are the limits; the first level too deep is named
+  // (the 513th nested def is on line 514).
+  const std::pair<const char*, const char*> cases[] = {
+      {"tuples.usda", "tuples.usda: line 4: tuples nested deeper than 32 levels"},
+      {"prims.usda", "prims.usda: line 514: prims nested deeper than 512 levels"},
+  };
+  for (const auto& [file, message] : cases) {
+    try {
+      read_usda(dir / file);
+      ADD_FAILURE() << "no error for " << file;
+    } catch (const IoError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
+  // Within the limits the same shapes read: 512 nested prims holding the curves.
+  std::string deep = "#usda 1.0\n";
+  for (int i = 0; i < 511; ++i) deep += "def \"p\" {\n";
+  deep +=
+      "def BasisCurves \"c\" {\n    int[] curveVertexCounts = [2]\n"
+      "    point3f[] points = [(0, 0, 0), (1, 0, 0)]\n}\n" +
+      std::string(511, '}');
+  std::ofstream(dir / "deep.usda", std::ios::binary) << deep;
+  EXPECT_EQ(read_usda(dir / "deep.usda").points_num(), 2);
+}
+
 TEST(Usd, ReadsCubicCurvesAsControlPointsWithAWarningAndIgnoresComments) {
   test::TempDir dir;
   std::ofstream(dir / "c.usda")
