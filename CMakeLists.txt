@@ -20,6 +20,7 @@ option(HAIR_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(HAIR_BUILD_PYTHON "Build the hairdeform Python module (nanobind; scripts/setup.sh installs it in .venv)" ON)
 option(HAIR_SANITIZE "Build with AddressSanitizer and UBSan (for the corrupt-input label)" OFF)
 option(HAIR_WERROR "Treat warnings as errors" OFF)
+option(HAIR_BUILD_FUZZ "Build the readers' libFuzzer targets (clang; tests/fuzz, scripts/fuzz.sh)" OFF)
 set(HAIR_DATA_DIR "${PROJECT_SOURCE_DIR}/data" CACHE PATH
     "Folder with the third-party data (data/ of the checkout) the tests and real-data scenes read")
 
@@ -70,6 +71,17 @@ if(HAIR_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(HAIR_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HAIR_BUILD_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  # Everything is instrumented for coverage and checked by AddressSanitizer and UBSan; a UBSan
+  # report stops the run like a crash.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 include(GNUInstallDirs)
 # The Python module links the static libraries into a shared object.
 if(HAIR_BUILD_PYTHON)
@@ -92,6 +104,9 @@ endif()
 if(HAIR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(HAIR_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Install: the libraries, their public headers and a package configuration, so that another

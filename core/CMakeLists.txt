@@ -18,6 +18,7 @@ set(HAIR_CORE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/params.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/reference/deform_reference.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/skin.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/text.cc
   CACHE INTERNAL "hair::core sources (also compiled into the sanitizer test build)")
 add_library(hair_core ${HAIR_CORE_SOURCES})
 add_library(hair::core ALIAS hair_core)

@@ -1,4 +1,5 @@
 set(HAIR_IO_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/error.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/file_util.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/formats.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/frames.cc

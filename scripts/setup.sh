@@ -14,6 +14,7 @@ packages=(
   python3 python3-dev python3-numpy python3-vtk9 python3-venv
   xvfb xauth
   munge slurmctld slurmd slurm-client
+  clang libclang-rt-14-dev
 )
 
 missing=()

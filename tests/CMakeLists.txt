@@ -20,6 +20,7 @@ add_executable(core_tests
   core/reference_test.cc
   core/skin_test.cc
   core/stream_test.cc
+  core/text_test.cc
   core/velocity_test.cc
 )
 # (stream_test.cc reads core's private blend.h and line_storage.h.)
@@ -77,6 +78,23 @@ add_test(NAME cli.end_to_end
          COMMAND ${HAIR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_test.py
                  $<TARGET_FILE:hairdeform> ${HAIR_DATA_DIR})
 set_tests_properties(cli.end_to_end PROPERTIES LABELS "cli")
+# The readers' libFuzzer targets (clang, ASan + UBSan; scripts/fuzz.sh builds them in
+# build/fuzz): each replays its regression corpus (tests/fuzz/corpus/) and fuzzes for 10 s.
+set(hair_fuzz_readers geo bgeo bgeo_sc usda obj tfx tfxmesh hair pc2 params)
+add_test(NAME fuzz.build COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --build-only)
+set_tests_properties(fuzz.build PROPERTIES FIXTURES_SETUP fuzz_build LABELS "fuzz" TIMEOUT 1800)
+foreach(reader IN LISTS hair_fuzz_readers)
+  add_test(NAME fuzz.${reader}
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --targets ${reader} --seconds 10)
+  set_tests_properties(fuzz.${reader} PROPERTIES FIXTURES_REQUIRED fuzz_build LABELS "fuzz"
+                       TIMEOUT 300)
+endforeach()
+
+# Mutated files of every readable format: each failure is one clean line naming the file.
+add_test(NAME reliability.messages
+         COMMAND ${HAIR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reliability/messages_test.py
+                 $<TARGET_FILE:hairdeform> ${HAIR_DATA_DIR} --cases 200)
+set_tests_properties(reliability.messages PROPERTIES LABELS "reliability;cli" TIMEOUT 900)
 add_test(NAME python.vtk_reads_vtp_and_pvd
          COMMAND ${HAIR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_vtp.py
                  $<TARGET_FILE:hairdeform> ${HAIR_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/vtp_check)

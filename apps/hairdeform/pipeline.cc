@@ -461,9 +461,14 @@ void run_deform(const DeformJob& job) {
   warnings.insert(warnings.end(), io_warnings.begin(), io_warnings.end());
 
   const auto capture_start = Clock::now();
-  const NodeSetup setup = with_file(job.groom, [&] {
-    return setup_node(groom, guides_rest, skin_rest ? &*skin_rest : nullptr, job.params);
-  });
+  const NodeSetup setup = [&] {
+    try {
+      return setup_node(groom, guides_rest, skin_rest ? &*skin_rest : nullptr, job.params);
+    } catch (const InputError& e) {
+      // Binding the skin reports about the skin; everything else setup checks is the groom's.
+      throw io::IoError(e.input() == InputError::Input::Skin ? job.skin_rest : job.groom, e.what());
+    }
+  }();
   const double capture_s = seconds_since(capture_start);
   print_warnings(setup.warnings, job.groom);
   warnings.insert(warnings.end(), setup.warnings.begin(), setup.warnings.end());
@@ -840,7 +845,7 @@ void run_assemble(const AssembleJob& job) {
       try {
         chunk = ordered_json::parse(file);
       } catch (const ordered_json::exception& e) {
-        throw io::IoError(path, std::string("not a report: ") + e.what());
+        throw io::IoError(path, "not a report: " + io::describe_json_error(e.what()));
       }
       if (!chunk.is_object() || !chunk.contains("frames"))
         throw io::IoError(path, "not a deform report (no 'frames')");

@@ -1,5 +1,7 @@
 #include "hair/params.h"
 
+#include "hair/text.h"
+
 #include <array>
 #include <cmath>
 #include <functional>
@@ -132,8 +134,8 @@ Accessor choice_key(std::string_view key, E Params::*member,
                 return "";
               }
             }
-            return "parameter '" + std::string(key) + "': unknown value '" + *s +
-                   "' (expected one of " + allowed + ")";
+            return "parameter '" + std::string(key) + "': unknown value " + quote(*s) +
+                   " (expected one of " + allowed + ")";
           },
           choices};
 }
@@ -207,7 +209,7 @@ std::string set_param(Params& params, std::string_view key, const ParamValue& va
   for (const Accessor& a : accessors()) {
     if (a.key == key) return a.set(params, value);
   }
-  return "unknown parameter '" + std::string(key) + "' (hairdeform params lists them all)";
+  return "unknown parameter " + quote(key) + " (hairdeform params lists them all)";
 }
 
 std::string validate(const Params& p) {

@@ -80,7 +80,7 @@ int containing_corner(int corners, const Eigen::Vector2f& uv) {
 }  // namespace
 
 SkinBinding bind_roots(const CurveSet& groom_rest, const Mesh& skin) {
-  if (skin.faces_num() == 0) throw InputError("the skin has no polygons");
+  if (skin.faces_num() == 0) throw InputError("the skin has no polygons", InputError::Input::Skin);
   std::vector<Triangle> tris;
   std::vector<Vec3d> centroids;
   double reach = 0.0;  // largest centroid-to-vertex distance
@@ -89,7 +89,8 @@ SkinBinding bind_roots(const CurveSet& groom_rest, const Mesh& skin) {
     const int n = skin.face_corners(f).size;
     if (n > 4) {
       throw InputError("skin polygon " + std::to_string(f) + " has " + std::to_string(n) +
-                       " vertices; skin binding supports triangles and quads");
+                           " vertices; skin binding supports triangles and quads",
+                       InputError::Input::Skin);
     }
     for (int k = 1; k + 1 < n; ++k) {
       const Vec3d a = corner_pos(skin, pos, f, 0), b = corner_pos(skin, pos, f, k),

@@ -122,6 +122,10 @@ Geometry read_cyhair_bytes(std::span<const std::uint8_t> bytes, const std::files
                             std::to_string(points) + " points");
   }
   if ((flags & 2u) == 0) throw IoError(path, "the file has no point array (flag bit 1 unset)");
+  // The point array alone takes 12 bytes a point: a header claiming more than the file holds is
+  // refused before the per-strand and per-point arrays are allocated.
+  in.require(128, std::uint64_t{points} * 12,
+             "the point array of " + std::to_string(points) + " points the header gives");
   std::size_t at = 128;
   std::vector<int> counts(strands);
   std::uint64_t total = 0;

@@ -1,5 +1,7 @@
 #include "hjson.h"
 
+#include "hair/io/error.h"
+
 #include <bit>
 #include <charconv>
 #include <cmath>
@@ -118,12 +120,13 @@ class TreeBuilder : public nlohmann::json_sax<nlohmann::json> {
   }
   bool parse_error(std::size_t position, const std::string&,
                    const nlohmann::detail::exception& ex) override {
-    error_ = ParseError{position, ex.what()};
+    error_ = ParseError{position, io::describe_json_error(ex.what())};
     return false;
   }
 
   Value take_root() { return std::move(root_); }
   const std::optional<ParseError>& error() const { return error_; }
+  bool too_deep_error() const { return too_deep_; }
 
  private:
   struct Frame {
@@ -134,7 +137,9 @@ class TreeBuilder : public nlohmann::json_sax<nlohmann::json> {
   };
 
   bool too_deep() {
-    error_ = ParseError{0, "nesting deeper than 256 levels"};
+    // SAX events carry no position: parse_ascii finds the byte (deepest_open_offset).
+    error_ = ParseError{0, "arrays and maps nested deeper than 256 levels"};
+    too_deep_ = true;
     return false;
   }
 
@@ -175,14 +180,39 @@ class TreeBuilder : public nlohmann::json_sax<nlohmann::json> {
   std::vector<Frame> stack_;
   Value root_;
   std::optional<ParseError> error_;
+  bool too_deep_ = false;
 };
 
 }  // namespace
+
+/// The byte offset of the '[' or '{' that opens level `depth + 1`, outside strings; 0 if none.
+static std::size_t deepest_open_offset(std::span<const std::uint8_t> bytes, std::size_t depth) {
+  std::size_t level = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < bytes.size(); ++i) {
+    const std::uint8_t c = bytes[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++level > depth) return i;
+    } else if (c == ']' || c == '}') {
+      if (level > 0) --level;
+    }
+  }
+  return 0;
+}
 
 Value parse_ascii(std::span<const std::uint8_t> bytes) {
   TreeBuilder builder;
   const bool ok = nlohmann::json::sax_parse(bytes.begin(), bytes.end(), &builder);
   if (!ok) {
+    if (builder.too_deep_error())
+      throw ParseError{deepest_open_offset(bytes, kMaxDepth), builder.error()->message};
     if (builder.error()) throw *builder.error();
     throw ParseError{0, "invalid JSON"};
   }
@@ -511,7 +541,44 @@ Value parse_binary(std::span<const std::uint8_t> bytes) {
 
 namespace {
 
+/// Whether `s` is well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF).
+bool is_utf8(std::string_view s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    int extra = 0;
+    std::uint32_t code = 0;
+    if (c >= 0xC2 && c <= 0xDF) {
+      extra = 1;
+      code = c & 0x1Fu;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      extra = 2;
+      code = c & 0x0Fu;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      extra = 3;
+      code = c & 0x07u;
+    } else {
+      return false;
+    }
+    if (i + std::size_t(extra) >= s.size()) return false;
+    for (int k = 1; k <= extra; ++k) {
+      const auto cc = static_cast<unsigned char>(s[i + k]);
+      if ((cc & 0xC0u) != 0x80u) return false;
+      code = (code << 6) | (cc & 0x3Fu);
+    }
+    if ((extra == 2 && (code < 0x800 || (code >= 0xD800 && code <= 0xDFFF))) ||
+        (extra == 3 && (code < 0x10000 || code > 0x10FFFF)))
+      return false;
+    i += std::size_t(extra) + 1;
+  }
+  return true;
+}
+
 void append_escaped(std::string& out, std::string_view s) {
+  if (!is_utf8(s)) throw NotUtf8{std::string(s)};
   out.push_back('"');
   for (const char c : s) {
     switch (c) {

@@ -86,6 +86,12 @@ struct ParseError {
   std::string message;
 };
 
+/// Thrown by AsciiEmitter for a key or string that is not UTF-8 text: JSON strings hold only
+/// UTF-8, and no escape brings arbitrary bytes back as themselves.
+struct NotUtf8 {
+  std::string text;
+};
+
 /// Whether `bytes` start with the binary JSON magic.
 bool is_binary(std::span<const std::uint8_t> bytes);
 

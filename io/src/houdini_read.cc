@@ -32,7 +32,7 @@ class Reader {
 
   const Value& need(const Value& block, std::string_view key, std::string_view where) const {
     const Value* v = block.find(key);
-    if (v == nullptr) fail(std::string(where) + ": missing '" + std::string(key) + "'");
+    if (v == nullptr) fail(std::string(where) + ": missing " + quote(key));
     return *v;
   }
   const Value* find_either(const Value& block, std::string_view a, std::string_view b) const {
@@ -42,14 +42,14 @@ class Reader {
   std::int64_t need_count(const Value& block, std::string_view key, std::string_view where) const {
     const Value& v = need(block, key, where);
     if (!v.is_int() || v.as_int() < 0 || v.as_int() > (std::int64_t{1} << 31) - 1) {
-      fail(std::string(where) + ": '" + std::string(key) + "' must be a count, got " +
+      fail(std::string(where) + ": " + quote(key) + " must be a count, got " +
            std::string(v.kind_name()));
     }
     return v.as_int();
   }
   std::string need_string(const Value& block, std::string_view key, std::string_view where) const {
     const Value& v = need(block, key, where);
-    if (!v.is_string()) fail(std::string(where) + ": '" + std::string(key) + "' must be a string");
+    if (!v.is_string()) fail(std::string(where) + ": " + quote(key) + " must be a string");
     return v.as_string();
   }
 
@@ -280,7 +280,7 @@ void Reader::read_numeric(const Value& data, const std::string& name, const std:
   const std::string storage = need_string(data, "storage", where);
   bool ok = false;
   const AttrType type = storage_type(storage, ok);
-  if (!ok) fail(where + ": unsupported storage '" + storage + "'");
+  if (!ok) fail(where + ": unsupported storage " + quote(storage));
   const Value& values = need(data, "values", where);
   Attribute attr(name, type, static_cast<int>(k), false, r_set.size());
   attr.set_qualifier(qualifier);
@@ -401,7 +401,7 @@ void Reader::read_arraydata(const Value& data, const std::string& name,
   }
   bool ok = false;
   const AttrType type = storage_type(storage, ok);
-  if (!ok) fail(where + ": unsupported storage '" + storage + "'");
+  if (!ok) fail(where + ": unsupported storage " + quote(storage));
   switch (type) {
     case AttrType::Float32:
       add(gather(float{}));
@@ -426,7 +426,7 @@ void Reader::read_attribute(const Value& entry, AttrDomain domain, AttributeSet&
   const Value& def = entry.as_array()[0];
   const Value& data = entry.as_array()[1];
   const std::string name = need_string(def, "name", domain_where);
-  const std::string where = domain_where + " '" + name + "'";
+  const std::string where = domain_where + " " + quote(name);
   const std::string type = need_string(def, "type", where);
   std::string qualifier;
   if (const Value* options = def.find("options")) {
@@ -447,10 +447,10 @@ void Reader::read_attribute(const Value& entry, AttrDomain domain, AttributeSet&
   } else if (type == "indexpair") {
     read_indexpair(def, data, name, domain, r_set.size(), where);
   } else if (drop_unknown_attributes()) {
-    warn(where + " has type '" + type + "', which hairdeform does not read; dropped");
+    warn(where + " has type " + quote(type) + ", which hairdeform does not read; dropped");
   } else {
-    fail(where + " has type '" + type +
-         "', which hairdeform does not read (--drop-unknown-attributes drops it)");
+    fail(where + " has type " + quote(type) +
+         ", which hairdeform does not read (--drop-unknown-attributes drops it)");
   }
 }
 
@@ -459,7 +459,7 @@ Attribute Reader::numeric_block(const Value& block, const std::string& name,
                                 const std::string& where) const {
   bool ok = false;
   const AttrType type = storage_type(storage, ok);
-  if (!ok) fail(where + ": unsupported storage '" + storage + "'");
+  if (!ok) fail(where + ": unsupported storage " + quote(storage));
   Attribute attr(name, type, k, false, n);
   switch (type) {
     case AttrType::Float32:
@@ -510,9 +510,9 @@ void Reader::read_indexpair(const Value& def, const Value& data, const std::stri
   const std::string istorage = need_string(data, "istorage", where);
   const std::string vstorage = need_string(data, "vstorage", where);
   if (istorage != "int32" && istorage != "int64")
-    fail(where + ": index storage '" + istorage + "'");
+    fail(where + ": index storage " + quote(istorage));
   if (vstorage != "fpreal32" && vstorage != "fpreal64")
-    fail(where + ": value storage '" + vstorage + "'");
+    fail(where + ": value storage " + quote(vstorage));
   a.index =
       numeric_block(need(data, "index", where), name, istorage, n, a.entries, where + " index");
 
@@ -555,7 +555,7 @@ void Reader::read_indexpair(const Value& def, const Value& data, const std::stri
   if (!properties.is_array()) fail(where + ": object set properties must be a list");
   for (const Value& prop : properties.as_array()) {
     const std::string pname = need_string(prop, "name", where + " property");
-    const std::string pwhere = where + " property '" + pname + "'";
+    const std::string pwhere = where + " property " + quote(pname);
     const std::string storage = need_string(prop, "storage", pwhere);
     const std::int64_t k = need_count(prop, "size", pwhere);
     if (k < 1 || k > 4096) fail(pwhere + ": bad tuple size " + std::to_string(k));
@@ -708,8 +708,8 @@ void Reader::read_primitives(const Value& list, std::int64_t vertex_count) {
     } else if (type == "run") {
       const std::string runtype = need_string(head, "runtype", where);
       if (runtype != "Poly") {
-        fail(where + ": run of '" + runtype +
-             "' primitives is not supported (only polygons and polylines)");
+        fail(where + ": run of " + quote(runtype) +
+             " primitives is not supported (only polygons and polylines)");
       }
       std::vector<std::string> fields;
       if (const Value* vf = head.find("varyingfields"); vf != nullptr && vf->is_array()) {
@@ -740,8 +740,8 @@ void Reader::read_primitives(const Value& list, std::int64_t vertex_count) {
       if (const Value* c = body.find("closed"); c != nullptr && c->is_bool()) closed = c->as_bool();
       add_explicit(need(body, "vertex", where), closed, where);
     } else {
-      fail(where + " is of type '" + type +
-           "', which hairdeform does not support (only polygons and polylines)");
+      fail(where + " is of type " + quote(type) +
+           ", which hairdeform does not support (only polygons and polylines)");
     }
   }
 }
@@ -755,7 +755,7 @@ void Reader::read_groups(const Value& list, AttrDomain domain, std::int64_t coun
     }
     const Value* name = entry.as_array()[0].find("name");
     const std::string group_name = name != nullptr && name->is_string() ? name->as_string() : "?";
-    const std::string where = std::string(domain_name(domain)) + " group '" + group_name + "'";
+    const std::string where = std::string(domain_name(domain)) + " group " + quote(group_name);
     const Value* selection = entry.as_array()[1].find("selection");
     Group g{domain, group_name, std::vector<std::uint8_t>(count, 0)};
     bool parsed = false;

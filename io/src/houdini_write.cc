@@ -574,6 +574,10 @@ std::vector<std::uint8_t> encode_houdini(const Geometry& geometry, HoudiniEncodi
       Writer(emitter, false).write(geometry);
     } catch (const std::domain_error&) {
       throw IoError(path, "ASCII .geo cannot hold NaN or infinite values; write .bgeo or .bgeo.sc");
+    } catch (const hjson::NotUtf8& e) {
+      throw IoError(path, "the name or string " + quote(e.text) +
+                              " is not UTF-8 text, which ASCII .geo cannot hold; write .bgeo or "
+                              ".bgeo.sc");
     }
     return {text.begin(), text.end()};
   }

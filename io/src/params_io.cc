@@ -26,7 +26,7 @@ void apply_params_json(std::string_view json_text, const std::filesystem::path& 
     doc = ordered_json::parse(json_text);
   } catch (const ordered_json::exception& e) {
     // (parse errors and numbers out of double's range, e.g. 1e309)
-    throw IoError(source, std::string("invalid JSON: ") + e.what());
+    throw IoError(source, describe_json_error(e.what()));
   }
   if (!doc.is_object()) throw IoError(source, "parameters must be one JSON object");
   for (const auto& [key, value] : doc.items()) {
@@ -43,13 +43,14 @@ void apply_params_json(std::string_view json_text, const std::filesystem::path& 
       std::vector<std::int64_t> list;
       for (const auto& item : value) {
         if (!item.is_number_integer()) {
-          throw ParamError(source.string() + ": parameter '" + key + "' must list integers");
+          throw ParamError(source.string() + ": parameter " + quote(key) + " must list integers");
         }
         list.push_back(item.get<std::int64_t>());
       }
       v = std::move(list);
     } else {
-      throw ParamError(source.string() + ": parameter '" + key + "' has an unsupported JSON type");
+      throw ParamError(source.string() + ": parameter " + quote(key) +
+                       " has an unsupported JSON type");
     }
     if (const std::string error = set_param(params, key, v); !error.empty()) {
       throw ParamError(source.string() + ": " + error);
@@ -74,10 +75,10 @@ bool parse_whole(std::string_view s, T& r) {
 }  // namespace
 
 void apply_param_override(std::string_view assignment, Params& params) {
-  const std::string where = "--set " + std::string(assignment) + ": ";
+  const std::string where = "--set " + one_line(assignment, 80) + ": ";
   const std::size_t eq = assignment.find('=');
   if (eq == std::string_view::npos || eq == 0) {
-    throw ParamError("--set expects key=value, got '" + std::string(assignment) + "'");
+    throw ParamError("--set expects key=value, got " + quote(assignment));
   }
   const std::string key(assignment.substr(0, eq));
   const std::string_view text = assignment.substr(eq + 1);
@@ -98,22 +99,20 @@ void apply_param_override(std::string_view assignment, Params& params) {
       else if (text == "false" || text == "0")
         value = false;
       else
-        throw ParamError(where + "parameter '" + key + "' expects true or false, got '" +
-                         std::string(text) + "'");
+        throw ParamError(where + "parameter '" + key + "' expects true or false, got " +
+                         quote(text));
       break;
     case ParamKind::Int: {
       std::int64_t i = 0;
       if (!parse_whole(text, i))
-        throw ParamError(where + "parameter '" + key + "' expects an integer, got '" +
-                         std::string(text) + "'");
+        throw ParamError(where + "parameter '" + key + "' expects an integer, got " + quote(text));
       value = i;
       break;
     }
     case ParamKind::Real: {
       double d = 0.0;
       if (!parse_whole(text, d))
-        throw ParamError(where + "parameter '" + key + "' expects a number, got '" +
-                         std::string(text) + "'");
+        throw ParamError(where + "parameter '" + key + "' expects a number, got " + quote(text));
       value = d;
       break;
     }
@@ -129,7 +128,7 @@ void apply_param_override(std::string_view assignment, Params& params) {
         std::int64_t i = 0;
         if (!parse_whole(item, i))
           throw ParamError(where + "parameter '" + key +
-                           "' expects comma-separated integers, got '" + std::string(text) + "'");
+                           "' expects comma-separated integers, got " + quote(text));
         list.push_back(i);
         if (comma == std::string_view::npos) break;
         rest.remove_prefix(comma + 1);

@@ -89,7 +89,11 @@ void append_float(std::string& out, float v) {
 }  // namespace
 
 Geometry read_obj(const std::filesystem::path& path, Warnings* r_warnings) {
-  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
+  return read_obj_bytes(read_file_bytes(path), path, r_warnings);
+}
+
+Geometry read_obj_bytes(std::span<const std::uint8_t> bytes, const std::filesystem::path& path,
+                        Warnings* r_warnings) {
   LineReader lines(bytes);
   std::vector<float> positions;
   std::vector<int> vertex_points;
@@ -106,7 +110,7 @@ Geometry read_obj(const std::filesystem::path& path, Warnings* r_warnings) {
       for (int c = 0; c < 3; ++c) {
         float x = 0.0f;
         const std::string_view w = next_word(rest);
-        if (!parse_number(w, x)) fail("vertex coordinate '" + std::string(w) + "' is not a number");
+        if (!parse_number(w, x)) fail("vertex coordinate " + quote(w) + " is not a number");
         if (!std::isfinite(x)) fail("vertex coordinate is not finite");
         positions.push_back(x);
       }
@@ -118,7 +122,7 @@ Geometry read_obj(const std::filesystem::path& path, Warnings* r_warnings) {
         const std::string_view first = w.substr(0, w.find('/'));
         std::int64_t index = 0;
         if (!parse_number(first, index) || index == 0) {
-          fail("vertex reference '" + std::string(w) + "' is not a valid index");
+          fail("vertex reference " + quote(w) + " is not a valid index");
         }
         const std::int64_t point = index > 0 ? index - 1 : points_so_far + index;
         if (point < 0 || point >= points_so_far) {
@@ -184,8 +188,12 @@ std::string encode_obj(const Geometry& geometry, const std::filesystem::path& pa
 }
 
 Geometry read_tfxmesh(const std::filesystem::path& path, Warnings* r_warnings) {
+  return read_tfxmesh_bytes(read_file_bytes(path), path, r_warnings);
+}
+
+Geometry read_tfxmesh_bytes(std::span<const std::uint8_t> bytes, const std::filesystem::path& path,
+                            Warnings* r_warnings) {
   (void)r_warnings;
-  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
   LineReader lines(bytes);
   std::string_view line;
   const auto next_content = [&](std::string_view& r) {
@@ -203,7 +211,12 @@ Geometry read_tfxmesh(const std::filesystem::path& path, Warnings* r_warnings) {
     std::string_view rest = line;
     if (next_word(rest) != key) fail("expected '" + std::string(key) + "'");
     std::int64_t n = 0;
-    if (!parse_number(next_word(rest), n) || n < 0 || n > (1 << 30)) fail("bad count");
+    if (!parse_number(next_word(rest), n) || n < 0) fail("bad count");
+    // Every element takes a line of its own: a count past the file's size is corrupt, and is
+    // refused before anything is allocated for it.
+    if (n > static_cast<std::int64_t>(bytes.size()))
+      fail("count " + std::to_string(n) + " is more than the file's " +
+           std::to_string(bytes.size()) + " bytes could hold");
     return n;
   };
   const std::int64_t bones = read_count("numOfBones");

@@ -135,7 +135,7 @@ class Parser {
     if (at_end()) return " at the end of the file";
     std::size_t e = pos_;
     while (e < s_.size() && e - pos_ < 20 && s_[e] != '\n') ++e;
-    return ", found '" + std::string(s_.substr(pos_, e - pos_)) + "'";
+    return ", found " + quote(s_.substr(pos_, e - pos_));
   }
 
   static bool word_char(char c) {
@@ -345,7 +345,7 @@ class Parser {
       fail("prims nested deeper than " + std::to_string(kMaxPrimNesting) + " levels");
     const std::string_view specifier = word();
     if (specifier != "def" && specifier != "over" && specifier != "class") {
-      fail("expected a prim ('def', 'over' or 'class'), found '" + std::string(specifier) + "'");
+      fail("expected a prim ('def', 'over' or 'class'), found " + quote(specifier));
     }
     PrimSpec prim;
     prim.line = line_at(pos_);
@@ -597,9 +597,11 @@ struct UsdLayer::Data {
   Geometry curves_of(const PrimSpec& prim, std::optional<double> time, Warnings* r_warnings) const;
 };
 
-UsdLayer::UsdLayer(const fs::path& path) : data_(std::make_unique<Data>()) {
+UsdLayer::UsdLayer(const fs::path& path) : UsdLayer(read_file_bytes(path), path) {}
+
+UsdLayer::UsdLayer(std::span<const std::uint8_t> bytes, const fs::path& path)
+    : data_(std::make_unique<Data>()) {
   data_->path = path;
-  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
   const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   if (text.substr(0, 8) == "PXR-USDC") {
     throw IoError(

@@ -180,6 +180,15 @@ class Deform(unittest.TestCase):
         r = run("demo", "--scene", "bear", "--inputs-only", "--out", d)
         self.assertEqual(r.returncode, 2)
 
+    def test_a_skin_without_polygons_is_reported_against_the_skin_file(self):
+        skin = os.path.join(self.dir, "flat_skin.obj")
+        with open(skin, "w") as f:
+            f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\n")
+        r = run(*self.args(os.path.join(self.dir, "noskin"), "1"), "--skin-rest", skin,
+                "--skin-anim", os.path.join(self.inputs, "skin_anim.$F4.bgeo.sc"))
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertEqual(r.stderr.strip(), "error: %s: the skin has no polygons" % skin)
+
     def test_outputs_attributes_and_report(self):
         out = os.path.join(self.dir, "plain")
         report = os.path.join(out, "run.json")

@@ -75,7 +75,7 @@ TEST(ParamsIo, BadInputNamesTheSourceAndTheKey) {
   Params p;
   // A bad key or value is a ParamError whatever its source; text that is not one JSON object
   // is a bad input file (IoError). Both name the file.
-  const auto error = [&](const char* text) {
+  const auto error = [&](const std::string& text) {
     try {
       apply_params_json(text, "p.json", p);
     } catch (const ParamError& e) {
@@ -89,8 +89,17 @@ TEST(ParamsIo, BadInputNamesTheSourceAndTheKey) {
   EXPECT_NE(error(R"({"max_guidez": 3})").find("'max_guidez'"), std::string::npos);
   EXPECT_NE(error(R"({"mode": 3})").find("'mode'"), std::string::npos);
   EXPECT_EQ(error(R"([1])").rfind("io: p.json: ", 0), 0u);
-  EXPECT_EQ(error(R"({"mode": )").rfind("io: p.json: invalid JSON", 0), 0u);
-  EXPECT_EQ(error(R"({"radius": 1e309})").rfind("io: p.json: invalid JSON", 0), 0u);
+  // JSON errors in the project's words: where, what was wrong, what was expected.
+  EXPECT_EQ(error(R"({"mode": )"),
+            "io: p.json: invalid JSON at line 1, column 10: unexpected end of input; expected '[', "
+            "'{', or a literal");
+  EXPECT_EQ(error(R"({"radius": 1e309})"), "io: p.json: a number out of range '1e309'");
+  EXPECT_EQ(error("{\"mode\": \"swing\xff\"}"),
+            "io: p.json: invalid JSON at line 1, column 16: invalid string: ill-formed UTF-8 byte");
+  // Whatever a file holds, a quoted excerpt is short and printable.
+  EXPECT_EQ(error("{\"mode\": \"" + std::string(1000, 'x') + "\\u0001\"}"),
+            "param: p.json: parameter 'mode': unknown value '" + std::string(40, 'x') +
+                "...' (expected one of swing_slide, swing_pinned, translate)");
   EXPECT_THROW(apply_param_override("max_guides=two", p), ParamError);
   EXPECT_THROW(apply_param_override("nokey=1", p), ParamError);
   EXPECT_THROW(apply_param_override("novalue", p), ParamError);

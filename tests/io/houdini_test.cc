@@ -250,6 +250,30 @@ TEST(Houdini, ReadsTheHairLayoutWithKnownValues) {
   EXPECT_FALSE(curves.point_attributes().contains("P"));
 }
 
+// JSON strings are UTF-8: ASCII .geo writes UTF-8 names and strings as they are and refuses
+// other bytes by name (the binary encodings hold any bytes and give them back).
+TEST(Houdini, GeoWritesUtf8StringsAndRefusesOtherBytes) {
+  Geometry g = read_text(kHairGeo);
+  Attribute* name = g.prims.find_for_write("name");
+  ASSERT_NE(name, nullptr);
+  name->set_values<std::string>({"caf\xc3\xa9 \xe2\x9c\x82", "b"});
+  const Geometry utf8 = read_houdini_bytes(encode_houdini(g, HoudiniEncoding::Ascii), "u.geo");
+  test::expect_same_geometry(g, utf8, "utf-8 in .geo");
+  name->set_values<std::string>({"a", "b\xff\x01"});
+  try {
+    encode_houdini(g, HoudiniEncoding::Ascii, "bytes.geo");
+    ADD_FAILURE() << "no error for a string that is not UTF-8";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "bytes.geo: the name or string 'b\\xff\\x01' is not UTF-8 text, which ASCII .geo "
+              "cannot hold; write .bgeo or .bgeo.sc");
+  }
+  for (const HoudiniEncoding enc : {HoudiniEncoding::Binary, HoudiniEncoding::BinaryCompressed}) {
+    const Geometry back = read_houdini_bytes(encode_houdini(g, enc), "b.bgeo");
+    test::expect_same_geometry(g, back, "bytes in .bgeo");
+  }
+}
+
 TEST(Houdini, ReadsOldRunsAndSinglePolys) {
   const char* text = R"(["pointcount",4,"vertexcount",7,"primitivecount",3,
    "topology",["pointref",["indices",[0,1,2,3,0,1,2]]],

@@ -22,7 +22,16 @@ class ContractError : public std::logic_error {
 /// input. The message names the element (curve, guide, point, attribute); apps add the file.
 class InputError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  /// Which of a node's inputs the error is about, where the code that throws knows it.
+  enum class Input { Unnamed, Skin };
+
+  explicit InputError(const std::string& what, Input input = Input::Unnamed)
+      : std::runtime_error(what), input_(input) {}
+
+  Input input() const { return input_; }
+
+ private:
+  Input input_;
 };
 
 namespace detail {

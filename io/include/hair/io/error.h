@@ -6,25 +6,38 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
+
+#include "hair/text.h"
 
 namespace hair::io {
 
 /// A file could not be read or written, or its content is invalid. `what()` is one line:
-/// "<path>: <message>".
+/// "<path>: <message>", the message made printable and at most 300 characters (`one_line`)
+/// whatever bytes of the file it quotes.
 class IoError : public std::runtime_error {
  public:
   IoError(const std::filesystem::path& path, const std::string& message)
-      : std::runtime_error(path.string() + ": " + message), path_(path), message_(message) {}
+      : IoError(path, message, one_line(message)) {}
 
   const std::filesystem::path& path() const { return path_; }
   /// The message without the path.
   const std::string& message() const { return message_; }
 
  private:
+  IoError(const std::filesystem::path& path, const std::string&, std::string clean)
+      : std::runtime_error(path.string() + ": " + clean), path_(path), message_(std::move(clean)) {}
+
   std::filesystem::path path_;
   std::string message_;
 };
+
+/// The message of a JSON parse error in the project's words: where (line, column), what was
+/// wrong and what was expected, without the library's exception ids or the bytes it last read.
+/// `library_message` is the `what()` of an nlohmann::json exception.
+std::string describe_json_error(std::string_view library_message);
 
 /// Warnings collected while reading or writing (constructs that were skipped or converted).
 /// Each warning is one line that already names the file.

@@ -37,12 +37,17 @@ Mesh read_mesh(const std::filesystem::path& path, Warnings* r_warnings = nullptr
 // Individual formats (used by read_geometry / write_geometry).
 
 Geometry read_obj(const std::filesystem::path& path, Warnings* r_warnings = nullptr);
+/// The readers on bytes already in memory (`path` names them in errors).
+Geometry read_obj_bytes(std::span<const std::uint8_t> bytes, const std::filesystem::path& path,
+                        Warnings* r_warnings = nullptr);
 std::string encode_obj(const Geometry& geometry, const std::filesystem::path& path,
                        Warnings* r_warnings = nullptr);
 Geometry read_tressfx(const std::filesystem::path& path, Warnings* r_warnings = nullptr);
 Geometry read_tressfx_bytes(std::span<const std::uint8_t> bytes, const std::filesystem::path& path,
                             Warnings* r_warnings = nullptr);
 Geometry read_tfxmesh(const std::filesystem::path& path, Warnings* r_warnings = nullptr);
+Geometry read_tfxmesh_bytes(std::span<const std::uint8_t> bytes, const std::filesystem::path& path,
+                            Warnings* r_warnings = nullptr);
 Geometry read_cyhair(const std::filesystem::path& path);
 Geometry read_cyhair_bytes(std::span<const std::uint8_t> bytes, const std::filesystem::path& path);
 

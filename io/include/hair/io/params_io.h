@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "hair/params.h"
+#include "hair/text.h"
 
 namespace hair::io {
 
@@ -20,7 +21,8 @@ std::string params_to_json(const Params& params);
 /// "p.json: parameter 'max_guides' ..." or "--set max_guides=0: parameter 'max_guides' ...".
 class ParamError : public std::invalid_argument {
  public:
-  using std::invalid_argument::invalid_argument;
+  /// The message made one printable line of at most 300 characters (`one_line`).
+  explicit ParamError(const std::string& message) : std::invalid_argument(one_line(message)) {}
 };
 
 /// Applies a JSON object's keys to `params`. Throws IoError naming `source` when the text is not

@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,8 @@ class UsdLayer {
  public:
   /// Parses the file; throws IoError naming the file and line on a syntax error.
   explicit UsdLayer(const std::filesystem::path& path);
+  /// Parses a layer already in memory (`path` names it in errors).
+  UsdLayer(std::span<const std::uint8_t> bytes, const std::filesystem::path& path);
   ~UsdLayer();
   UsdLayer(UsdLayer&&) noexcept;
   UsdLayer& operator=(UsdLayer&&) noexcept;
