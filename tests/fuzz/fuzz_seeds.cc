@@ -70,10 +70,22 @@ int main(int argc, char** argv) {
       // A fixture holding a primitive type hairdeform does not read.
     }
   }
-  // TressFX strands: the smallest real file.
-  fs::create_directories(out / "tfx");
-  fs::copy_file(data / "tressfx_ponytail" / "tail.tfx", out / "tfx" / "tail.tfx",
-                fs::copy_options::overwrite_existing);
+  // TressFX strands: the first 8 strands of a real file (its header patched to say so, the
+  // offsets of the data after the positions cleared), small enough to fuzz fast.
+  {
+    std::vector<std::uint8_t> tfx = hair::io::read_file_bytes(data / "tressfx_ponytail" / "tail.tfx");
+    float version = 0;
+    std::uint32_t per_strand = 0, positions_at = 144;
+    std::memcpy(&version, tfx.data(), 4);
+    std::memcpy(&per_strand, tfx.data() + 8, 4);
+    const bool v4 = version == 4.0f;
+    if (v4) std::memcpy(&positions_at, tfx.data() + 12, 4);
+    const std::uint32_t strands = 8;
+    std::memcpy(tfx.data() + 4, &strands, 4);
+    if (v4) std::memset(tfx.data() + 16, 0, 16);
+    tfx.resize(positions_at + std::size_t{strands} * per_strand * (v4 ? 16 : 12));
+    put(out / "tfx", "tail8.tfx", tfx.data(), tfx.size());
+  }
   // A .tfxmesh with two bones, four vertices and two triangles, as TressFX's exporter lays it out.
   put(out / "tfxmesh", "quad.tfxmesh",
       "# TressFX collision mesh\nnumOfBones 2\n# bone index, bone name\n0 root\n1 head\n"
