@@ -90,6 +90,13 @@ foreach(reader IN LISTS hair_fuzz_readers)
                        TIMEOUT 300)
 endforeach()
 
+# Faults survived: disk full (a tmpfs it mounts, as root), file-size limit, SIGTERM/SIGKILL
+# mid-run, an input frame going away, four runs into one folder.
+add_test(NAME reliability.faults
+         COMMAND ${HAIR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reliability/faults_test.py
+                 $<TARGET_FILE:hairdeform>)
+set_tests_properties(reliability.faults PROPERTIES LABELS "reliability;cli" TIMEOUT 900)
+
 # Mutated files of every readable format: each failure is one clean line naming the file.
 add_test(NAME reliability.messages
          COMMAND ${HAIR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reliability/messages_test.py

@@ -159,6 +159,7 @@ int run_params(const std::string& params_file, const std::vector<std::string>& o
 }  // namespace
 
 int main(int argc, char** argv) {
+  hair::io::remove_temporaries_on_termination();
   CLI::App app{"hairdeform " HAIR_VERSION
                ": deforms a dense hair groom from animated guide curves"};
   app.require_subcommand(1);
@@ -470,8 +471,13 @@ int main(int argc, char** argv) {
   } catch (const hair::ContractError& e) {
     std::fprintf(stderr, "internal error (please report): %s\n", e.what());
     return 3;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr,
+                 "error: out of memory (the machine, or its limits such as ulimit -v, "
+                 "do not leave enough for these inputs)\n");
+    return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    std::fprintf(stderr, "error: %s\n", hair::one_line(e.what()).c_str());
     return 1;
   }
   return 0;

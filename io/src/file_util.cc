@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -105,9 +107,61 @@ void ensure_parent(const fs::path& path) {
 
 }  // namespace
 
+namespace {
+
+/// Temporary files being written, for the termination handler: fixed slots, so that the handler
+/// reads them without locks or allocation (async-signal-safe). A slot is claimed (1), its path
+/// written, then marked in use (2); the handler removes the files of slots in use.
+struct TemporarySlot {
+  std::atomic<int> state{0};
+  char path[4096];
+};
+TemporarySlot g_temporaries[64];
+
+/// Registers a temporary file with the termination handler for its lifetime. With every slot
+/// taken (more than 64 files written at once) the file is written unregistered.
+class LiveTemporary {
+ public:
+  explicit LiveTemporary(const fs::path& path) {
+    const std::string& s = path.native();
+    if (s.size() >= sizeof(TemporarySlot::path)) return;
+    for (TemporarySlot& slot : g_temporaries) {
+      int expected = 0;
+      if (!slot.state.compare_exchange_strong(expected, 1, std::memory_order_acquire)) continue;
+      std::memcpy(slot.path, s.c_str(), s.size() + 1);
+      slot.state.store(2, std::memory_order_release);
+      slot_ = &slot;
+      return;
+    }
+  }
+  ~LiveTemporary() {
+    if (slot_ != nullptr) slot_->state.store(0, std::memory_order_release);
+  }
+  LiveTemporary(const LiveTemporary&) = delete;
+  LiveTemporary& operator=(const LiveTemporary&) = delete;
+
+ private:
+  TemporarySlot* slot_ = nullptr;
+};
+
+extern "C" void remove_temporaries_and_die(int signal_number) {
+  for (TemporarySlot& slot : g_temporaries) {
+    if (slot.state.load(std::memory_order_acquire) == 2) ::unlink(slot.path);
+  }
+  std::signal(signal_number, SIG_DFL);
+  std::raise(signal_number);
+}
+
+}  // namespace
+
+void remove_temporaries_on_termination() {
+  for (const int s : {SIGTERM, SIGINT, SIGHUP}) std::signal(s, remove_temporaries_and_die);
+}
+
 void write_via_temporary(const fs::path& path, const std::function<void(const fs::path&)>& write) {
   ensure_parent(path);
   const fs::path tmp = temporary_beside(path);
+  const LiveTemporary live(tmp);
   try {
     write(tmp);
   } catch (...) {

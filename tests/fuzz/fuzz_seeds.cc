@@ -73,7 +73,8 @@ int main(int argc, char** argv) {
   // TressFX strands: the first 8 strands of a real file (its header patched to say so, the
   // offsets of the data after the positions cleared), small enough to fuzz fast.
   {
-    std::vector<std::uint8_t> tfx = hair::io::read_file_bytes(data / "tressfx_ponytail" / "tail.tfx");
+    std::vector<std::uint8_t> tfx =
+        hair::io::read_file_bytes(data / "tressfx_ponytail" / "tail.tfx");
     float version = 0;
     std::uint32_t per_strand = 0, positions_at = 144;
     std::memcpy(&version, tfx.data(), 4);

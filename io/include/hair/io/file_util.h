@@ -26,6 +26,13 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& tex
 void write_via_temporary(const std::filesystem::path& path,
                          const std::function<void(const std::filesystem::path&)>& write);
 
+/// Makes SIGTERM, SIGINT and SIGHUP first remove the temporary files of writes in progress,
+/// then end the process as the signal would, so an interrupted run leaves only complete files.
+/// (SIGKILL cannot be caught: it may leave `<name>.tmpXXXXXXXX` files beside the outputs, never
+/// a partial file under an output's name.) For programs; a library embedder keeps its own
+/// handlers.
+void remove_temporaries_on_termination();
+
 /// Returns the lower-case format suffix: ".bgeo.sc", ".geo", ".obj", ... (double suffixes for
 /// ".bgeo.sc", ".geo.sc" and ".pc2.sc").
 std::string format_suffix(const std::filesystem::path& path);
