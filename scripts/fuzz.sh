@@ -34,7 +34,9 @@ done
 bash scripts/setup.sh
 build=build/fuzz
 if [ ! -f "$build/build.ninja" ]; then
-  CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  # -O1 with line tables: what libFuzzer builds usually use, and half the compile time of -O2.
+  CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None \
+    -DCMAKE_CXX_FLAGS="-O1 -gline-tables-only" -DCMAKE_C_FLAGS="-O1 -gline-tables-only" \
     -DHAIR_BUILD_FUZZ=ON -DHAIR_WITH_VTK=OFF -DHAIR_WITH_OPENEXR=OFF -DHAIR_BUILD_VIEWER=OFF \
     -DHAIR_BUILD_APPS=OFF -DHAIR_BUILD_TESTS=OFF -DHAIR_BUILD_BENCH=OFF -DHAIR_BUILD_PYTHON=OFF >/dev/null
 fi
