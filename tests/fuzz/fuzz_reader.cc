@@ -8,7 +8,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <span>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include "hair/io/error.h"
 #include "hair/io/formats.h"
