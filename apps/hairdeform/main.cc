@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <system_error>
 
 #include "demo.h"
 #include "hair/check.h"
@@ -158,7 +159,7 @@ int run_params(const std::string& params_file, const std::vector<std::string>& o
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   hair::io::remove_temporaries_on_termination();
   CLI::App app{"hairdeform " HAIR_VERSION
                ": deforms a dense hair groom from animated guide curves"};
@@ -471,14 +472,31 @@ int main(int argc, char** argv) {
   } catch (const hair::ContractError& e) {
     std::fprintf(stderr, "internal error (please report): %s\n", e.what());
     return 3;
+  } catch (const std::system_error& e) {
+    // A thread that cannot start: its stack could not be mapped (ulimit -v, or memory).
+    if (e.code() == std::errc::resource_unavailable_try_again ||
+        e.code() == std::errc::not_enough_memory) {
+      std::fprintf(stderr, "error: %s\n", hair::out_of_memory("starting a thread").c_str());
+    } else {
+      std::fprintf(stderr, "error: %s\n", hair::one_line(e.what()).c_str());
+    }
+    return 1;
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr,
-                 "error: out of memory (the machine, or its limits such as ulimit -v, "
-                 "do not leave enough for these inputs)\n");
+    std::fprintf(stderr, "error: %s\n", hair::out_of_memory("for these inputs").c_str());
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", hair::one_line(e.what()).c_str());
+    // TBB reports a worker thread it could not start as a runtime_error with this text.
+    if (std::string_view(e.what()).starts_with("pthread_create has failed")) {
+      std::fprintf(stderr, "error: %s\n", hair::out_of_memory("starting a thread").c_str());
+    } else {
+      std::fprintf(stderr, "error: %s\n", hair::one_line(e.what()).c_str());
+    }
     return 1;
   }
   return 0;
+}
+// Out of memory before the commands' own handlers (setting up the command line, TBB's limit).
+catch (const std::bad_alloc&) {
+  std::fprintf(stderr, "error: %s\n", hair::out_of_memory("starting").c_str());
+  return 1;
 }

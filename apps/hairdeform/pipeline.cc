@@ -467,6 +467,10 @@ void run_deform(const DeformJob& job) {
     } catch (const InputError& e) {
       // Binding the skin reports about the skin; everything else setup checks is the groom's.
       throw io::IoError(e.input() == InputError::Input::Skin ? job.skin_rest : job.groom, e.what());
+    } catch (const std::bad_alloc&) {
+      throw std::runtime_error(out_of_memory("capturing the groom (" +
+                                             std::to_string(groom.curves_num()) + " curves, " +
+                                             std::to_string(groom.points_num()) + " points)"));
     }
   }();
   const double capture_s = seconds_since(capture_start);
@@ -562,6 +566,10 @@ void run_deform(const DeformJob& job) {
                    input.skin, workspace, result, input.skin_velocity);
         return 0;
       });
+    } catch (const std::bad_alloc&) {
+      finish_write();
+      if (next.valid() && policy == std::launch::async) next.wait();
+      throw std::runtime_error(out_of_memory("cooking frame " + std::to_string(input.frame)));
     } catch (...) {
       finish_write();
       if (next.valid() && policy == std::launch::async) next.wait();
@@ -591,10 +599,17 @@ void run_deform(const DeformJob& job) {
           renderer->render(result.deformed, vector_attribute(result.deformed, "v"),
                            vector_attribute(result.deformed, "accel"), job.params.fps));
     }
-    writing = std::async(policy, [&, frame, time, preview, &result = result]() {
+    writing = std::async(policy, [&, frame, time, preview, &result = result]() -> Written {
       const auto start = Clock::now();
       // One conversion per frame, shared by every output format.
-      const io::Geometry deformed = io::from_curves(result.deformed);
+      const io::Geometry deformed = [&] {
+        try {
+          return io::from_curves(result.deformed);
+        } catch (const std::bad_alloc&) {
+          throw std::runtime_error(
+              out_of_memory("converting frame " + std::to_string(frame) + " for writing"));
+        }
+      }();
       // The files of a frame are written side by side (each sink is its own; most of a
       // writer's time is one thread's: VTK's compression, the copy into the page cache), each
       // with its own warnings, gathered in the order of the outputs.

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstring>
+#include <type_traits>
+#include <utility>
 
 namespace hair {
 
@@ -56,6 +58,18 @@ Storage make_storage(AttrType type) {
   return std::vector<float>();
 }
 
+/// A copy of `storage` made in place, without std::variant's copy constructor: when copying the
+/// held vector throws (std::bad_alloc), libstdc++ 12's copy constructor destroys the variant it
+/// was building with its index still unset, an out-of-range jump that crashes the process.
+/// Built in place, a copy that throws leaves no variant behind to destroy.
+Storage copy_storage(const Storage& storage) {
+  return std::visit(
+      [](const auto& values) {
+        return Storage(std::in_place_type<std::decay_t<decltype(values)>>, values);
+      },
+      storage);
+}
+
 template <class T>
 bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
   if (a.size() != b.size()) return false;
@@ -79,6 +93,22 @@ Attribute::Attribute(std::string name, AttrType type, int tuple_size, bool is_ar
   HAIR_CHECK_GE(size, 0);
   if (is_array_) array_offsets_.assign(1, 0);
   resize(size);
+}
+
+Attribute::Attribute(const Attribute& other)
+    : name_(other.name_),
+      type_(other.type_),
+      tuple_size_(other.tuple_size_),
+      is_array_(other.is_array_),
+      size_(other.size_),
+      qualifier_(other.qualifier_),
+      defaults_(other.defaults_),
+      values_(copy_storage(other.values_)),
+      array_offsets_(other.array_offsets_) {}
+
+Attribute& Attribute::operator=(const Attribute& other) {
+  if (this != &other) *this = Attribute(other);
+  return *this;
 }
 
 std::int64_t Attribute::values_num() const {

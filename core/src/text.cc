@@ -55,4 +55,23 @@ std::string one_line(std::string_view text, std::size_t max_chars) {
   return out.substr(0, head) + std::string(cut) + out.substr(out.size() - (keep - head));
 }
 
+std::string out_of_memory(std::string_view doing) {
+  return "out of memory " + std::string(doing) +
+         "; the machine, or a limit such as ulimit -v, leaves too little";
+}
+
+std::string byte_size(double bytes) {
+  if (bytes < 1000.0) return std::to_string(static_cast<long long>(bytes)) + " bytes";
+  const char* const units[] = {"kB", "MB", "GB", "TB"};
+  int unit = 0;
+  bytes /= 1000.0;
+  while (bytes >= 999.95 && unit < 3) {
+    bytes /= 1000.0;
+    ++unit;
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.1f %s", bytes, units[unit]);
+  return buf;
+}
+
 }  // namespace hair

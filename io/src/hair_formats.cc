@@ -224,15 +224,17 @@ PointCache read_pc2_bytes(std::span<const std::uint8_t> bytes, const std::filesy
 }
 
 PointCache read_pc2(const std::filesystem::path& path) {
-  std::vector<std::uint8_t> bytes = read_file_bytes(path);
-  if (format_suffix(path) == ".pc2.sc") {
-    try {
-      bytes = scf::decompress(bytes);
-    } catch (const std::runtime_error& e) {
-      throw IoError(path, std::string("blosc container: ") + e.what());
+  return naming_out_of_memory(path, "while reading it", [&] {
+    std::vector<std::uint8_t> bytes = read_file_bytes(path);
+    if (format_suffix(path) == ".pc2.sc") {
+      try {
+        bytes = scf::decompress(bytes);
+      } catch (const std::runtime_error& e) {
+        throw IoError(path, std::string("blosc container: ") + e.what());
+      }
     }
-  }
-  return read_pc2_bytes(bytes, path);
+    return read_pc2_bytes(bytes, path);
+  });
 }
 
 bool is_point_cache(const std::filesystem::path& path) {

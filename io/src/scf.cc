@@ -3,9 +3,14 @@
 #include <blosc.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
+#include <memory>
+#include <mutex>
+#include <new>
 #include <stdexcept>
 
 namespace hair::io::scf {
@@ -28,6 +33,68 @@ void append_be64(std::vector<std::uint8_t>& out, std::uint64_t v) {
 
 [[noreturn]] void fail(std::size_t offset, const std::string& what) {
   throw std::runtime_error("byte " + std::to_string(offset) + ": " + what);
+}
+
+/// Memory held for blosc's scratch. blosc 1.x compresses and decompresses through scratch it
+/// allocates itself (a block and a shuffled block, about twice the block size) and does not check
+/// that the allocation succeeded: out of memory it crashes inside LZ4. So the same amount is held
+/// here for every call that may run at once, allocated before the first: a failure is a
+/// std::bad_alloc the caller reports. Each call hands its share back to the allocator just
+/// before blosc asks for the same size (glibc gives the same chunk back, or maps the same size
+/// again) and takes it again afterwards; with each share held all the time it is not running,
+/// calls in parallel cannot take one another's memory.
+class BloscScratch {
+ public:
+  BloscScratch(std::size_t bytes, std::size_t calls_at_once) : bytes_(bytes) {
+    for (std::size_t i = 0; i < calls_at_once; ++i) give_back(take_new());
+  }
+  BloscScratch(const BloscScratch&) = delete;
+  BloscScratch& operator=(const BloscScratch&) = delete;
+  ~BloscScratch() {
+    for (void* share : free_) std::free(share);
+  }
+
+  /// Runs fn (one blosc call) with a share released for it.
+  template <class Fn>
+  int run(Fn&& fn) {
+    std::free(take());
+    const int result = fn();
+    give_back(take_new());
+    return result;
+  }
+
+ private:
+  void* take_new() const {
+    void* share = std::malloc(bytes_);
+    if (share == nullptr) throw std::bad_alloc();
+    return share;
+  }
+  /// A held share, or a new one when more calls run at once than were planned.
+  void* take() {
+    {
+      const std::lock_guard lock(mutex_);
+      if (!free_.empty()) {
+        void* share = free_.back();
+        free_.pop_back();
+        return share;
+      }
+    }
+    return take_new();
+  }
+  void give_back(void* share) {
+    const std::lock_guard lock(mutex_);
+    free_.push_back(share);
+  }
+
+  std::size_t bytes_;
+  std::mutex mutex_;
+  std::vector<void*> free_;
+};
+
+/// blosc's scratch for a block of `block_size` bytes of `typesize`-byte items (as serial_blosc
+/// allocates it, with room for the alignment).
+std::size_t blosc_scratch_bytes(std::size_t block_size, std::size_t typesize) {
+  return 2 * block_size + 4 * typesize + 64;
 }
 
 }  // namespace
@@ -65,6 +132,8 @@ std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes) {
 
   std::vector<std::uint8_t> out;
   out.reserve((blocks - 1) * block_size + last_size);
+  std::unique_ptr<BloscScratch> scratch;
+  std::size_t scratch_bytes = 0;
   std::size_t pos = body_begin;
   for (std::size_t b = 0; b < blocks; ++b) {
     if (pos + kBloscHeader > index_begin) fail(pos, "compressed block runs past the index");
@@ -89,9 +158,18 @@ std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes) {
       fail(index_begin,
            "block index disagrees with the compressed size of block " + std::to_string(b));
     }
+    std::size_t typesize = 0;
+    int flags = 0;
+    blosc_cbuffer_metainfo(bytes.data() + pos, &typesize, &flags);
+    if (const std::size_t need = blosc_scratch_bytes(bsize, typesize); need > scratch_bytes) {
+      scratch.reset();
+      scratch = std::make_unique<BloscScratch>(need, 1);
+      scratch_bytes = need;
+    }
     const std::size_t old = out.size();
     out.resize(old + nbytes);
-    const int got = blosc_decompress_ctx(bytes.data() + pos, out.data() + old, nbytes, 1);
+    const int got = scratch->run(
+        [&] { return blosc_decompress_ctx(bytes.data() + pos, out.data() + old, nbytes, 1); });
     if (got < 0 || static_cast<std::size_t>(got) != nbytes) {
       fail(pos, "cannot decompress block " + std::to_string(b) + " (corrupt data)");
     }
@@ -118,13 +196,17 @@ void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& 
   if (r_out.size() < need) r_out.resize(need);
   std::uint8_t* const data = r_out.data();
   std::vector<int> sizes(blocks, 0);
+  BloscScratch scratch(blosc_scratch_bytes(kBlockSize, 4),
+                       std::min<std::size_t>(blocks, tbb::this_task_arena::max_concurrency()));
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t b = r.begin(); b < r.end(); ++b) {
           const std::size_t begin = b * kBlockSize;
           const std::size_t n = std::min(kBlockSize, payload.size() - begin);
-          sizes[b] = blosc_compress_ctx(9, BLOSC_SHUFFLE, 4, n, payload.data() + begin,
-                                        data + kStart + b * kSlot, kSlot, codec_name, 0, 1);
+          sizes[b] = scratch.run([&] {
+            return blosc_compress_ctx(9, BLOSC_SHUFFLE, 4, n, payload.data() + begin,
+                                      data + kStart + b * kSlot, kSlot, codec_name, 0, 1);
+          });
         }
       });
   if (std::any_of(sizes.begin(), sizes.end(), [](int c) { return c <= 0; })) {

@@ -1,6 +1,6 @@
 // The per-frame path allocates nothing after the first frame: guide preparation, the velocity
 // pass and the deformation reuse their buffers. Counted by replacing the global operator new
-// in this test program.
+// in this test program, which can also be told to fail one allocation (out of memory).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -13,10 +13,14 @@
 
 namespace {
 std::atomic<long> g_allocations{0};
-}
+/// When positive, the allocation with this number (g_allocations after it is counted) fails.
+std::atomic<long> g_fail_at{0};
+}  // namespace
 
 void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_allocations.fetch_add(1, std::memory_order_relaxed) + 1 == g_fail_at.load()) {
+    throw std::bad_alloc();
+  }
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
@@ -79,6 +83,50 @@ TEST(Allocation, NoneInTheFramePathAfterTheFirstFrame) {
     EXPECT_GT(first, 0) << "the counter must see the first frame's buffers being made";
     EXPECT_EQ(during, 0) << "allocations in the third frame, mode " << int(mode);
   }
+}
+
+TEST(Allocation, CopiesThatRunOutOfMemoryThrowBadAlloc) {
+  // A curve set with an attribute of every type on every domain; its copy fails at each of its
+  // allocations in turn. Each failure must be a std::bad_alloc, with the source unchanged.
+  CurveSet curves = test::patch_groom(2, 40, 6, 1.0f, 1);
+  const auto n = curves.points_num();
+  curves.point_attributes()
+      .add("f", AttrType::Float32, 3)
+      .set_values(std::vector<float>(3 * n, 0.5f));
+  curves.point_attributes().add("d", AttrType::Float64, 1).set_values(std::vector<double>(n, 0.25));
+  curves.curve_attributes()
+      .add("i", AttrType::Int32, 1)
+      .set_values(std::vector<std::int32_t>(curves.curves_num(), 7));
+  curves.curve_attributes()
+      .add("l", AttrType::Int64, 2)
+      .set_values(std::vector<std::int64_t>(2 * curves.curves_num(), 9));
+  curves.curve_attributes()
+      .add("s", AttrType::String, 1)
+      .set_values(std::vector<std::string>(curves.curves_num(),
+                                           "a string too long for the small-string buffer"));
+  curves.detail_attributes()
+      .add("arr", AttrType::Float32, 1, true)
+      .set_arrays<float>({0, 3}, {1.0f, 2.0f, 3.0f});
+
+  const long before = g_allocations.load();
+  const CurveSet reference = curves;
+  const long allocations = g_allocations.load() - before;
+  ASSERT_GT(allocations, 10);
+  for (long k = 1; k <= allocations; ++k) {
+    g_fail_at.store(g_allocations.load() + k);
+    bool threw = false;
+    try {
+      const CurveSet copy = curves;
+    } catch (const std::bad_alloc&) {
+      threw = true;
+    }
+    g_fail_at.store(0);
+    EXPECT_TRUE(threw) << "allocation " << k << " of " << allocations << " failed silently";
+  }
+  EXPECT_TRUE(
+      curves.point_attributes().find("f")->same_values(*reference.point_attributes().find("f")));
+  EXPECT_TRUE(
+      curves.curve_attributes().find("s")->same_values(*reference.curve_attributes().find("s")));
 }
 
 }  // namespace

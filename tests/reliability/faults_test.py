@@ -1,8 +1,8 @@
 """Faults survived, nothing lost (ctest reliability.faults).
 
-On a small demo shot: a full disk and a file-size limit while writing, the process killed
-(SIGTERM, SIGKILL) in the middle of a sequence, an input frame that becomes unreadable or
-vanishes mid-run, and four runs writing the same folder at once. Each ends in one clean line naming what failed (or, for a kill, in files
+On a small demo shot: a full disk and a file-size limit while writing, address-space limits
+(out of memory), the process killed (SIGTERM, SIGKILL) in the middle of a sequence, an input
+frame that becomes unreadable or vanishes mid-run, and four runs writing the same folder at once. Each ends in one clean line naming what failed (or, for a kill, in files
 that are each complete), and a rerun completes the shot with the bytes one clean run writes.
 
 The full disk is a 4 MB tmpfs the test mounts (it needs root, as CI runs; without it the test
@@ -118,6 +118,52 @@ class Faults(unittest.TestCase):
         self.assertEqual(os.listdir(out) if os.path.exists(out) else [], [])
         self.assert_rerun_completes(out)
 
+    def test_out_of_memory_is_one_line_naming_what_ran_out(self):
+        """Address-space limits (ulimit -v) from the least the program starts with to what the
+        shot needs: each run completes the shot with the clean run's bytes, or exits 1 with one
+        line saying what it was doing when memory ran out; never a signal, never a file left.
+
+        On one thread (--threads 1): libblosc1 does not check the scratch it allocates, and
+        with threads another thread can take the memory held for it (docs/DECISIONS.md)."""
+        def limited(kb):
+            def set_limit():
+                resource.setrlimit(resource.RLIMIT_AS, (kb * 1024, kb * 1024))
+            return set_limit
+
+        def least(works, low, high):
+            """The least limit in KiB (to 1 MiB) at which works(kb) holds; works(high) must."""
+            self.assertTrue(works(high))
+            while high - low > 1024:
+                mid = (low + high) // 2
+                if works(mid):
+                    high = mid
+                else:
+                    low = mid
+            return high
+
+        starts = least(lambda kb: run("--version", preexec=limited(kb)).returncode == 0,
+                       8 * 1024, 8 * 1024 * 1024)
+        out = os.path.join(self.dir, "oom_probe")
+        completes = least(
+            lambda kb: run("--threads", "1", *self.args(out), preexec=limited(kb)).returncode == 0,
+            starts, 8 * 1024 * 1024)
+        shutil.rmtree(out)
+        steps = 24
+        seen = set()
+        for k in range(steps):
+            kb = starts + (completes - starts) * k // steps
+            out = os.path.join(self.dir, "oom_%d" % k)
+            r = run("--threads", "1", *self.args(out), preexec=limited(kb))
+            self.assertIn(r.returncode, (0, 1), "ulimit -v %d: %s" % (kb, r.stderr))
+            written = sorted(os.listdir(out)) if os.path.exists(out) else []
+            self.assertEqual([n for n in written if ".tmp" in n], [], "ulimit -v %d" % kb)
+            if r.returncode == 1:
+                self.assert_one_clean_line(r, "out of memory ", "ulimit -v")
+                seen.add(r.stderr.strip().splitlines()[-1].split(";")[0])
+            self.assert_complete_frames(out) if written else None
+        # The sweep ran out of memory in several places (reading, capturing, cooking, writing).
+        self.assertGreaterEqual(len(seen), 3, "\n".join(sorted(seen)))
+
     def kill_midway(self, out, sig):
         """Starts the shot on one thread and sends `sig` while a frame is being written, once
         two frames are complete."""
@@ -169,13 +215,13 @@ class Faults(unittest.TestCase):
                     time.sleep(0.005)
                 if how == "deleted":
                     os.remove(victim)
+                elif os.geteuid() == 0:
+                    # root reads a mode-0 file anyway: a folder in its place cannot be read.
+                    os.remove(victim)
+                    os.mkdir(victim)
                 else:
                     os.chmod(victim, 0)
                 _, err = p.communicate(timeout=120)
-                if how == "unreadable" and os.geteuid() == 0:
-                    # root reads a mode-0 file anyway: the run completes.
-                    self.assertEqual(p.returncode, 0, err)
-                    continue
                 r = subprocess.CompletedProcess(p.args, p.returncode, "", err)
                 self.assert_one_clean_line(r, "guides_anim.0005.bgeo.sc")
                 self.assertEqual(p.returncode, 1)

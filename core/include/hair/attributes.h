@@ -52,6 +52,12 @@ constexpr AttrType attr_type_of() {
 class Attribute {
  public:
   Attribute(std::string name, AttrType type, int tuple_size, bool is_array, std::int64_t size);
+  /// (Written out so that a copy that runs out of memory throws std::bad_alloc cleanly; see
+  /// copy_storage in attributes.cc.)
+  Attribute(const Attribute& other);
+  Attribute& operator=(const Attribute& other);
+  Attribute(Attribute&&) noexcept = default;
+  Attribute& operator=(Attribute&&) noexcept = default;
 
   const std::string& name() const { return name_; }
   AttrType type() const { return type_; }

@@ -19,4 +19,12 @@ std::string quote(std::string_view text, std::size_t max_chars = 40);
 /// ends (where a message names its subject and its verdict) are kept.
 std::string one_line(std::string_view text, std::size_t max_chars = 300);
 
+/// The message for an allocation that failed while `doing` (e.g. "reading it (a 6.0 MB file)",
+/// "cooking frame 12"): "out of memory <doing>; the machine, or a limit such as ulimit -v,
+/// leaves too little".
+std::string out_of_memory(std::string_view doing);
+
+/// `bytes` for a message: "812 bytes", "6.0 MB", "1.2 GB" (powers of 1000).
+std::string byte_size(double bytes);
+
 }  // namespace hair

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <new>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -20,15 +21,20 @@ namespace hair::io {
 class IoError : public std::runtime_error {
  public:
   IoError(const std::filesystem::path& path, const std::string& message)
-      : IoError(path, message, one_line(message)) {}
+      : IoError(path, Clean{one_line(message)}) {}
 
   const std::filesystem::path& path() const { return path_; }
   /// The message without the path.
   const std::string& message() const { return message_; }
 
  private:
-  IoError(const std::filesystem::path& path, const std::string&, std::string clean)
-      : std::runtime_error(path.string() + ": " + clean), path_(path), message_(std::move(clean)) {}
+  struct Clean {
+    std::string text;
+  };
+  IoError(const std::filesystem::path& path, Clean clean)
+      : std::runtime_error(path.string() + ": " + clean.text),
+        path_(path),
+        message_(std::move(clean.text)) {}
 
   std::filesystem::path path_;
   std::string message_;
@@ -38,6 +44,18 @@ class IoError : public std::runtime_error {
 /// wrong and what was expected, without the library's exception ids or the bytes it last read.
 /// `library_message` is the `what()` of an nlohmann::json exception.
 std::string describe_json_error(std::string_view library_message);
+
+/// Runs `fn`; an allocation that fails in it becomes an IoError naming `path` and what was being
+/// done (`doing`, e.g. "while reading it"), so that out of memory is one line like any other.
+template <class Fn>
+auto naming_out_of_memory(const std::filesystem::path& path, const std::string& doing, Fn&& fn)
+    -> decltype(fn()) {
+  try {
+    return fn();
+  } catch (const std::bad_alloc&) {
+    throw IoError(path, out_of_memory(doing));
+  }
+}
 
 /// Warnings collected while reading or writing (constructs that were skipped or converted).
 /// Each warning is one line that already names the file.
