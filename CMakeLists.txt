@@ -19,6 +19,7 @@ option(HAIR_BUILD_TESTS "Build the GoogleTest suites and register every check wi
 option(HAIR_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(HAIR_BUILD_PYTHON "Build the hairdeform Python module (nanobind; scripts/setup.sh installs it in .venv)" ON)
 option(HAIR_SANITIZE "Build with AddressSanitizer and UBSan (for the corrupt-input label)" OFF)
+option(HAIR_UBSAN "Build with UBSan, every report fatal (scripts/test.sh runs the whole suite so)" OFF)
 option(HAIR_WERROR "Treat warnings as errors" OFF)
 option(HAIR_BUILD_FUZZ "Build the readers' libFuzzer targets (clang; tests/fuzz, scripts/fuzz.sh)" OFF)
 set(HAIR_DATA_DIR "${PROJECT_SOURCE_DIR}/data" CACHE PATH
@@ -69,6 +70,13 @@ endif()
 if(HAIR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(HAIR_UBSAN AND NOT HAIR_SANITIZE)
+  # Undefined behaviour anywhere in a test stops it with the report (-fno-sanitize-recover), so a
+  # test that reaches UB fails instead of printing a line nobody reads.
+  add_compile_options(-fsanitize=undefined -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=undefined)
 endif()
 
 if(HAIR_BUILD_FUZZ)

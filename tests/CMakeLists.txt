@@ -33,6 +33,7 @@ add_executable(io_tests
   io/formats_test.cc
   io/frames_test.cc
   io/houdini_test.cc
+  io/round_trip_test.cc
   io/usd_test.cc
 )
 target_include_directories(io_tests PRIVATE ${PROJECT_SOURCE_DIR}/io/src)

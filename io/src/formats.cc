@@ -23,22 +23,6 @@ std::string writing(const Geometry& geometry) {
          std::to_string(geometry.prims_num()) + " primitives)";
 }
 
-Geometry read_geometry_unguarded(const std::filesystem::path& path, Warnings* r_warnings) {
-  const std::string s = format_suffix(path);
-  if (is_houdini(s)) return read_houdini(path, r_warnings);
-  if (s == ".obj") return read_obj(path, r_warnings);
-  if (s == ".tfx") return read_tressfx(path, r_warnings);
-  if (s == ".hair") return read_cyhair(path);
-  if (s == ".tfxmesh") return read_tfxmesh(path, r_warnings);
-  if (s == ".usda") return read_usda(path, std::nullopt, r_warnings);
-  if (is_point_cache(path))
-    throw IoError(
-        path,
-        "a .pc2 point cache holds positions only; it is read as skin animation (--skin-anim)");
-  throw IoError(path,
-                "unknown geometry format '" + s + "' (readable: " + readable_suffixes() + ")");
-}
-
 }  // namespace
 
 #if !HAIR_IO_WITH_VTK
@@ -71,9 +55,28 @@ std::string writable_suffixes() {
                           : ".geo .bgeo .bgeo.sc .obj .usda";
 }
 
+Geometry read_geometry_bytes(std::span<const std::uint8_t> bytes, const std::filesystem::path& path,
+                             Warnings* r_warnings) {
+  const std::string s = format_suffix(path);
+  if (is_houdini(s)) return read_houdini_bytes(bytes, path, r_warnings);
+  if (s == ".obj") return read_obj_bytes(bytes, path, r_warnings);
+  if (s == ".tfx") return read_tressfx_bytes(bytes, path, r_warnings);
+  if (s == ".hair") return read_cyhair_bytes(bytes, path);
+  if (s == ".tfxmesh") return read_tfxmesh_bytes(bytes, path, r_warnings);
+  if (s == ".usda") return UsdLayer(bytes, path).geometry(std::nullopt, r_warnings);
+  if (is_point_cache(path))
+    throw IoError(
+        path,
+        "a .pc2 point cache holds positions only; it is read as skin animation (--skin-anim)");
+  throw IoError(path,
+                "unknown geometry format '" + s + "' (readable: " + readable_suffixes() + ")");
+}
+
 Geometry read_geometry(const std::filesystem::path& path, Warnings* r_warnings) {
-  return naming_out_of_memory(path, reading(path),
-                              [&] { return read_geometry_unguarded(path, r_warnings); });
+  return naming_out_of_memory(path, reading(path), [&] {
+    if (!can_read_geometry(path)) return read_geometry_bytes({}, path, r_warnings);
+    return read_geometry_bytes(read_file_bytes(path), path, r_warnings);
+  });
 }
 
 void write_geometry(const std::filesystem::path& path, const Geometry& geometry,

@@ -671,15 +671,18 @@ Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> t
   const std::string wrap = token("wrap", "nonperiodic");
   if (wrap == "periodic") fail(prim.find("wrap"), "periodic (closed) curves are not supported");
   if (type != "linear")
-    warn(type + " " + token("basis", "bezier") + " curves are read as their control points");
+    warn("curves of type " + quote(type) + ", basis " + quote(token("basis", "bezier")) +
+         " are read as their control points");
 
   const PropertySpec* counts_spec = prim.find("curveVertexCounts");
   const PropertySpec* points_spec = prim.find("points");
   if (counts_spec == nullptr || points_spec == nullptr)
     fail(nullptr, "BasisCurves without curveVertexCounts or points");
   const auto counts = value_at(*counts_spec, time, false);
-  const auto points = value_at(*points_spec, time, true);
+  auto points = value_at(*points_spec, time, true);
   if (!counts || counts->kind != Value::Kind::Numbers) fail(counts_spec, "has no value");
+  // An empty array has no tuples to count: no curves, no points.
+  if (points && points->kind == Value::Kind::Numbers && points->numbers.empty()) points->tuple = 3;
   if (!points || points->kind != Value::Kind::Numbers || points->tuple != 3)
     fail(points_spec, "has no 3-component value");
 
@@ -744,6 +747,8 @@ Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> t
         value->elements() > 0) {
       fail(&p, "the value does not match the type " + p.type);
     }
+    // (An empty array has no tuples to count.)
+    if (value->kind == Value::Kind::Numbers && value->numbers.empty()) value->tuple = info.tuple;
     if (value->tuple != info.tuple) {
       fail(&p, "elements have " + std::to_string(value->tuple) + " components, " + p.type +
                    " has " + std::to_string(info.tuple));
@@ -786,7 +791,8 @@ Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> t
       domain = AttrDomain::Primitive;
       expected = curves_num;
     } else if (interpolation != "constant") {
-      fail(&p, "interpolation '" + interpolation + "' is not supported for " + type + " curves");
+      fail(&p, "interpolation " + quote(interpolation) + " is not supported for curves of type " +
+                   quote(type));
     }
     const std::int64_t have = value->elements() / p.element_size;
     if (have != expected || value->elements() % p.element_size != 0) {

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <map>
+#include <utility>
 
 #include "hair/io/file_util.h"
 #include "hair/io/usd.h"
@@ -230,6 +232,25 @@ bool is_identifier(const std::string& name) {
   });
 }
 
+/// The USD properties `a` (on domain `d`) is written as: its primvar (or the schema property of
+/// a well-known name) and, for an array attribute, the primvar of its element counts.
+std::vector<std::string> usd_property_names(const Attribute& a, AttrDomain d) {
+  const std::string& name = a.name();
+  if (a.is_array()) return {"primvars:" + name, "primvars:" + name + "_count"};
+  const bool per_point = d == AttrDomain::Point || d == AttrDomain::Vertex;
+  const bool vec3 = a.is_numeric() && a.tuple_size() == 3;
+  if ((name == "v" || name == "accel") && vec3 && per_point)
+    return {name == "v" ? "velocities" : "accelerations"};
+  if (name == "N" && vec3) return {"normals"};
+  if (name == "Cd" && vec3 && a.type() == AttrType::Float32) return {"primvars:displayColor"};
+  if (name == "Alpha" && a.type() == AttrType::Float32 && a.tuple_size() == 1)
+    return {"primvars:displayOpacity"};
+  if (name == "uv" && a.is_numeric() && (a.tuple_size() == 2 || a.tuple_size() == 3) &&
+      a.type() != AttrType::Int32 && a.type() != AttrType::Int64)
+    return {"primvars:st"};
+  return {"primvars:" + name};
+}
+
 /// The properties of the curves prim for one frame.
 std::vector<Property> curve_properties(const Geometry& g, const UsdOptions& options,
                                        const fs::path& path, Warnings* r_warnings) {
@@ -256,6 +277,16 @@ std::vector<Property> curve_properties(const Geometry& g, const UsdOptions& opti
   }
   counts += ']';
 
+  // USD curves hold a point per vertex: a point no curve uses has no place (said, not dropped
+  // silently), and a point that several vertices share is written once for each.
+  if (!g.has_identity_topology()) {
+    std::vector<char> used(g.points_num(), 0);
+    for (const int p : g.vertex_points) used[p] = 1;
+    if (const auto unused = std::count(used.begin(), used.end(), 0); unused > 0) {
+      warn(std::to_string(unused) + " of " + std::to_string(g.points_num()) +
+           " points belong to no curve; USD curves cannot hold them, not written");
+    }
+  }
   const Elements vertex_points{g.vertices_num(),
                                g.has_identity_topology() ? nullptr : &g.vertex_points};
   const Elements vertices{g.vertices_num(), nullptr};
@@ -368,16 +399,40 @@ std::vector<Property> curve_properties(const Geometry& g, const UsdOptions& opti
   }
 
   // Every other attribute: schema properties for the well-known names, primvars for the rest.
+  // A prim holds one property per name: where attributes of two domains would take the same
+  // one (a point and a primitive "id", a point and a detail "Cd"), the finer domain's is
+  // written and the other is said not to be.
+  const auto writes = [&](const Attribute& a, AttrDomain d) {
+    return !(a.name() == "P" && d == AttrDomain::Point) && &a != width && is_identifier(a.name());
+  };
+  std::map<std::string, std::pair<AttrDomain, const Attribute*>> owner;
+  for (const AttrDomain d :
+       {AttrDomain::Point, AttrDomain::Vertex, AttrDomain::Primitive, AttrDomain::Detail}) {
+    for (const Attribute& a : g.attributes(d).all()) {
+      if (!writes(a, d)) continue;
+      for (std::string n : usd_property_names(a, d)) owner.try_emplace(std::move(n), d, &a);
+    }
+  }
   for (const AttrDomain d :
        {AttrDomain::Detail, AttrDomain::Primitive, AttrDomain::Point, AttrDomain::Vertex}) {
     for (const Attribute& a : g.attributes(d).all()) {
       const std::string& name = a.name();
-      const bool per_point = d == AttrDomain::Point || d == AttrDomain::Vertex;
       if (name == "P" && d == AttrDomain::Point) continue;
       if (&a == width) continue;
       if (!is_identifier(name)) {
         warn(std::string(domain_name(d)) + " attribute '" + name +
              "' is not a USD identifier; not written");
+        continue;
+      }
+      const std::vector<std::string> names = usd_property_names(a, d);
+      const auto taken = std::find_if(names.begin(), names.end(), [&](const std::string& n) {
+        return owner.at(n).second != &a;
+      });
+      if (taken != names.end()) {
+        const auto& [other_domain, other] = owner.at(*taken);
+        warn(std::string(domain_name(d)) + " attribute '" + name + "' would be USD property '" +
+             *taken + "' like " + std::string(domain_name(other_domain)) + " attribute '" +
+             other->name() + "'; a prim holds one, not written");
         continue;
       }
       const Elements& e = elements_of(d);
@@ -400,25 +455,17 @@ std::vector<Property> curve_properties(const Geometry& g, const UsdOptions& opti
                          array_text(count, e, false), false, false});
         continue;
       }
-      const bool vec3 = a.is_numeric() && a.tuple_size() == 3;
-      if ((name == "v" || name == "accel") && vec3 && per_point) {
-        props.push_back({name == "v" ? "vector3f[] velocities" : "vector3f[] accelerations", "",
-                         array_text(a, e, false), true, false});
+      if (names.front() == "velocities" || names.front() == "accelerations") {
+        props.push_back({"vector3f[] " + names.front(), "", array_text(a, e, false), true, false});
         continue;
       }
       UsdType type = usd_type_of(a);
-      std::string usd_name = "primvars:" + name;
-      if (name == "N" && vec3) {
-        usd_name = "normals";
+      const std::string& usd_name = names.front();
+      if (usd_name == "normals") {
         type.name = a.type() == AttrType::Float64 ? "normal3d" : "normal3f";
-      } else if (name == "Cd" && vec3 && a.type() == AttrType::Float32) {
-        usd_name = "primvars:displayColor";
+      } else if (usd_name == "primvars:displayColor") {
         type.name = "color3f";
-      } else if (name == "Alpha" && a.type() == AttrType::Float32 && a.tuple_size() == 1) {
-        usd_name = "primvars:displayOpacity";
-      } else if (name == "uv" && a.is_numeric() && (a.tuple_size() == 2 || a.tuple_size() == 3) &&
-                 a.type() != AttrType::Int32 && a.type() != AttrType::Int64) {
-        usd_name = "primvars:st";
+      } else if (usd_name == "primvars:st") {
         type.name = std::string("texCoord") + (a.tuple_size() == 2 ? "2" : "3") +
                     (a.type() == AttrType::Float64 ? "d" : "f");
       }

@@ -3,7 +3,8 @@
 // throws IoError (ParamError for parameter files); any other exception, crash or sanitizer
 // report is a bug. What it accepts must survive the Houdini writers: encoded as .bgeo and read
 // back, it encodes to the same bytes, and so does its ASCII .geo (unless .geo refuses it, as it
-// does NaN and text that is not UTF-8, with an IoError).
+// does NaN and text that is not UTF-8, with an IoError); what the .usda and .obj writers write
+// of it reads back.
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -29,12 +30,15 @@ using hair::io::HoudiniEncoding;
   std::abort();
 }
 
+void check_text_writers(const Geometry& g);
+
 void check_round_trip(const Geometry& g) {
   try {
     hair::io::validate_geometry(g, "fuzz");
   } catch (const hair::io::IoError&) {
     return;  // read, but not geometry the writers take (the readers' callers validate too)
   }
+  check_text_writers(g);
   const auto bgeo = hair::io::encode_houdini(g, HoudiniEncoding::Binary, "fuzz.bgeo");
   const Geometry back = hair::io::read_houdini_bytes(bgeo, "fuzz.bgeo");
   if (hair::io::encode_houdini(back, HoudiniEncoding::Binary, "fuzz.bgeo") != bgeo)
@@ -48,6 +52,39 @@ void check_round_trip(const Geometry& g) {
   const Geometry from_geo = hair::io::read_houdini_bytes(geo, "fuzz.geo");
   if (hair::io::encode_houdini(from_geo, HoudiniEncoding::Binary, "fuzz.bgeo") != bgeo)
     bug(".geo read back differs from the geometry written");
+}
+
+/// What the .usda and .obj writers write must read back (tests/io/round_trip_test.cc compares
+/// the values); a writer may refuse what its format cannot hold.
+void check_text_writers(const Geometry& g) {
+  try {
+    hair::io::validate_geometry(g, "fuzz");
+  } catch (const hair::io::IoError&) {
+    return;
+  }
+  const auto read_back = [](const std::string& text, auto&& read) {
+    try {
+      read(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()),
+                                         text.size()));
+    } catch (const hair::io::IoError& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      bug("a file the writer wrote is refused by the reader");
+    }
+  };
+  std::string usda;
+  try {
+    usda = hair::io::encode_usda(g, hair::io::UsdOptions{}, "fuzz.usda");
+  } catch (const hair::io::IoError&) {
+  }
+  if (!usda.empty()) {
+    read_back(usda, [](auto bytes) { hair::io::UsdLayer(bytes, "fuzz.usda").geometry(); });
+  }
+  std::string obj;
+  try {
+    obj = hair::io::encode_obj(g, "fuzz.obj");
+  } catch (const hair::io::IoError&) {
+  }
+  if (!obj.empty()) read_back(obj, [](auto bytes) { hair::io::read_obj_bytes(bytes, "fuzz.obj"); });
 }
 
 void read(std::span<const std::uint8_t> bytes) {

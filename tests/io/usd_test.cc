@@ -279,8 +279,9 @@ TEST(Usd, ReadsCubicCurvesAsControlPointsWithAWarningAndIgnoresComments) {
   const Geometry g = read_usda(dir / "c.usda", std::nullopt, &warnings);
   EXPECT_EQ(g.points_num(), 4);
   ASSERT_EQ(warnings.size(), 2u);
-  EXPECT_NE(warnings[0].find("cubic bspline curves are read as their control points"),
-            std::string::npos);
+  EXPECT_NE(
+      warnings[0].find("curves of type 'cubic', basis 'bspline' are read as their control points"),
+      std::string::npos);
   EXPECT_NE(warnings[1].find("'userProperties:note' is not a primvar"), std::string::npos);
 }
 

@@ -3,10 +3,11 @@
 Mutates real files of every format hairdeform reads -- the Houdini fixtures in data/ and
 .geo/.bgeo/.usda/.obj converted from them by the tool itself, the TressFX data, small cyHair
 and PC2 files written here, parameter files -- and runs `hairdeform info` (or `params
---params`) on each. Whatever the damage, the run succeeds or fails with: exit status 1 or 2;
+--params`) on each, and `convert` to .bgeo on each geometry file `info` read. Whatever the
+damage, the run succeeds or fails with: exit status 1 or 2;
 one line on stderr that starts with "error: ", names the file, holds only printable ASCII, is
 at most 300 characters beyond the file's path, and carries no library text (`json.exception`,
-`what():`, `std::`). Nothing hangs (10 s per run).
+`what():`, `std::`). Nothing hangs (10 s per run); a failed convert leaves no file.
 
 Usage: messages_test.py HAIRDEFORM DATA_DIR [--cases N]  (N mutations per format, default 120)
 """
@@ -140,35 +141,54 @@ class Messages(unittest.TestCase):
                 f.write(mutate(rng.choice(seeds), rng, text))
             cases.append(path)
 
+        def form(r, path):
+            """What is wrong with the way run r failed on path, or None."""
+            if r.returncode not in (1, 2):
+                return "exit %d: %r" % (r.returncode, r.stderr[-300:])
+            err = r.stderr
+            if not err.endswith(b"\n") or err.count(b"\n") != 1:
+                return "not one line: %r" % err[:400]
+            line = err[:-1]
+            if any(c < 0x20 or c > 0x7E for c in line):
+                return "unprintable bytes: %r" % line[:400]
+            text_line = line.decode()
+            if not text_line.startswith("error: ") or os.path.basename(path) not in text_line:
+                return "does not name the file: %r" % text_line[:400]
+            if len(text_line) > 300 + len(path):
+                return "%d characters: %r" % (len(text_line), text_line[:400])
+            if LIBRARY_TEXT.search(text_line):
+                return "library text: %r" % text_line[:400]
+            return None
+
         def one(path):
             args = ("params", "--params", path) if ext == ".json" else ("info", path)
             try:
                 r = run(*args)
             except subprocess.TimeoutExpired:
                 return path, "hung (over 10 s)"
-            if r.returncode == 0:
+            if r.returncode != 0:
+                return path, form(r, path)
+            if ext in (".json", ".pc2"):
                 return path, None
-            if r.returncode not in (1, 2):
-                return path, "exit %d: %r" % (r.returncode, r.stderr[-300:])
-            err = r.stderr
-            if not err.endswith(b"\n") or err.count(b"\n") != 1:
-                return path, "not one line: %r" % err[:400]
-            line = err[:-1]
-            if any(c < 0x20 or c > 0x7E for c in line):
-                return path, "unprintable bytes: %r" % line[:400]
-            text_line = line.decode()
-            if not text_line.startswith("error: ") or os.path.basename(path) not in text_line:
-                return path, "does not name the file: %r" % text_line[:400]
-            if len(text_line) > 300 + len(path):
-                return path, "%d characters: %r" % (len(text_line), text_line[:400])
-            if LIBRARY_TEXT.search(text_line):
-                return path, "library text: %r" % text_line[:400]
-            return path, None
+            # Read: converting it must work too, or fail in the same form, leaving no file.
+            out = path + ".out.bgeo"
+            try:
+                r = run("convert", path, out)
+            except subprocess.TimeoutExpired:
+                return path, "convert hung (over 10 s)"
+            if r.returncode == 0:
+                os.remove(out)
+                return path, None
+            if os.path.exists(out):
+                return path, "convert failed and left " + out
+            why = form(r, path)
+            return path, why and "convert: " + why
 
         with concurrent.futures.ThreadPoolExecutor(max_workers=os.cpu_count() or 2) as pool:
             problems = [(p, why) for p, why in pool.map(one, cases) if why]
         for path in cases:
             os.remove(path)
+        self.assertEqual([f for f in os.listdir(self.dir) if ".tmp" in f], [])
         report = os.environ.get("HAIR_MESSAGES_REPORT")
         if report:
             with open(report, "a") as f:

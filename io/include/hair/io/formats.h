@@ -24,6 +24,10 @@ std::string writable_suffixes();
 
 /// Reads any supported geometry file. Throws IoError naming the file and the element at fault.
 Geometry read_geometry(const std::filesystem::path& path, Warnings* r_warnings = nullptr);
+/// The same on the bytes of a file already in memory; `path` gives the format (its suffix) and
+/// names the bytes in errors.
+Geometry read_geometry_bytes(std::span<const std::uint8_t> bytes, const std::filesystem::path& path,
+                             Warnings* r_warnings = nullptr);
 /// Writes `geometry` atomically in the format named by the suffix; a `.vtp` stores `time` as its
 /// `TimeValue`. Throws IoError.
 void write_geometry(const std::filesystem::path& path, const Geometry& geometry,
