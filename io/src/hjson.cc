@@ -81,22 +81,24 @@ namespace {
 
 constexpr std::size_t kMaxDepth = 256;
 
-/// Builds Values from SAX events; arrays made only of numbers are packed on close.
+/// Builds Values from SAX events. An array holds its numbers packed (int64 while all are
+/// integers, then double) for as long as it holds nothing else: 8 bytes a number instead of a
+/// Value each, which is what a large .geo's point arrays cost while they are read.
 class TreeBuilder : public nlohmann::json_sax<nlohmann::json> {
  public:
   bool null() override { return put(Value()); }
   bool boolean(bool v) override { return put(Value(v)); }
-  bool number_integer(number_integer_t v) override { return put(Value(std::int64_t{v})); }
+  bool number_integer(number_integer_t v) override { return put_int(std::int64_t{v}); }
   bool number_unsigned(number_unsigned_t v) override {
-    if (v > static_cast<number_unsigned_t>(INT64_MAX)) return put(Value(double(v)));
-    return put(Value(static_cast<std::int64_t>(v)));
+    if (v > static_cast<number_unsigned_t>(INT64_MAX)) return put_real(double(v));
+    return put_int(static_cast<std::int64_t>(v));
   }
-  bool number_float(number_float_t v, const string_t&) override { return put(Value(double{v})); }
+  bool number_float(number_float_t v, const string_t&) override { return put_real(double{v}); }
   bool string(string_t& v) override { return put(Value(std::move(v))); }
   bool binary(binary_t&) override { return false; }
   bool start_object(std::size_t) override {
     if (stack_.size() >= kMaxDepth) return too_deep();
-    stack_.push_back({true, {}, {}, {}});
+    stack_.push_back(Frame{true});
     return true;
   }
   bool key(string_t& k) override {
@@ -110,13 +112,21 @@ class TreeBuilder : public nlohmann::json_sax<nlohmann::json> {
   }
   bool start_array(std::size_t) override {
     if (stack_.size() >= kMaxDepth) return too_deep();
-    stack_.push_back({false, {}, {}, {}});
+    stack_.push_back(Frame{false});
     return true;
   }
   bool end_array() override {
     Frame f = std::move(stack_.back());
     stack_.pop_back();
-    return put(pack(std::move(f.array)));
+    if (f.array.empty() && f.packed_size() > 0) {
+      Numbers n;
+      if (f.all_int)
+        n.data = std::move(f.ints);
+      else
+        n.data = std::move(f.reals);
+      return put(Value(std::move(n)));
+    }
+    return put(Value(std::move(f.array)));
   }
   bool parse_error(std::size_t position, const std::string&,
                    const nlohmann::detail::exception& ex) override {
@@ -130,11 +140,53 @@ class TreeBuilder : public nlohmann::json_sax<nlohmann::json> {
 
  private:
   struct Frame {
+    explicit Frame(bool a_map) : is_map(a_map) {}
+
     bool is_map;
     Array array;
     Map map;
     std::string pending_key;
+    /// An array's numbers while it holds only numbers (then `array` is empty).
+    std::vector<std::int64_t> ints;
+    std::vector<double> reals;
+    bool all_int = true;
+
+    std::size_t packed_size() const { return all_int ? ints.size() : reals.size(); }
+    /// The packed numbers as Values, once something else joins them.
+    void unpack() {
+      array.reserve(packed_size() + 1);
+      if (all_int) {
+        for (const std::int64_t v : ints) array.emplace_back(v);
+      } else {
+        for (const double v : reals) array.emplace_back(v);
+      }
+      ints = {};
+      reals = {};
+    }
   };
+
+  bool put_int(std::int64_t v) {
+    if (stack_.empty() || stack_.back().is_map || !stack_.back().array.empty())
+      return put(Value(v));
+    Frame& f = stack_.back();
+    if (f.all_int)
+      f.ints.push_back(v);
+    else
+      f.reals.push_back(static_cast<double>(v));
+    return true;
+  }
+  bool put_real(double v) {
+    if (stack_.empty() || stack_.back().is_map || !stack_.back().array.empty())
+      return put(Value(v));
+    Frame& f = stack_.back();
+    if (f.all_int) {
+      f.reals.assign(f.ints.begin(), f.ints.end());
+      f.ints = {};
+      f.all_int = false;
+    }
+    f.reals.push_back(v);
+    return true;
+  }
 
   bool too_deep() {
     // SAX events carry no position: parse_ascii finds the byte (deepest_open_offset).
@@ -152,29 +204,10 @@ class TreeBuilder : public nlohmann::json_sax<nlohmann::json> {
     if (f.is_map) {
       f.map.emplace_back(std::move(f.pending_key), std::move(v));
     } else {
+      if (f.array.empty() && f.packed_size() > 0) f.unpack();
       f.array.push_back(std::move(v));
     }
     return true;
-  }
-
-  static Value pack(Array items) {
-    if (items.empty()) return Value(std::move(items));
-    bool all_int = true;
-    for (const Value& v : items) {
-      if (!v.is_number()) return Value(std::move(items));
-      all_int = all_int && v.is_int();
-    }
-    Numbers n;
-    if (all_int) {
-      std::vector<std::int64_t> ints(items.size());
-      for (std::size_t i = 0; i < items.size(); ++i) ints[i] = items[i].as_int();
-      n.data = std::move(ints);
-    } else {
-      std::vector<double> reals(items.size());
-      for (std::size_t i = 0; i < items.size(); ++i) reals[i] = items[i].as_number();
-      n.data = std::move(reals);
-    }
-    return Value(std::move(n));
   }
 
   std::vector<Frame> stack_;

@@ -3,12 +3,18 @@
 // file and the element: attribute, primitive or vertex.
 #include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <limits>
 #include <numeric>
 #include <optional>
+#include <stdexcept>
+#include <type_traits>
 
 #include "hair/io/file_util.h"
 #include "hair/io/houdini.h"
 #include "hjson.h"
+#include "number_cast.h"
 #include "scf.h"
 
 namespace hair::io {
@@ -105,17 +111,37 @@ class Reader {
   Geometry geometry_;
 };
 
+/// `v` as a T: a real number stored into an integer must lie in its range (fits_integer).
+template <class T, class V>
+T number_as(V v, const std::string& where, std::size_t i) {
+  if constexpr (std::is_integral_v<T> && std::is_floating_point_v<V>) {
+    if (!fits_integer<T>(static_cast<double>(v))) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.9g", static_cast<double>(v));
+      throw std::out_of_range(where + ": value " + std::to_string(i) + " (" + text +
+                              ") is outside the range of its " + std::to_string(8 * sizeof(T)) +
+                              "-bit integers");
+    }
+  }
+  return static_cast<T>(v);
+}
+
 template <class T>
 void Reader::copy_numbers(const Value& seq, std::size_t first, std::size_t count, T* dst,
                           const std::string& where) const {
   if (first + count > seq.sequence_size()) fail(where + ": fewer values than expected");
-  if (seq.is_numbers()) {
-    std::visit(
-        [&](const auto& v) {
-          for (std::size_t i = 0; i < count; ++i) dst[i] = static_cast<T>(v[first + i]);
-        },
-        seq.as_numbers().data);
-    return;
+  try {
+    if (seq.is_numbers()) {
+      std::visit(
+          [&](const auto& v) {
+            for (std::size_t i = 0; i < count; ++i)
+              dst[i] = number_as<T>(v[first + i], where, first + i);
+          },
+          seq.as_numbers().data);
+      return;
+    }
+  } catch (const std::out_of_range& e) {
+    fail(e.what());
   }
   const hjson::Array& items = seq.as_array();
   for (std::size_t i = 0; i < count; ++i) {
@@ -123,7 +149,11 @@ void Reader::copy_numbers(const Value& seq, std::size_t first, std::size_t count
     if (item.is_int()) {
       dst[i] = static_cast<T>(item.as_int());
     } else if (item.is_real()) {
-      dst[i] = static_cast<T>(item.as_number());
+      try {
+        dst[i] = number_as<T>(item.as_number(), where, first + i);
+      } catch (const std::out_of_range& e) {
+        fail(e.what());
+      }
     } else if (item.is_bool()) {
       dst[i] = static_cast<T>(item.as_bool() ? 1 : 0);
     } else {

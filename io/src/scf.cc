@@ -150,7 +150,10 @@ std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes) {
                     " bytes, the index says " + std::to_string(expected));
     }
     std::size_t validated = 0;
-    if (blosc_cbuffer_validate(bytes.data() + pos, cbytes, &validated) != 0 ||
+    // (blosc splits a buffer into internal blocks no larger than the buffer; an empty one
+    // says 1.)
+    if (bsize > std::max<std::size_t>(nbytes, 1) ||
+        blosc_cbuffer_validate(bytes.data() + pos, cbytes, &validated) != 0 ||
         validated != nbytes) {
       fail(pos, "corrupt compressed block " + std::to_string(b));
     }

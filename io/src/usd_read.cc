@@ -6,10 +6,12 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <stdexcept>
 #include <string_view>
 
 #include "hair/io/file_util.h"
 #include "hair/io/usd.h"
+#include "number_cast.h"
 #include "usd_common.h"
 
 namespace hair::io {
@@ -333,8 +335,9 @@ class Parser {
       }
       if (key == "elementSize" && r_element_size != nullptr && v.kind == Value::Kind::Numbers &&
           !v.numbers.empty()) {
-        *r_element_size = static_cast<int>(v.numbers.front());
-        if (*r_element_size < 1) fail("elementSize must be at least 1");
+        const double size = v.numbers.front();
+        if (!(size >= 1) || !fits_integer<int>(size)) fail("elementSize must be at least 1");
+        *r_element_size = static_cast<int>(size);
       }
       accept(';');
     }
@@ -537,6 +540,12 @@ Attribute make_attribute(const std::string& name, const TypeInfo& info, int elem
   Attribute a(name, info.type, tuple, false, elements);
   a.set_qualifier(info.qualifier);
   const std::size_t n = static_cast<std::size_t>(elements) * tuple;
+  // (Thrown to the caller, which names the property.)
+  const auto out_of_range = [&](std::size_t i) {
+    throw std::out_of_range("value " + std::to_string(i) + " (" +
+                            usd_detail::number_text(v.numbers[i]) + ") is outside the range of " +
+                            std::string(type_name(info.type)));
+  };
   switch (info.type) {
     case AttrType::Float32: {
       std::vector<float> out(n);
@@ -559,13 +568,19 @@ Attribute make_attribute(const std::string& name, const TypeInfo& info, int elem
     }
     case AttrType::Int32: {
       std::vector<std::int32_t> out(n);
-      for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::int32_t>(v.numbers[i]);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!fits_integer<std::int32_t>(v.numbers[i])) out_of_range(i);
+        out[i] = static_cast<std::int32_t>(v.numbers[i]);
+      }
       a.set_values(std::move(out));
       break;
     }
     case AttrType::Int64: {
       std::vector<std::int64_t> out(n);
-      for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::int64_t>(v.numbers[i]);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!fits_integer<std::int64_t>(v.numbers[i])) out_of_range(i);
+        out[i] = static_cast<std::int64_t>(v.numbers[i]);
+      }
       a.set_values(std::move(out));
       break;
     }
@@ -691,7 +706,7 @@ Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> t
   std::int64_t total = 0;
   for (std::size_t c = 0; c < counts->numbers.size(); ++c) {
     const double n = counts->numbers[c];
-    if (!(n >= 1) || n != std::floor(n))
+    if (!(n >= 1) || n != std::floor(n) || !fits_integer<int>(n))
       fail(counts_spec,
            "curve " + std::to_string(c) + " has " + usd_detail::number_text(n) + " vertices");
     total += static_cast<std::int64_t>(n);
@@ -762,10 +777,10 @@ Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> t
         expanded.strings.clear();
         const std::int64_t available = value->elements();
         for (const double d : indices->numbers) {
-          const auto k = static_cast<std::int64_t>(d);
-          if (k < 0 || k >= available)
-            fail(idx, "index " + std::to_string(k) + " is outside the " +
+          if (!(d >= 0 && d < static_cast<double>(available)))
+            fail(idx, "index " + usd_detail::number_text(d) + " is outside the " +
                           std::to_string(available) + " values");
+          const auto k = static_cast<std::int64_t>(d);
           for (int c = 0; c < value->tuple; ++c) {
             if (value->kind == Value::Kind::Numbers)
               expanded.numbers.push_back(value->numbers[k * value->tuple + c]);
@@ -808,7 +823,11 @@ Geometry UsdLayer::Data::curves_of(const PrimSpec& prim, std::optional<double> t
            "', which another property already filled; not read");
       continue;
     }
-    set.add(make_attribute(name, mapped, p.element_size, *value, expected));
+    try {
+      set.add(make_attribute(name, mapped, p.element_size, *value, expected));
+    } catch (const std::out_of_range& e) {
+      fail(&p, e.what());
+    }
   }
   // <name> with elementSize plus <name>_count: an array attribute padded by our writer.
   for (const AttrDomain d : {AttrDomain::Point, AttrDomain::Primitive, AttrDomain::Detail}) {
