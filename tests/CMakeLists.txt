@@ -98,6 +98,13 @@ add_test(NAME reliability.faults
                  $<TARGET_FILE:hairdeform>)
 set_tests_properties(reliability.faults PROPERTIES LABELS "reliability;cli" TIMEOUT 900)
 
+# A 100 MB line, 10^6 nested brackets, counts of 2^31, per reader: no hang, bounded memory,
+# one clean line.
+add_test(NAME reliability.adversarial
+         COMMAND ${HAIR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reliability/adversarial_test.py
+                 $<TARGET_FILE:hairdeform>)
+set_tests_properties(reliability.adversarial PROPERTIES LABELS "reliability;cli" TIMEOUT 900)
+
 # Mutated files of every readable format: each failure is one clean line naming the file.
 add_test(NAME reliability.messages
          COMMAND ${HAIR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reliability/messages_test.py

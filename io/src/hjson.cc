@@ -218,8 +218,7 @@ class TreeBuilder : public nlohmann::json_sax<nlohmann::json> {
 
 }  // namespace
 
-/// The byte offset of the '[' or '{' that opens level `depth + 1`, outside strings; 0 if none.
-static std::size_t deepest_open_offset(std::span<const std::uint8_t> bytes, std::size_t depth) {
+std::size_t deepest_open_offset(std::span<const std::uint8_t> bytes, std::size_t depth) {
   std::size_t level = 0;
   bool in_string = false;
   for (std::size_t i = 0; i < bytes.size(); ++i) {

@@ -182,4 +182,9 @@ class BinaryEmitter final : public Emitter {
   std::unordered_map<std::string, std::int64_t> tokens_;
 };
 
+/// The byte offset of the '[' or '{' (outside strings) that opens nesting level `depth + 1`,
+/// or 0 if nothing is nested that deep (`depth` >= 1). For messages about too-deep JSON, and to
+/// refuse it before parsing.
+std::size_t deepest_open_offset(std::span<const std::uint8_t> bytes, std::size_t depth);
+
 }  // namespace hair::io::hjson

@@ -6,10 +6,16 @@
 
 #include "hair/io/error.h"
 #include "hair/io/file_util.h"
+#include "hjson.h"
 
 namespace hair::io {
 
 using nlohmann::ordered_json;
+
+namespace {
+constexpr std::size_t kMaxParamsBytes = 16 * 1000 * 1000;
+constexpr std::size_t kMaxParamsDepth = 64;
+}  // namespace
 
 std::string params_to_json(const Params& params) {
   ordered_json out = ordered_json::object();
@@ -21,6 +27,21 @@ std::string params_to_json(const Params& params) {
 
 void apply_params_json(std::string_view json_text, const std::filesystem::path& source,
                        Params& params) {
+  // Parameters are an object of values and lists of integers: a file far larger, or nested far
+  // deeper, is not one, and parsing it whole would cost memory without bound (the JSON tree
+  // takes some 25 bytes a byte of input).
+  if (json_text.size() > kMaxParamsBytes) {
+    throw IoError(source, "a parameter file of " +
+                              byte_size(static_cast<double>(json_text.size())) +
+                              "; parameter files hold settings and are at most " +
+                              byte_size(kMaxParamsBytes));
+  }
+  const std::span<const std::uint8_t> bytes(reinterpret_cast<const std::uint8_t*>(json_text.data()),
+                                            json_text.size());
+  if (const std::size_t at = hjson::deepest_open_offset(bytes, kMaxParamsDepth); at != 0) {
+    throw IoError(source, "byte " + std::to_string(at) + ": arrays and maps nested deeper than " +
+                              std::to_string(kMaxParamsDepth) + " levels");
+  }
   ordered_json doc;
   try {
     doc = ordered_json::parse(json_text);

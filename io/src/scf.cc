@@ -20,6 +20,8 @@ constexpr char kHeader[4] = {'s', 'c', 'f', '1'};
 constexpr char kFooter[4] = {'1', 'f', 'c', 's'};
 constexpr std::size_t kBlockSize = 1 << 20;
 constexpr std::size_t kBloscHeader = 16;
+/// The largest ratio of uncompressed to compressed bytes a file may claim.
+constexpr std::uint64_t kMaxRatio = 4096;
 
 std::uint64_t read_be64(const std::uint8_t* p) {
   std::uint64_t v = 0;
@@ -130,8 +132,16 @@ std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes) {
     fail(index_begin, "implausible block sizes in the index");
   }
 
+  // What the index claims is allocated at once; a claim far beyond what blosc gives from the
+  // compressed bytes at hand (LZ4, Houdini's codec, stays under 256:1) is refused before it.
+  const std::uint64_t claimed = (blocks - 1) * block_size + last_size;
+  if (claimed / kMaxRatio > index_begin - body_begin) {
+    fail(index_begin, "the index claims " + std::to_string(claimed) + " bytes from " +
+                          std::to_string(index_begin - body_begin) +
+                          " compressed ones, more than blosc can give");
+  }
   std::vector<std::uint8_t> out;
-  out.reserve((blocks - 1) * block_size + last_size);
+  out.reserve(claimed);
   std::unique_ptr<BloscScratch> scratch;
   std::size_t scratch_bytes = 0;
   std::size_t pos = body_begin;

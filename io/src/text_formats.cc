@@ -168,6 +168,12 @@ std::string encode_obj(const Geometry& geometry, const std::filesystem::path& pa
     out += '\n';
   }
   for (int prim = 0; prim < geometry.prims_num(); ++prim) {
+    const int n = geometry.prim_offsets[prim + 1] - geometry.prim_offsets[prim];
+    if (geometry.prim_closed[prim] && n < 3) {
+      throw IoError(path, "primitive " + std::to_string(prim) + " is a closed polygon of " +
+                              std::to_string(n) + " vertices; OBJ faces need at least 3");
+    }
+    if (n < 1) throw IoError(path, "primitive " + std::to_string(prim) + " has no vertices");
     out += geometry.prim_closed[prim] ? "f" : "l";
     for (int v = geometry.prim_offsets[prim]; v < geometry.prim_offsets[prim + 1]; ++v) {
       out += ' ';
@@ -204,7 +210,7 @@ Geometry read_tfxmesh_bytes(std::span<const std::uint8_t> bytes, const std::file
     }
     return false;
   };
-  const auto read_count = [&](std::string_view key) {
+  const auto read_count = [&](std::string_view key, std::size_t min_line) {
     if (!next_content(line))
       throw IoError(path, "missing '" + std::string(key) + "' (file truncated?)");
     const LineError fail(path, lines.line());
@@ -212,18 +218,20 @@ Geometry read_tfxmesh_bytes(std::span<const std::uint8_t> bytes, const std::file
     if (next_word(rest) != key) fail("expected '" + std::string(key) + "'");
     std::int64_t n = 0;
     if (!parse_number(next_word(rest), n) || n < 0) fail("bad count");
-    // Every element takes a line of its own: a count past the file's size is corrupt, and is
-    // refused before anything is allocated for it.
-    if (n > static_cast<std::int64_t>(bytes.size()))
+    // Every element takes a line of its own of at least `min_line` bytes: a count past what the
+    // file's size can hold is corrupt, and is refused before anything is allocated for it.
+    if (n > static_cast<std::int64_t>(bytes.size() / min_line))
       fail("count " + std::to_string(n) + " is more than the file's " +
            std::to_string(bytes.size()) + " bytes could hold");
     return n;
   };
-  const std::int64_t bones = read_count("numOfBones");
+  // A bone line is at least "0 a"; a vertex line holds 15 numbers (index, position, normal,
+  // 4 bones, 4 weights) with a space or newline after each.
+  const std::int64_t bones = read_count("numOfBones", 4);
   for (std::int64_t b = 0; b < bones; ++b) {
     if (!next_content(line)) throw IoError(path, "file ends inside the bone list");
   }
-  const std::int64_t vertices = read_count("numOfVertices");
+  const std::int64_t vertices = read_count("numOfVertices", 30);
   std::vector<float> positions(vertices * 3);
   std::vector<float> normals(vertices * 3);
   std::vector<std::int32_t> joints(vertices * 4);
@@ -252,7 +260,7 @@ Geometry read_tfxmesh_bytes(std::span<const std::uint8_t> bytes, const std::file
       if (!parse_number(next_word(rest), weights[v * 4 + c])) fail("bad joint weight");
     }
   }
-  const std::int64_t triangles = read_count("numOfTriangles");
+  const std::int64_t triangles = read_count("numOfTriangles", 8);  // "0 0 0 0"
   std::vector<int> corners(triangles * 3);
   std::vector<int> offsets(triangles + 1);
   for (std::int64_t t = 0; t < triangles; ++t) {

@@ -21,9 +21,10 @@ import sys
 import tempfile
 import unittest
 
+from message_form import LIBRARY_TEXT, problem_with
+
 HAIRDEFORM = DATA = None
 CASES = 120
-LIBRARY_TEXT = re.compile(r"json\.exception|what\(\)|std::|basic_string|terminate called")
 
 
 def read(path):
@@ -142,23 +143,7 @@ class Messages(unittest.TestCase):
             cases.append(path)
 
         def form(r, path):
-            """What is wrong with the way run r failed on path, or None."""
-            if r.returncode not in (1, 2):
-                return "exit %d: %r" % (r.returncode, r.stderr[-300:])
-            err = r.stderr
-            if not err.endswith(b"\n") or err.count(b"\n") != 1:
-                return "not one line: %r" % err[:400]
-            line = err[:-1]
-            if any(c < 0x20 or c > 0x7E for c in line):
-                return "unprintable bytes: %r" % line[:400]
-            text_line = line.decode()
-            if not text_line.startswith("error: ") or os.path.basename(path) not in text_line:
-                return "does not name the file: %r" % text_line[:400]
-            if len(text_line) > 300 + len(path):
-                return "%d characters: %r" % (len(text_line), text_line[:400])
-            if LIBRARY_TEXT.search(text_line):
-                return "library text: %r" % text_line[:400]
-            return None
+            return problem_with(r.returncode, r.stderr, path)
 
         def one(path):
             args = ("params", "--params", path) if ext == ".json" else ("info", path)
