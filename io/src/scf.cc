@@ -44,7 +44,8 @@ void append_be64(std::vector<std::uint8_t>& out, std::uint64_t v) {
 /// std::bad_alloc the caller reports. Each call hands its share back to the allocator just
 /// before blosc asks for the same size (glibc gives the same chunk back, or maps the same size
 /// again) and takes it again afterwards; with each share held all the time it is not running,
-/// calls in parallel cannot take one another's memory.
+/// calls in parallel cannot take one another's memory. (Another thread's allocation can still
+/// take it in that instant: docs/DECISIONS.md, "Out of memory".)
 class BloscScratch {
  public:
   BloscScratch(std::size_t bytes, std::size_t calls_at_once) : bytes_(bytes) {
