@@ -9,8 +9,8 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
-# Components. hair::core and hair::io always build and need only Eigen, TBB, nanoflann, blosc
-# and nlohmann-json; everything else is optional (docs/DESIGN.md, "Build").
+# Components. hair::core and hair::io always build and need only Eigen, TBB, nanoflann, LZ4,
+# zstd, blosc and nlohmann-json; everything else is optional (docs/DESIGN.md, "Build").
 option(HAIR_WITH_VTK "hair::io writes .vtp (VTK); needed by the viewer" ON)
 option(HAIR_WITH_OPENEXR "hair::io writes .exr previews (OpenEXR)" ON)
 option(HAIR_BUILD_VIEWER "Build hair::viewer and hairdeform-view (VTK)" ON)
@@ -44,6 +44,8 @@ find_package(nanoflann REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 if(HAIR_WITH_OPENEXR)
   find_package(OpenEXR 3 REQUIRED)
 endif()

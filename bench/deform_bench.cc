@@ -3,8 +3,10 @@
 // plus a stream copy over the same number of bytes as a memory-bandwidth reference.
 // Run through scripts/bench.sh, which prints the figures and can write them as JSON.
 #include <benchmark/benchmark.h>
+#include <blosc.h>
 #include <sys/resource.h>
 #include <tbb/parallel_for.h>
+#include <unistd.h>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -14,14 +16,17 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <memory>
 
 #include "hair/deform.h"
 #include "hair/io/formats.h"
 #include "hair/io/geometry.h"
+#include "hair/io/houdini.h"
 #include "hair/large_pages.h"
 #include "hair/node.h"
 #include "hair/scene/demo_scene.h"
+#include "hair/skin.h"
 #include "hair/velocity.h"
 
 namespace {
@@ -248,6 +253,159 @@ void BM_CookFrame(benchmark::State& state) {
   set_counters(state);
 }
 
+/// The scene as the command line cooks it: the skin's roots, v and accel, swing_slide.
+struct SkinScene {
+  NodeSetup setup;
+  std::vector<Vec3f> root_targets;
+  FrameWorkspace workspace;
+  FrameResult result;
+};
+
+SkinScene& skin_scene() {
+  static std::unique_ptr<SkinScene> s = [] {
+    Fixture& f = fixture();
+    auto made = std::make_unique<SkinScene>();
+    made->setup =
+        setup_node(f.scene.groom, f.scene.guides_rest, &f.scene.skin_rest, slide_params(f));
+    made->root_targets.resize(f.scene.groom.curves_num());
+    return made;
+  }();
+  return *s;
+}
+
+/// The kernel's figure for the scene of BM_Cook: BM_Velocity with the roots on the animated
+/// skin (guide preparation, guide motion, skin attachment points, deform_groom with v and
+/// accel into buffers of its own).
+void BM_KernelSkinVelocity(benchmark::State& state) {
+  Fixture& f = fixture();
+  SkinScene& k = skin_scene();
+  const Params p = slide_params(f);
+  const CurveSet& anim = f.scene.guides_anim[1];
+  for (auto _ : state) {
+    prepare_guides_anim(f.rest, anim, p, f.state);
+    compute_guide_motion(f.rest, anim, f.state, p, f.motion_workspace, f.motion);
+    skin_attachment_points(f.scene.skin_rest, f.scene.skin_anim[1], k.setup.skin, k.root_targets);
+    deform_groom(
+        {f.scene.groom, f.capture, f.binding, f.rest, f.state, p, k.root_targets, &f.motion},
+        {f.out, f.velocity, f.acceleration});
+    benchmark::DoNotOptimize(f.velocity.data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state);
+}
+
+/// `cook_frame` as the command line runs it on that scene (skin, v and accel, output 1 built):
+/// the cook_ms figure, read against BM_KernelSkinVelocity.
+void BM_Cook(benchmark::State& state) {
+  Fixture& f = fixture();
+  SkinScene& k = skin_scene();
+  const CurveSet& anim = f.scene.guides_anim[1];
+  for (auto _ : state) {
+    cook_frame(k.setup, f.scene.groom, f.scene.guides_rest, anim, &f.scene.skin_rest,
+               f.scene.skin_anim[1], k.workspace, k.result);
+    benchmark::DoNotOptimize(k.result.deformed.positions().data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state);
+}
+
+/// The frame of BM_Cook converted for writing, the folder the writers write into, and the
+/// bytes each format wrote (for the floors, which move the same bytes).
+struct WriteScene {
+  io::Geometry frame;
+  std::filesystem::path folder;
+  std::vector<std::uint8_t> bgeo_payload;  ///< the uncompressed .bgeo the .sc blocks hold
+  std::map<std::string, std::size_t> written;
+
+  ~WriteScene() {
+    std::error_code ignored;
+    std::filesystem::remove_all(folder, ignored);
+  }
+};
+
+WriteScene& write_scene() {
+  static std::unique_ptr<WriteScene> w = [] {
+    Fixture& f = fixture();
+    SkinScene& k = skin_scene();
+    cook_frame(k.setup, f.scene.groom, f.scene.guides_rest, f.scene.guides_anim[1],
+               &f.scene.skin_rest, f.scene.skin_anim[1], k.workspace, k.result);
+    auto made = std::make_unique<WriteScene>();
+    made->frame = io::from_curves(k.result.deformed);
+    made->bgeo_payload = io::encode_houdini(made->frame, io::HoudiniEncoding::Binary);
+    const char* dir = std::getenv("HAIR_BENCH_WRITE_DIR");
+    made->folder =
+        std::filesystem::path(dir != nullptr ? dir : std::filesystem::temp_directory_path()) /
+        ("hairdeform_write_bench_" + std::to_string(getpid()));
+    std::filesystem::create_directories(made->folder);
+    return made;
+  }();
+  return *w;
+}
+
+/// One format's writer on the frame (write_geometry: convert, encode, compress, write to a
+/// temporary name, rename), `write_mb_s` = file bytes / seconds.
+void BM_Write(benchmark::State& state, const char* suffix) {
+  WriteScene& w = write_scene();
+  const std::filesystem::path path = w.folder / (std::string("frame") + suffix);
+  for (auto _ : state) io::write_geometry(path, w.frame, nullptr);
+  const std::size_t bytes = std::filesystem::file_size(path);
+  w.written[suffix] = bytes;
+  state.counters["bytes"] = double(bytes);
+  state.counters["write_mb_s"] =
+      benchmark::Counter(double(bytes) / 1e6, benchmark::Counter::kIsIterationInvariantRate);
+  std::filesystem::remove(path);
+}
+
+/// Floor: memcpy of as many bytes as the .bgeo.sc file holds.
+void BM_WriteFloorMemcpy(benchmark::State& state) {
+  WriteScene& w = write_scene();
+  const std::size_t bytes = w.written.at(".bgeo.sc");
+  std::vector<char> src(bytes, 1), dst(bytes, 0);
+  for (auto _ : state) {
+    std::memcpy(dst.data(), src.data(), bytes);
+    benchmark::DoNotOptimize(dst.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["mb_s"] =
+      benchmark::Counter(double(bytes) / 1e6, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+/// Floor: libblosc compressing the .bgeo payload as the .sc blocks hold it (1 MiB blocks, LZ4,
+/// level 9, byte shuffle of 4-byte items), the blocks in parallel.
+void BM_WriteFloorBlosc(benchmark::State& state) {
+  WriteScene& w = write_scene();
+  constexpr std::size_t kBlock = 1 << 20;
+  const std::vector<std::uint8_t>& payload = w.bgeo_payload;
+  const std::size_t blocks = (payload.size() + kBlock - 1) / kBlock;
+  std::vector<std::uint8_t> out(blocks * (kBlock + BLOSC_MAX_OVERHEAD));
+  for (auto _ : state) {
+    tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+      const std::size_t n = std::min(kBlock, payload.size() - b * kBlock);
+      blosc_compress_ctx(9, BLOSC_SHUFFLE, 4, n, payload.data() + b * kBlock,
+                         out.data() + b * (kBlock + BLOSC_MAX_OVERHEAD),
+                         kBlock + BLOSC_MAX_OVERHEAD, "lz4", 0, 1);
+    });
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["payload_bytes"] = double(payload.size());
+}
+
+/// Floor: writing as many bytes as the .bgeo.sc file holds into a new file of the output folder.
+void BM_WriteFloorFile(benchmark::State& state) {
+  WriteScene& w = write_scene();
+  const std::size_t bytes = w.written.at(".bgeo.sc");
+  const std::vector<char> data(bytes, 7);
+  const std::filesystem::path path = w.folder / "floor.bin";
+  for (auto _ : state) {
+    std::FILE* file = std::fopen(path.c_str(), "wb");
+    std::fwrite(data.data(), 1, bytes, file);
+    std::fclose(file);
+    std::filesystem::remove(path);
+  }
+  state.counters["mb_s"] =
+      benchmark::Counter(double(bytes) / 1e6, benchmark::Counter::kIsIterationInvariantRate);
+}
+
 void BM_PeakMemory(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(fixture().out.data());
   rusage usage{};
@@ -274,6 +432,23 @@ BENCHMARK(BM_MotionWrites)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTim
 BENCHMARK(BM_PeakMemory)->Iterations(1);
 // After the peak: its second node set-up is not the deformer's memory.
 BENCHMARK(BM_CookFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_KernelSkinVelocity)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_Cook)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_Write, bgeo_sc, ".bgeo.sc")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_Write, vtp, ".vtp")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_Write, usda, ".usda")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
+BENCHMARK(BM_WriteFloorMemcpy)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_WriteFloorBlosc)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_WriteFloorFile)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 }  // namespace
 

@@ -1,4 +1,5 @@
 set(HAIR_IO_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/blosc1.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/error.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/file_util.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/formats.cc
@@ -39,5 +40,6 @@ target_include_directories(hair_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOUR
 target_compile_definitions(hair_io PRIVATE ${HAIR_IO_DEFINITIONS})
 target_link_libraries(hair_io
   PUBLIC hair_core
-  PRIVATE $<BUILD_INTERFACE:hair_warnings> TBB::tbb PkgConfig::BLOSC nlohmann_json::nlohmann_json
+  PRIVATE $<BUILD_INTERFACE:hair_warnings> TBB::tbb PkgConfig::BLOSC PkgConfig::LZ4 PkgConfig::ZSTD
+          nlohmann_json::nlohmann_json
           ${hair_io_optional_libs})

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Builds the benchmarks (Release) and prints the deformer's figures on the generated 150,000 x 32
 # groom with 1,000 guides: capture time, per-frame deform time per mode, velocity, points per
-# second, peak memory, and a stream copy of the same bytes as the hardware floor.
+# second, peak memory, and a stream copy of the same bytes as the hardware floor; the node's
+# cook as the command line runs it, each writer with its floors (memcpy, blosc, a plain file
+# write of the same bytes), and the whole `hairdeform deform` frame at 150,000 and 1,000,000
+# curves (bench/frame_bench.py).
 # Usage: scripts/bench.sh [--json FILE] [--threads N]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -55,10 +58,18 @@ print(json.dumps({k: min(r[k] for r in rounds) for k in ('cook_ms', 'cook_into_m
 blender_json=$(PYTHONPATH=build/release-python/python:blender "${prefix[@]}" .venv/bin/python \
   bench/blender_bench.py "$scene" | tail -n 1)
 
-python3 - "$raw" "$json_out" "$(nproc)" "${threads:-$(nproc)}" "$raw_py" "$py_json" "$blender_json" <<'PY'
+# The whole frame of `hairdeform deform` (skin, v / accel, one .bgeo.sc out, --report) at
+# 150,000 curves and, for the scale block, 1,000,000 (bench/frame_bench.py).
+cmake --build build/release --target hairdeform >/dev/null
+frame_json=$("${prefix[@]}" python3 bench/frame_bench.py build/release/apps/hairdeform \
+  --curves 150000 1000000 --frames 6 | tail -n 1)
+
+python3 - "$raw" "$json_out" "$(nproc)" "${threads:-$(nproc)}" "$raw_py" "$py_json" "$blender_json" \
+  "$frame_json" <<'PY'
 import json, sys
 raw, out, cores, threads = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 raw_py, py, blender = sys.argv[5], json.loads(sys.argv[6]), json.loads(sys.argv[7])
+frames = json.loads(sys.argv[8])
 data = json.load(open(raw))
 med = {b["run_name"]: b for b in data["benchmarks"] if b.get("aggregate_name") == "median"}
 def ms(name):
@@ -80,7 +91,37 @@ result = {
     "twisted_ms": ms(find("BM_DeformTwisted")),
     "blend_kernel": data["context"].get("blend_kernel", "unknown"),
     "cook_frame_ms": ms(find("BM_CookFrame")),
+    "kernel_skin_velocity_ms": ms(find("BM_KernelSkinVelocity")),
+    "cook_ms": ms(find("BM_Cook")),
 }
+result["cook_over_kernel"] = result["cook_ms"] / result["kernel_skin_velocity_ms"]
+# Writers: file bytes / seconds, and the floors on the same bytes.
+counters = lambda prefix: med[find(prefix)]
+write = {}
+for fmt in ("bgeo_sc", "vtp", "usda"):
+    b = counters(f"BM_Write/{fmt}")
+    write[fmt] = {"write_ms": ms(find(f"BM_Write/{fmt}")), "bytes": int(b["bytes"]),
+                  "write_mb_s": b["write_mb_s"]}
+floor_blosc_ms = ms(find("BM_WriteFloorBlosc"))
+floor_file_ms = ms(find("BM_WriteFloorFile"))
+result["write"] = write
+result["write_floor"] = {
+    "memcpy_mb_s": counters("BM_WriteFloorMemcpy")["mb_s"],
+    "blosc_ms": floor_blosc_ms,
+    "file_ms": floor_file_ms,
+    "file_mb_s": counters("BM_WriteFloorFile")["mb_s"],
+}
+result["bgeo_sc_over_floor"] = write["bgeo_sc"]["write_ms"] / (floor_blosc_ms + floor_file_ms)
+result["frame"] = frames[0]
+result["frame_ms"] = frames[0]["frame_ms"]
+result["setup_s"] = frames[0]["setup_s"]
+result["setup_over_capture"] = frames[0]["setup_s"] / result["capture_s"]
+if len(frames) > 1:
+    big = frames[1]
+    result["scale"] = big
+    result["scale"]["cook_per_point_ratio"] = (big["cook_ms"] / big["points"]) / (frames[0]["cook_ms"] / frames[0]["points"])
+    result["scale"]["write_per_point_ratio"] = (big["write_ms"] / big["points"]) / (frames[0]["write_ms"] / frames[0]["points"])
+    result["scale"]["setup_per_curve_ratio"] = (big["setup_s"] / big["curves"]) / (frames[0]["setup_s"] / frames[0]["curves"])
 def pic_cook_ms(path):
     b = next(b for b in json.load(open(path))["benchmarks"]
              if b.get("aggregate_name") == "median" and b["run_name"].startswith("BM_CookFrame"))
@@ -115,6 +156,14 @@ print(f"  Blender frame      {result['blender_frame_ms']:9.1f} ms   (frame_set: 
 print(f"    of which cook    {result['blender_cook_into_ms']:9.1f} ms   and the attribute's foreach_set {result['blender_write_ms']:.1f} ms (timed alone)")
 print(f"  Interpolate Curves {result['blender_interpolate_curves_ms']:9.1f} ms   (Blender's node, 4 neighbours, the same curves; frame_set)")
 print(f"  Blender still      {result['blender_still_frame_ms']:9.1f} ms   (frame_set moving the guides alone)")
+print(f"  kernel, skin + v   {result['kernel_skin_velocity_ms']:9.1f} ms   (guides, motion, skin roots, deform_groom with v / accel)")
+print(f"  cook (CLI's)       {result['cook_ms']:9.1f} ms   {result['cook_over_kernel']:5.2f} x the kernel (cook_frame, output 1 with v / accel)")
+for fmt, w in write.items():
+    print(f"  write {fmt:<8}     {w['write_ms']:9.1f} ms   {w['write_mb_s']:7.0f} MB/s   ({w['bytes']/1e6:.0f} MB)")
+print(f"  write floors       blosc {floor_blosc_ms:.1f} ms + file {floor_file_ms:.1f} ms for the .bgeo.sc bytes; memcpy {result['write_floor']['memcpy_mb_s']:.0f} MB/s; .bgeo.sc at {result['bgeo_sc_over_floor']:.2f} x the floor")
+for fr in frames:
+    print(f"  deform {fr['curves']:>8} curves: set-up {fr['setup_s']:.2f} s, cook {fr['cook_ms']:.0f} ms, write {fr['write_ms']:.0f} ms, "
+          f"frame {fr['frame_ms']:.0f} ms ({fr['frame_over_max_cook_write']:.2f} x max(cook, write)), peak {fr['peak_rss_mb']:.0f} MB = {fr['bytes_per_point']:.0f} B/point")
 print(f"  peak RSS           {peak:9.0f} MB")
 if out:
     with open(out, "w") as f:

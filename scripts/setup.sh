@@ -8,7 +8,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config clang-format
   libeigen3-dev libnanoflann-dev libtbb-dev
-  libvtk9-dev libopenmpi-dev libopenexr-dev libblosc-dev
+  libvtk9-dev libopenmpi-dev libopenexr-dev libblosc-dev liblz4-dev libzstd-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libssl-dev
   python3 python3-dev python3-numpy python3-vtk9 python3-venv

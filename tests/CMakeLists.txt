@@ -30,6 +30,7 @@ target_link_libraries(core_tests PRIVATE hair::core hair::scene hair_test_suppor
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "core")
 
 add_executable(io_tests
+  io/blosc1_test.cc
   io/formats_test.cc
   io/frames_test.cc
   io/houdini_test.cc
@@ -65,7 +66,7 @@ if(HAIR_ASAN_TESTS AND NOT HAIR_SANITIZE)
   target_compile_definitions(hair_asan_lib PUBLIC ${HAIR_IO_DEFINITIONS} HAIR_DATA_DIR="${HAIR_DATA_DIR}")
   target_compile_options(hair_asan_lib PUBLIC ${hair_asan_flags})
   target_link_options(hair_asan_lib PUBLIC ${hair_asan_flags})
-  target_link_libraries(hair_asan_lib PUBLIC Eigen3::Eigen GTest::gtest PkgConfig::BLOSC
+  target_link_libraries(hair_asan_lib PUBLIC Eigen3::Eigen GTest::gtest PkgConfig::BLOSC PkgConfig::LZ4 PkgConfig::ZSTD
                         nlohmann_json::nlohmann_json OpenEXR::OpenEXR VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
   add_executable(corrupt_tests_asan io/corrupt_test.cc)
   target_link_libraries(corrupt_tests_asan PRIVATE hair_asan_lib GTest::gtest_main)

@@ -5,7 +5,7 @@
 #include <unistd.h>
 
 #include <tbb/global_control.h>
-#include <tbb/task_group.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
@@ -499,6 +499,7 @@ void run_deform(const DeformJob& job) {
   report["blend_kernel"] = blend_kernel_name();
   report["params"] = params_json(job.params);
   report["capture"] = capture_json(setup, capture_s);
+  report["groom"] = {{"curves", groom.curves_num()}, {"points", groom.points_num()}};
   // Start-up: reading the rest data and setting up, before the first frame is read.
   report["startup_s"] = seconds_since(total_start);
   report["frames"] = ordered_json::array();
@@ -549,6 +550,10 @@ void run_deform(const DeformJob& job) {
     }
   }
   std::size_t points_done = 0;
+  // Each frame's wall time: from the end of the previous iteration (or of the set-up) to the end
+  // of its own, which waits for its input, cooks it, waits for the previous frame's write and
+  // starts its own. In steady state it is the slowest of reading, cooking and writing.
+  Clock::time_point iteration_end = Clock::now();
   for (std::size_t i = 0; i < frames.size(); ++i) {
     FrameInput input;
     try {
@@ -635,14 +640,20 @@ void run_deform(const DeformJob& job) {
         });
       }
       std::vector<std::vector<std::string>> warnings_of(writes.size());
-      tbb::task_group group;
-      for (std::size_t k = 0; k < writes.size(); ++k)
-        group.run([&, k] { writes[k](warnings_of[k]); });
-      group.wait();
+      // (A parallel loop, not a task_group: out of memory, task_group::run can fail after it
+      // counted the task it did not start, and its wait then never ends.)
+      if (writes.size() == 1) {
+        writes[0](warnings_of[0]);
+      } else {
+        tbb::parallel_for(std::size_t{0}, writes.size(), std::size_t{1},
+                          [&](std::size_t k) { writes[k](warnings_of[k]); });
+      }
       std::vector<std::string> w;
       for (auto& each : warnings_of) w.insert(w.end(), each.begin(), each.end());
       return Written{seconds_since(start), std::move(w)};
     });
+    (*pending_frame)["wall_s"] = seconds_since(iteration_end);
+    iteration_end = Clock::now();
     points_done += groom.points_num();
     if (job.progress) {
       const double elapsed = seconds_since(total_start);

@@ -17,6 +17,7 @@
 #include "kernel/blend.h"
 #include "line_storage.h"
 #include "parallel.h"
+#include "per_thread.h"
 
 namespace hair {
 namespace {
@@ -47,10 +48,7 @@ struct Scratch {
   }
 };
 
-Scratch& thread_scratch() {
-  thread_local Scratch scratch;
-  return scratch;
-}
+Scratch& thread_scratch() { return detail::per_thread<Scratch>(); }
 
 /// Curves deformed together (see the batch loop in deform_groom).
 constexpr int kBatch = blend::kChainLanes;
@@ -500,8 +498,7 @@ class KernelFrame {
         stats_in_chain_(to.stats != nullptr && preserve_ && !tighten_),
         stats_after_(to.stats != nullptr && !stats_in_chain_),
         kernel_(blend::kernel()) {
-    thread_local KernelGuideBuffers guide_buffers;
-    guides_ = kernel_guides(in.guides, in.anim, motion_, guide_buffers);
+    guides_ = kernel_guides(in.guides, in.anim, motion_, detail::per_thread<KernelGuideBuffers>());
   }
 
   /// SPEC §3 and §5 for the batch's curves (visits [begin, end)): the blended guide and the
@@ -679,7 +676,7 @@ void KernelFrame::finish(Scratch& s, const Binding::Layout::Visit& v, float& r_s
 /// Per-thread lane buffers, one set per arena slot, all sized for the longest curve: whichever
 /// threads the scheduler uses in a later frame, none of them allocates.
 std::vector<Lanes>& slot_lanes(const DeformInputs& in) {
-  thread_local std::vector<Lanes> lanes;
+  std::vector<Lanes>& lanes = detail::per_thread<std::vector<Lanes>>();
   const int slots = std::max(1, tbb::this_task_arena::max_concurrency());
   if (static_cast<int>(lanes.size()) < slots) lanes.resize(slots);
   int longest = in.binding.longest_curve();
@@ -713,10 +710,9 @@ void deform_groom(const DeformInputs& in, const DeformOutputs& to) {
   // calling thread's buffers, reused: no allocation after the first frame.
   constexpr int kGrain = 128;
   const int chunks = (curves_num + kGrain - 1) / kGrain;
-  thread_local std::vector<float> chunk_segment_error;
-  thread_local std::vector<float> chunk_move;
-  std::vector<float>& segment_error = chunk_segment_error;
-  std::vector<float>& move = chunk_move;
+  std::vector<float>& segment_error =
+      detail::per_thread<std::vector<float>, struct ChunkSegmentError>();
+  std::vector<float>& move = detail::per_thread<std::vector<float>, struct ChunkMove>();
   segment_error.assign(std::max(chunks, 1), 0.0f);
   move.assign(std::max(chunks, 1), 0.0f);
 

@@ -6,6 +6,7 @@
 
 #include "binding_layout.h"
 #include "parallel.h"
+#include "per_thread.h"
 
 namespace hair::scalar {
 namespace {
@@ -83,7 +84,7 @@ GuideReading read_guide(const GuideRest& rest, const GuideState& state, const Gu
 BlendedGuide blend_point(const CurveSet& groom_rest, const Capture& capture, const Binding& binding,
                          const GuideRest& guides, const GuideState& anim, const GuideMotion* motion,
                          const Params& params, int c, int j, bool* r_past_tip) {
-  thread_local PointBuffers buffers;
+  PointBuffers& buffers = detail::per_thread<PointBuffers>();
   const auto ids = capture.guides_of(c);
   const auto weights = capture.weights_of(c);
   const std::size_t k = ids.size();
@@ -129,14 +130,14 @@ void deform_groom_scalar(const DeformInputs& in, const DeformOutputs& to) {
   constexpr int kGrain = 64;
   const int chunks = (curves_num + kGrain - 1) / kGrain;
   // (The calling thread's buffers, reused: no allocation after the first frame.)
-  thread_local std::vector<double> segment_error_buffer;
-  thread_local std::vector<double> tightening_buffer;
-  std::vector<double>& chunk_segment_error = segment_error_buffer;
-  std::vector<double>& chunk_tightening = tightening_buffer;
+  std::vector<double>& chunk_segment_error =
+      detail::per_thread<std::vector<double>, struct ChunkSegmentError>();
+  std::vector<double>& chunk_tightening =
+      detail::per_thread<std::vector<double>, struct ChunkTightening>();
   chunk_segment_error.assign(std::max(chunks, 1), 0.0);
   chunk_tightening.assign(std::max(chunks, 1), 0.0);
   parallel_for(chunks, 1, [&](int chunk_begin, int chunk_end) {
-    thread_local CurveBuffers buf;
+    CurveBuffers& buf = detail::per_thread<CurveBuffers>();
     for (int chunk = chunk_begin; chunk < chunk_end; ++chunk) {
       for (int visit = chunk * kGrain; visit < std::min(curves_num, (chunk + 1) * kGrain);
            ++visit) {

@@ -1,6 +1,7 @@
 #include "hair/node.h"
 
 #include "hair/check.h"
+#include "parallel.h"
 
 #include <algorithm>
 #include <chrono>
@@ -185,55 +186,78 @@ void cook_frame_points(const NodeSetup& s, const CurveSet& groom_rest, const Cur
       r.stats.velocity_s;
 }
 
+namespace {
+
+/// Whether output 1 holds every groom curve (in groom order: output_curves is ascending).
+bool output_is_whole_groom(const NodeSetup& s) {
+  return s.output_curves.size() == s.curve_ids.size();
+}
+
+/// The point attribute `name` of `curves` as 3-vectors to write (a float32 3-tuple "vector"
+/// attribute, added when missing).
+std::span<Vec3f> vectors_for_write(CurveSet& curves, const char* name) {
+  Attribute* a = curves.point_attributes().find_for_write(name);
+  if (a == nullptr) {
+    a = &curves.point_attributes().add(name, AttrType::Float32, 3);
+    a->set_qualifier("vector");
+  }
+  const std::span<float> values = a->values_for_write<float>();
+  return {reinterpret_cast<Vec3f*>(values.data()), values.size() / 3};
+}
+
+}  // namespace
+
 void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& guides_rest,
                 const CurveSet& guides_anim, const Mesh* skin_rest,
                 std::span<const Vec3f> skin_anim, FrameWorkspace& ws, FrameResult& r,
                 std::span<const Vec3f> skin_velocity) {
   const auto start = std::chrono::steady_clock::now();
-  ws.positions.resize(groom_rest.points_num());
-  cook_frame_points(s, groom_rest, guides_rest, guides_anim, skin_rest, skin_anim, ws,
-                    {ws.positions, {}, {}}, r, skin_velocity);
-  const bool moving = r.velocity != VelocityMode::None;
-  const bool accelerating = r.velocity == VelocityMode::Centred;
-  // Output 1: the template with the deformed positions of its curves.
   if (r.deformed.curves_num() != s.deformed_template.curves_num() ||
       r.deformed.points_num() != s.deformed_template.points_num()) {
     r.deformed = s.deformed_template;
   }
-  std::span<Vec3f> out = r.deformed.positions_for_write();
-  int at = 0;
-  for (const int c : s.output_curves) {
-    const IndexRange pts = groom_rest.points(c);
-    std::copy_n(ws.positions.data() + pts.start, pts.size, out.data() + at);
-    at += pts.size;
+  // Output 1 is the template with the deformed points of its curves. When it holds every curve
+  // of the groom (nothing deleted; the curves keep their order), the frame is deformed straight
+  // into it: no copy, and no second set of per-point buffers. `v` and `accel` are given to the
+  // deformer when the run's velocity (known after the first frame) may write them.
+  const bool whole_groom = output_is_whole_groom(s);
+  if (whole_groom) {
+    const bool may_move = !ws.skip_velocity && s.params.velocity_source != VelocitySource::None &&
+                          ws.sequence_velocity != VelocityMode::None;
+    const bool may_accelerate =
+        may_move && (!ws.sequence_velocity || *ws.sequence_velocity == VelocityMode::Centred);
+    const std::span<Vec3f> v = may_move ? vectors_for_write(r.deformed, "v") : std::span<Vec3f>();
+    const std::span<Vec3f> accel =
+        may_accelerate ? vectors_for_write(r.deformed, "accel") : std::span<Vec3f>();
+    cook_frame_points(s, groom_rest, guides_rest, guides_anim, skin_rest, skin_anim, ws,
+                      {r.deformed.positions_for_write(), v, accel}, r, skin_velocity);
+  } else {
+    ws.positions.resize(groom_rest.points_num());
+    cook_frame_points(s, groom_rest, guides_rest, guides_anim, skin_rest, skin_anim, ws,
+                      {ws.positions, {}, {}}, r, skin_velocity);
   }
-  const auto gather_vectors = [&](const char* name, std::span<const Vec3f> all) {
-    Attribute* a = r.deformed.point_attributes().find_for_write(name);
-    if (a == nullptr) {
-      a = &r.deformed.point_attributes().add(name, AttrType::Float32, 3);
-      a->set_qualifier("vector");
-    }
-    std::span<float> values = a->values_for_write<float>();
-    int p = 0;
-    for (const int c : s.output_curves) {
-      for (const int i : groom_rest.points(c)) {
-        values[3 * p] = all[i].x();
-        values[3 * p + 1] = all[i].y();
-        values[3 * p + 2] = all[i].z();
-        ++p;
+  const bool moving = r.velocity != VelocityMode::None;
+  const bool accelerating = r.velocity == VelocityMode::Centred;
+  if (!whole_groom) {
+    // The output's curves gathered from the groom's points, curve by curve in parallel.
+    const std::span<Vec3f> out = r.deformed.positions_for_write();
+    const std::span<Vec3f> v = moving ? vectors_for_write(r.deformed, "v") : std::span<Vec3f>();
+    const std::span<Vec3f> accel =
+        accelerating ? vectors_for_write(r.deformed, "accel") : std::span<Vec3f>();
+    parallel_for(static_cast<int>(s.output_curves.size()), 1024, [&](int begin, int end) {
+      for (int k = begin; k < end; ++k) {
+        const IndexRange from = groom_rest.points(s.output_curves[k]);
+        const int to = r.deformed.points(k).start;
+        std::copy_n(ws.positions.data() + from.start, from.size, out.data() + to);
+        if (!v.empty()) std::copy_n(ws.velocity.data() + from.start, from.size, v.data() + to);
+        if (!accel.empty()) {
+          std::copy_n(ws.acceleration.data() + from.start, from.size, accel.data() + to);
+        }
       }
-    }
-  };
-  if (moving) {
-    gather_vectors("v", ws.velocity);
-  } else {
-    r.deformed.point_attributes().remove("v");
+    });
   }
-  if (accelerating) {
-    gather_vectors("accel", ws.acceleration);
-  } else {
-    r.deformed.point_attributes().remove("accel");
-  }
+  if (!moving) r.deformed.point_attributes().remove("v");
+  if (!accelerating) r.deformed.point_attributes().remove("accel");
   // Output 2 at rest, with v = 0 when this frame writes velocity (SPEC §6, §7).
   const bool uncaptured_moving = r.uncaptured.point_attributes().contains("v");
   if (r.uncaptured.curves_num() != s.uncaptured_output.curves_num() ||
@@ -246,11 +270,18 @@ void cook_frame(const NodeSetup& s, const CurveSet& groom_rest, const CurveSet& 
     }
   }
   if (s.params.debug != DebugMode::None) {
-    r.debug = build_debug_geometry(s, groom_rest, guides_rest, guides_anim, ws.state, ws.positions);
+    r.debug = build_debug_geometry(s, groom_rest, guides_rest, guides_anim, ws.state,
+                                   deformed_groom_points(s, ws, r));
   }
   r.stats.deform_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() -
       r.stats.velocity_s;
+}
+
+std::span<const Vec3f> deformed_groom_points(const NodeSetup& s, const FrameWorkspace& ws,
+                                             const FrameResult& r) {
+  if (output_is_whole_groom(s)) return r.deformed.positions();
+  return {ws.positions.data(), ws.positions.size()};
 }
 
 CurveSet build_debug_geometry(const NodeSetup& s, const CurveSet& groom_rest,

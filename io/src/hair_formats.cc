@@ -229,7 +229,7 @@ PointCache read_pc2(const std::filesystem::path& path) {
     if (format_suffix(path) == ".pc2.sc") {
       try {
         bytes = scf::decompress(bytes);
-      } catch (const std::runtime_error& e) {
+      } catch (const scf::CorruptError& e) {
         throw IoError(path, std::string("blosc container: ") + e.what());
       }
     }

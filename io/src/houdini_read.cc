@@ -973,7 +973,7 @@ Geometry read_houdini_bytes(std::span<const std::uint8_t> bytes, const std::file
   if (scf::is_scf(bytes)) {
     try {
       expanded = scf::decompress(bytes);
-    } catch (const std::runtime_error& e) {
+    } catch (const scf::CorruptError& e) {
       throw IoError(path, std::string("bad .sc container: ") + e.what());
     }
     json = expanded;

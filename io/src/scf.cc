@@ -13,13 +13,14 @@
 #include <new>
 #include <stdexcept>
 
+#include "blosc1.h"
+
 namespace hair::io::scf {
 namespace {
 
 constexpr char kHeader[4] = {'s', 'c', 'f', '1'};
 constexpr char kFooter[4] = {'1', 'f', 'c', 's'};
 constexpr std::size_t kBlockSize = 1 << 20;
-constexpr std::size_t kBloscHeader = 16;
 /// The largest ratio of uncompressed to compressed bytes a file may claim.
 constexpr std::uint64_t kMaxRatio = 4096;
 
@@ -34,18 +35,17 @@ void append_be64(std::vector<std::uint8_t>& out, std::uint64_t v) {
 }
 
 [[noreturn]] void fail(std::size_t offset, const std::string& what) {
-  throw std::runtime_error("byte " + std::to_string(offset) + ": " + what);
+  throw CorruptError("byte " + std::to_string(offset) + ": " + what);
 }
 
-/// Memory held for blosc's scratch. blosc 1.x compresses and decompresses through scratch it
-/// allocates itself (a block and a shuffled block, about twice the block size) and does not check
-/// that the allocation succeeded: out of memory it crashes inside LZ4. So the same amount is held
-/// here for every call that may run at once, allocated before the first: a failure is a
-/// std::bad_alloc the caller reports. Each call hands its share back to the allocator just
-/// before blosc asks for the same size (glibc gives the same chunk back, or maps the same size
-/// again) and takes it again afterwards; with each share held all the time it is not running,
-/// calls in parallel cannot take one another's memory. (Another thread's allocation can still
-/// take it in that instant: docs/DECISIONS.md, "Out of memory".)
+/// Memory held for libblosc1's scratch, for the blocks it decodes (codecs and filters other
+/// than those of blosc1.h, which Houdini does not write). libblosc1 allocates its scratch itself
+/// (a block and a shuffled block, about twice the block size) and does not check that the
+/// allocation succeeded: out of memory it crashes. So the same amount is held here, allocated
+/// before the call: a failure is a std::bad_alloc the caller reports. The call hands its share
+/// back to the allocator just before blosc asks for the same size (glibc gives the same chunk
+/// back, or maps the same size again) and takes it again afterwards. (Another thread's
+/// allocation can still take it in that instant: docs/DECISIONS.md, "Out of memory".)
 class BloscScratch {
  public:
   BloscScratch(std::size_t bytes, std::size_t calls_at_once) : bytes_(bytes) {
@@ -92,6 +92,39 @@ class BloscScratch {
   std::size_t bytes_;
   std::mutex mutex_;
   std::vector<void*> free_;
+};
+
+/// Scratch for the blosc frames coded by one call, one for each task running at a time: taken
+/// for a frame and given back after it.
+class ScratchPool {
+ public:
+  template <class Fn>
+  auto with(Fn&& fn) {
+    std::unique_ptr<blosc1::Scratch> scratch = take();
+    auto result = fn(*scratch);
+    give_back(std::move(scratch));
+    return result;
+  }
+
+ private:
+  std::unique_ptr<blosc1::Scratch> take() {
+    {
+      const std::lock_guard lock(mutex_);
+      if (!free_.empty()) {
+        std::unique_ptr<blosc1::Scratch> scratch = std::move(free_.back());
+        free_.pop_back();
+        return scratch;
+      }
+    }
+    return std::make_unique<blosc1::Scratch>();
+  }
+  void give_back(std::unique_ptr<blosc1::Scratch> scratch) {
+    const std::lock_guard lock(mutex_);
+    free_.push_back(std::move(scratch));
+  }
+
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<blosc1::Scratch>> free_;
 };
 
 /// blosc's scratch for a block of `block_size` bytes of `typesize`-byte items (as serial_blosc
@@ -141,18 +174,24 @@ std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes) {
                           std::to_string(index_begin - body_begin) +
                           " compressed ones, more than blosc can give");
   }
-  std::vector<std::uint8_t> out;
-  out.reserve(claimed);
-  std::unique_ptr<BloscScratch> scratch;
-  std::size_t scratch_bytes = 0;
+  // The blocks are checked one after another, then decoded in parallel into their places.
+  struct Block {
+    std::size_t pos;
+    std::size_t cbytes;
+    std::size_t out_at;
+    std::size_t nbytes;
+    bool decoded_here;
+  };
+  std::vector<Block> plan;
+  plan.reserve(blocks);
   std::size_t pos = body_begin;
+  std::size_t out_at = 0;
   for (std::size_t b = 0; b < blocks; ++b) {
-    if (pos + kBloscHeader > index_begin) fail(pos, "compressed block runs past the index");
-    std::size_t nbytes = 0;
-    std::size_t cbytes = 0;
-    std::size_t bsize = 0;
-    blosc_cbuffer_sizes(bytes.data() + pos, &nbytes, &cbytes, &bsize);
-    if (cbytes < kBloscHeader || cbytes > index_begin - pos) {
+    if (pos + blosc1::kHeaderBytes > index_begin) fail(pos, "compressed block runs past the index");
+    const blosc1::Header header = blosc1::read_header(bytes.subspan(pos, blosc1::kHeaderBytes));
+    const std::size_t nbytes = header.bytes_num;
+    const std::size_t cbytes = header.frame_bytes;
+    if (cbytes < blosc1::kHeaderBytes || cbytes > index_begin - pos) {
       fail(pos, "compressed block size runs past the end of the data (truncated?)");
     }
     const std::size_t expected = (b + 1 == blocks) ? last_size : block_size;
@@ -160,47 +199,78 @@ std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes) {
       fail(pos, "block " + std::to_string(b) + " holds " + std::to_string(nbytes) +
                     " bytes, the index says " + std::to_string(expected));
     }
-    std::size_t validated = 0;
     // (blosc splits a buffer into internal blocks no larger than the buffer; an empty one
     // says 1.)
-    if (bsize > std::max<std::size_t>(nbytes, 1) ||
-        blosc_cbuffer_validate(bytes.data() + pos, cbytes, &validated) != 0 ||
-        validated != nbytes) {
+    if (header.block_bytes > std::max<std::size_t>(nbytes, 1)) {
       fail(pos, "corrupt compressed block " + std::to_string(b));
     }
     if (b + 1 < blocks && index[b] != cbytes) {
       fail(index_begin,
            "block index disagrees with the compressed size of block " + std::to_string(b));
     }
+    plan.push_back({pos, cbytes, out_at, nbytes, blosc1::is_decoded_here(header)});
+    pos += cbytes;
+    out_at += nbytes;
+  }
+  if (pos != index_begin) fail(pos, "unexpected bytes between the last block and the index");
+
+  std::vector<std::uint8_t> out(out_at);
+  std::vector<const char*> errors(blocks, nullptr);
+  ScratchPool pool;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t b = r.begin(); b < r.end(); ++b) {
+                        const Block& k = plan[b];
+                        if (!k.decoded_here) continue;
+                        errors[b] = pool.with([&](blosc1::Scratch& scratch) {
+                          return blosc1::decompress(bytes.subspan(k.pos, k.cbytes), scratch,
+                                                    std::span(out).subspan(k.out_at, k.nbytes));
+                        });
+                      }
+                    });
+  // Blocks of the codecs and filters decoded by libblosc1 (none that Houdini writes), one
+  // after another.
+  std::unique_ptr<BloscScratch> scratch;
+  std::size_t scratch_bytes = 0;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const Block& k = plan[b];
+    if (errors[b] != nullptr) {
+      fail(k.pos, "corrupt compressed block " + std::to_string(b) + " (" + errors[b] + ")");
+    }
+    if (k.decoded_here) continue;
+    std::size_t validated = 0;
     std::size_t typesize = 0;
+    std::size_t bsize = 0;
+    std::size_t unused = 0;
     int flags = 0;
-    blosc_cbuffer_metainfo(bytes.data() + pos, &typesize, &flags);
+    blosc_cbuffer_sizes(bytes.data() + k.pos, &unused, &unused, &bsize);
+    blosc_cbuffer_metainfo(bytes.data() + k.pos, &typesize, &flags);
+    if (blosc_cbuffer_validate(bytes.data() + k.pos, k.cbytes, &validated) != 0 ||
+        validated != k.nbytes) {
+      fail(k.pos, "corrupt compressed block " + std::to_string(b));
+    }
     if (const std::size_t need = blosc_scratch_bytes(bsize, typesize); need > scratch_bytes) {
       scratch.reset();
       scratch = std::make_unique<BloscScratch>(need, 1);
       scratch_bytes = need;
     }
-    const std::size_t old = out.size();
-    out.resize(old + nbytes);
-    const int got = scratch->run(
-        [&] { return blosc_decompress_ctx(bytes.data() + pos, out.data() + old, nbytes, 1); });
-    if (got < 0 || static_cast<std::size_t>(got) != nbytes) {
-      fail(pos, "cannot decompress block " + std::to_string(b) + " (corrupt data)");
+    const int got = scratch->run([&] {
+      return blosc_decompress_ctx(bytes.data() + k.pos, out.data() + k.out_at, k.nbytes, 1);
+    });
+    if (got < 0 || static_cast<std::size_t>(got) != k.nbytes) {
+      fail(k.pos, "cannot decompress block " + std::to_string(b) + " (corrupt data)");
     }
-    pos += cbytes;
   }
-  if (pos != index_begin) fail(pos, "unexpected bytes between the last block and the index");
   return out;
 }
 
 void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& r_out,
               Codec codec) {
-  const char* const codec_name = codec == Codec::Zstd ? "zstd" : "lz4";
   // Every block is compressed on its own (as Houdini reads them), so the blocks go in parallel
   // into slots of `r_out` as large as a block can grow, and are then moved down one after
   // another: the same bytes as one block after another on one thread.
   constexpr std::size_t kStart = 12;  // header and metadata length
-  constexpr std::size_t kSlot = kBlockSize + BLOSC_MAX_OVERHEAD;
+  constexpr std::size_t kSlot = blosc1::max_frame_bytes(kBlockSize);
   const std::size_t blocks =
       std::max<std::size_t>(1, (payload.size() + kBlockSize - 1) / kBlockSize);
   const std::size_t index_size = 8 * (blocks + 2) + 4;
@@ -209,37 +279,32 @@ void compress(std::span<const std::uint8_t> payload, std::vector<std::uint8_t>& 
   const std::size_t need = kStart + blocks * kSlot + index_size;
   if (r_out.size() < need) r_out.resize(need);
   std::uint8_t* const data = r_out.data();
-  std::vector<int> sizes(blocks, 0);
-  BloscScratch scratch(blosc_scratch_bytes(kBlockSize, 4),
-                       std::min<std::size_t>(blocks, tbb::this_task_arena::max_concurrency()));
-  tbb::parallel_for(
-      tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t b = r.begin(); b < r.end(); ++b) {
-          const std::size_t begin = b * kBlockSize;
-          const std::size_t n = std::min(kBlockSize, payload.size() - begin);
-          sizes[b] = scratch.run([&] {
-            return blosc_compress_ctx(9, BLOSC_SHUFFLE, 4, n, payload.data() + begin,
-                                      data + kStart + b * kSlot, kSlot, codec_name, 0, 1);
-          });
-        }
-      });
-  if (std::any_of(sizes.begin(), sizes.end(), [](int c) { return c <= 0; })) {
-    throw std::runtime_error("blosc compression failed");
-  }
+  std::vector<std::size_t> sizes(blocks, 0);
+  ScratchPool pool;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t b = r.begin(); b < r.end(); ++b) {
+                        const std::size_t begin = b * kBlockSize;
+                        const std::size_t n = std::min(kBlockSize, payload.size() - begin);
+                        sizes[b] = pool.with([&](blosc1::Scratch& scratch) {
+                          return blosc1::compress(payload.subspan(begin, n), 4, codec, scratch,
+                                                  data + kStart + b * kSlot);
+                        });
+                      }
+                    });
   std::memcpy(data, kHeader, 4);
   std::memset(data + 4, 0, 8);  // no metadata
   // Each block moves down to where the previous one ends (never above its slot).
   std::size_t at = kStart;
   for (std::size_t b = 0; b < blocks; ++b) {
-    std::memmove(data + at, data + kStart + b * kSlot, static_cast<std::size_t>(sizes[b]));
-    at += static_cast<std::size_t>(sizes[b]);
+    std::memmove(data + at, data + kStart + b * kSlot, sizes[b]);
+    at += sizes[b];
   }
   r_out.resize(at);
   // The index: the compressed sizes of every block but the last, the block size, the last
   // block's size, the index's own length.
   const std::size_t index_begin = r_out.size();
-  for (std::size_t b = 0; b + 1 < blocks; ++b)
-    append_be64(r_out, static_cast<std::uint64_t>(sizes[b]));
+  for (std::size_t b = 0; b + 1 < blocks; ++b) append_be64(r_out, sizes[b]);
   append_be64(r_out, kBlockSize);
   append_be64(r_out, payload.size() - (blocks - 1) * kBlockSize);
   append_be64(r_out, r_out.size() - index_begin);

@@ -4,21 +4,30 @@
 
 #include <cstdint>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "blosc1.h"
 
 namespace hair::io::scf {
 
 /// Whether `bytes` start with the scf1 header.
 bool is_scf(std::span<const std::uint8_t> bytes);
 
-/// Returns the decompressed payload; throws std::runtime_error with a byte offset on a bad or
-/// truncated container.
+/// A bad or truncated container; the message starts with the byte offset.
+struct CorruptError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Returns the decompressed payload; throws CorruptError on a bad or truncated container (and
+/// std::bad_alloc, or TBB's error when it cannot start a thread, as they come).
 std::vector<std::uint8_t> decompress(std::span<const std::uint8_t> bytes);
 
 /// The blosc codec of the blocks. Houdini writes LZ4; zstd packs float data about 8 % smaller
-/// and is used for the repository's large data files. `decompress` reads either.
-enum class Codec { Lz4, Zstd };
+/// and is used for the repository's large data files. `decompress` reads either (and the
+/// other blosc codecs).
+using Codec = blosc1::Codec;
 
 /// Compresses `payload` the way Houdini writes .sc files: 1 MiB blocks, blosc (LZ4 unless
 /// asked otherwise), byte shuffle with type size 4, followed by the block index and footer.

@@ -740,10 +740,9 @@ NB_MODULE(_hairdeform, m) {
             throw std::invalid_argument("debug_geometry: curve " + std::to_string(c) +
                                         " is not in the groom (" +
                                         std::to_string(d.groom().curves_num()) + " curves)");
-        return build_debug_geometry(
-            d.setup(), debug, curves, d.groom(), d.guides_rest(), *d.guides_anim(),
-            d.workspace().state,
-            std::span<const Vec3f>(d.workspace().positions.data(), d.workspace().positions.size()));
+        return build_debug_geometry(d.setup(), debug, curves, d.groom(), d.guides_rest(),
+                                    *d.guides_anim(), d.workspace().state,
+                                    deformed_groom_points(d.setup(), d.workspace(), d.result()));
       },
       "deformer"_a, "curves"_a, "mode"_a = "guides",
       "The debug geometry of the last cooked frame for groom curve numbers `curves`: 'guides' "

@@ -5,6 +5,7 @@
 
 #include <random>
 
+#include "blosc1.h"
 #include "hair/io/file_util.h"
 #include "hair/io/formats.h"
 #include "hair/io/houdini.h"
@@ -87,6 +88,48 @@ TEST(Corrupt, HairFormatsFailCleanly) {
   pc2.resize(32 + 21481 * 12 * 2);  // keep it small: the header still claims 41 samples
   hammer(
       "walk.pc2", pc2, [](std::span<const std::uint8_t> b) { read_pc2_bytes(b, "walk.pc2"); }, 103);
+}
+
+TEST(Corrupt, BloscFramesFailCleanly) {
+  // Frames of each layout the decoder reads (LZ4 split per byte of the item, LZ4 whole, zstd,
+  // several internal blocks with a short last one); the damaged frame is decoded with the sizes
+  // its damaged header gives, so the checks past the header are reached too.
+  std::vector<float> floats(90001);
+  for (std::size_t i = 0; i < floats.size(); ++i) floats[i] = 0.01f * static_cast<float>(i % 3001);
+  const std::span<const std::uint8_t> src(reinterpret_cast<const std::uint8_t*>(floats.data()),
+                                          floats.size() * 4);
+  blosc1::Scratch scratch;
+  const Reader decode = [&](std::span<const std::uint8_t> b) {
+    if (b.size() < blosc1::kHeaderBytes) throw IoError("frame", "short");
+    const blosc1::Header h = blosc1::read_header(b);
+    if (h.frame_bytes > b.size() || h.bytes_num > (8u << 20)) throw IoError("frame", "sizes");
+    std::vector<std::uint8_t> out(h.bytes_num);
+    if (const char* error = blosc1::decompress(b.first(h.frame_bytes), scratch, out)) {
+      throw IoError("frame", error);
+    }
+  };
+  std::uint32_t seed = 201;
+  for (const auto& [codec, item, bytes] : {std::tuple{blosc1::Codec::Lz4, 4, src.size()},
+                                           std::tuple{blosc1::Codec::Lz4, 32, src.size()},
+                                           std::tuple{blosc1::Codec::Zstd, 4, std::size_t{20000}},
+                                           std::tuple{blosc1::Codec::Lz4, 4, std::size_t{100}}}) {
+    std::vector<std::uint8_t> frame(blosc1::max_frame_bytes(bytes));
+    frame.resize(blosc1::compress(src.first(bytes), static_cast<std::size_t>(item), codec, scratch,
+                                  frame.data()));
+    hammer("blosc frame " + std::to_string(seed), frame, decode, seed);
+    // Every byte of the header and the block starts, set to values that stress the checks.
+    for (std::size_t at = 0; at < std::min<std::size_t>(frame.size(), 48); ++at) {
+      for (const std::uint8_t v : {0x00, 0x01, 0x10, 0x7F, 0x80, 0xFF}) {
+        std::vector<std::uint8_t> damaged = frame;
+        damaged[at] = v;
+        try {
+          decode(damaged);
+        } catch (const IoError&) {
+        }
+      }
+    }
+    ++seed;
+  }
 }
 
 }  // namespace

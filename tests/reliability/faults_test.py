@@ -122,9 +122,8 @@ class Faults(unittest.TestCase):
         """Address-space limits (ulimit -v) from the least the program starts with to what the
         shot needs: each run completes the shot with the clean run's bytes, or exits 1 with one
         line saying what it was doing when memory ran out; never a signal, never a file left.
-
-        On one thread (--threads 1): libblosc1 does not check the scratch it allocates, and
-        with threads another thread can take the memory held for it (docs/DECISIONS.md)."""
+        On one thread and on four (threads allocate beside one another, each with its
+        compression scratch)."""
         def limited(kb):
             def set_limit():
                 resource.setrlimit(resource.RLIMIT_AS, (kb * 1024, kb * 1024))
@@ -143,26 +142,30 @@ class Faults(unittest.TestCase):
 
         starts = least(lambda kb: run("--version", preexec=limited(kb)).returncode == 0,
                        8 * 1024, 8 * 1024 * 1024)
-        out = os.path.join(self.dir, "oom_probe")
-        completes = least(
-            lambda kb: run("--threads", "1", *self.args(out), preexec=limited(kb)).returncode == 0,
-            starts, 8 * 1024 * 1024)
-        shutil.rmtree(out)
-        steps = 24
-        seen = set()
-        for k in range(steps):
-            kb = starts + (completes - starts) * k // steps
-            out = os.path.join(self.dir, "oom_%d" % k)
-            r = run("--threads", "1", *self.args(out), preexec=limited(kb))
-            self.assertIn(r.returncode, (0, 1), "ulimit -v %d: %s" % (kb, r.stderr))
-            written = sorted(os.listdir(out)) if os.path.exists(out) else []
-            self.assertEqual([n for n in written if ".tmp" in n], [], "ulimit -v %d" % kb)
-            if r.returncode == 1:
-                self.assert_one_clean_line(r, "out of memory ", "ulimit -v")
-                seen.add(r.stderr.strip().splitlines()[-1].split(";")[0])
-            self.assert_complete_frames(out) if written else None
-        # The sweep ran out of memory in several places (reading, capturing, cooking, writing).
-        self.assertGreaterEqual(len(seen), 3, "\n".join(sorted(seen)))
+        for threads in ("1", "4"):
+            with self.subTest(threads=threads):
+                out = os.path.join(self.dir, "oom_probe_" + threads)
+                completes = least(
+                    lambda kb: run("--threads", threads, *self.args(out),
+                                   preexec=limited(kb)).returncode == 0,
+                    starts, 8 * 1024 * 1024)
+                shutil.rmtree(out)
+                steps = 24
+                seen = set()
+                for k in range(steps):
+                    kb = starts + (completes - starts) * k // steps
+                    out = os.path.join(self.dir, "oom_%s_%d" % (threads, k))
+                    r = run("--threads", threads, *self.args(out), preexec=limited(kb))
+                    self.assertIn(r.returncode, (0, 1), "ulimit -v %d: %s" % (kb, r.stderr))
+                    written = sorted(os.listdir(out)) if os.path.exists(out) else []
+                    self.assertEqual([n for n in written if ".tmp" in n], [], "ulimit -v %d" % kb)
+                    if r.returncode == 1:
+                        self.assert_one_clean_line(r, "out of memory ", "ulimit -v")
+                        seen.add(r.stderr.strip().splitlines()[-1].split(";")[0])
+                    self.assert_complete_frames(out) if written else None
+                # The sweep ran out of memory in several places (reading, capturing, cooking,
+                # writing).
+                self.assertGreaterEqual(len(seen), 3, "\n".join(sorted(seen)))
 
     def kill_midway(self, out, sig):
         """Starts the shot on one thread and sends `sig` while a frame is being written, once

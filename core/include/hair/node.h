@@ -105,6 +105,13 @@ void cook_frame(const NodeSetup& setup, const CurveSet& groom_rest, const CurveS
                 std::span<const Vec3f> skin_anim, FrameWorkspace& workspace, FrameResult& r_result,
                 std::span<const Vec3f> skin_velocity = {});
 
+/// The deformed points of the whole groom, in groom order, of the last frame `cook_frame` cooked
+/// with `workspace` into `result`: output 1's own points when it holds every curve (they are
+/// deformed straight into it), else the workspace's.
+std::span<const Vec3f> deformed_groom_points(const NodeSetup& setup,
+                                             const FrameWorkspace& workspace,
+                                             const FrameResult& result);
+
 /// Where `cook_frame_points` writes a frame: the deformed points of the whole groom in groom
 /// order (uncaptured curves at rest), and, when the frame has motion, their `v` and `accel`.
 /// Each span has the groom's size; an empty `velocity` / `acceleration` means the workspace's own.
