@@ -92,7 +92,7 @@ result = {
     "blend_kernel": data["context"].get("blend_kernel", "unknown"),
     "cook_frame_ms": ms(find("BM_CookFrame")),
     "kernel_skin_velocity_ms": ms(find("BM_KernelSkinVelocity")),
-    "cook_ms": ms(find("BM_Cook")),
+    "cook_ms": ms(find("BM_Cook/")),
 }
 result["cook_over_kernel"] = result["cook_ms"] / result["kernel_skin_velocity_ms"]
 # Writers: file bytes / seconds, and the floors on the same bytes.
