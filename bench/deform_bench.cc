@@ -168,20 +168,29 @@ void BM_GuideMotion(benchmark::State& state) {
   set_counters(state);
 }
 
-/// swing_slide with v and accel transferred (the guides carry both).
-void BM_Velocity(benchmark::State& state) {
+/// One frame per iteration of swing_slide with v and accel transferred (the guides carry
+/// both), the roots on `root_targets` when given; `before` runs first in each frame (the skin's
+/// attachment points).
+template <class Before>
+void velocity_frames(benchmark::State& state, std::span<const Vec3f> root_targets,
+                     const Before& before) {
   Fixture& f = fixture();
   const Params p = slide_params(f);
   const CurveSet& anim = f.scene.guides_anim[1];
   for (auto _ : state) {
     prepare_guides_anim(f.rest, anim, p, f.state);
     compute_guide_motion(f.rest, anim, f.state, p, f.motion_workspace, f.motion);
-    deform_groom({f.scene.groom, f.capture, f.binding, f.rest, f.state, p, {}, &f.motion},
+    before();
+    deform_groom({f.scene.groom, f.capture, f.binding, f.rest, f.state, p, root_targets, &f.motion},
                  {f.out, f.velocity, f.acceleration});
     benchmark::DoNotOptimize(f.velocity.data());
     benchmark::ClobberMemory();
   }
   set_counters(state);
+}
+
+void BM_Velocity(benchmark::State& state) {
+  velocity_frames(state, {}, [] {});
 }
 
 /// Copies per point as many bytes as the deformer must touch (16 read: offset + arc length;
@@ -279,19 +288,9 @@ SkinScene& skin_scene() {
 void BM_KernelSkinVelocity(benchmark::State& state) {
   Fixture& f = fixture();
   SkinScene& k = skin_scene();
-  const Params p = slide_params(f);
-  const CurveSet& anim = f.scene.guides_anim[1];
-  for (auto _ : state) {
-    prepare_guides_anim(f.rest, anim, p, f.state);
-    compute_guide_motion(f.rest, anim, f.state, p, f.motion_workspace, f.motion);
+  velocity_frames(state, k.root_targets, [&] {
     skin_attachment_points(f.scene.skin_rest, f.scene.skin_anim[1], k.setup.skin, k.root_targets);
-    deform_groom(
-        {f.scene.groom, f.capture, f.binding, f.rest, f.state, p, k.root_targets, &f.motion},
-        {f.out, f.velocity, f.acceleration});
-    benchmark::DoNotOptimize(f.velocity.data());
-    benchmark::ClobberMemory();
-  }
-  set_counters(state);
+  });
 }
 
 /// `cook_frame` as the command line runs it on that scene (skin, v and accel, output 1 built):
