@@ -104,7 +104,7 @@ class Session {
     if (skin_rest_) v.update_skin(*skin_rest_, skin_now_);
     v.update_selection(build_debug_geometry(setup_, debug_mode_, selected_, groom_, guides_rest_,
                                             guides_at(frames_[frame_index_]), ws_.state,
-                                            ws_.positions));
+                                            deformed_groom_points(setup_, ws_, result_)));
     v.update_status(status());
   }
 

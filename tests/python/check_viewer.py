@@ -98,8 +98,12 @@ def main():
     # capture parameters (re-capture) and the mode.
     box = boxes["curve"]
     cx, cy = (box[0] + box[2]) // 2, (box[1] + box[3]) // 2
-    # Find a pixel of the groom near the selected curve's box centre to click on.
-    hair_mask = mask(pixels, (184, 158, 122), 40)
+    # Find a pixel of the groom near the selected curve's box centre to click on: neither
+    # background (the corner's colour) nor the selection's colours or labels (the strands are
+    # shaded, so their colour varies).
+    background = mask(pixels, tuple(int(v) for v in pixels[2, 2]), 16)
+    drawn_over = mask(pixels, REST, 60) | mask(pixels, ANIM, 60) | mask(pixels, (255, 255, 255), 60)
+    hair_mask = ~background & ~drawn_over
     ys, xs = np.nonzero(hair_mask)
     nearest = np.argmin((xs - cx) ** 2 + (ys - cy) ** 2)
     _, picked = shot(view, demo, os.path.join(work, "pick.png"), "--pick", f"{xs[nearest]}:{ys[nearest]}",

@@ -130,21 +130,17 @@ struct Viewer::Impl {
     }
     const vtkIdType step = (lines + lod_curves - 1) / lod_curves;
     vtkNew<vtkCellArray> thin;
-    vtkNew<vtkUnsignedCharArray> colors;
-    colors->SetNumberOfComponents(3);
-    colors->SetName("colors");
-    auto* all = vtkUnsignedCharArray::SafeDownCast(groom->GetCellData()->GetScalars());
     vtkCellArray* source = groom->GetLines();
     vtkNew<vtkIdList> ids;
     for (vtkIdType c = 0; c < lines; c += step) {
       source->GetCellAtId(c, ids);
       thin->InsertNextCell(ids);
-      if (all != nullptr) colors->InsertNextTypedTuple(all->GetPointer(3 * c));
     }
+    // (The points and their colours are shared.)
     groom_lod->Initialize();
     groom_lod->SetPoints(groom->GetPoints());
     groom_lod->SetLines(thin);
-    if (all != nullptr) groom_lod->GetCellData()->SetScalars(colors);
+    groom_lod->GetPointData()->SetScalars(groom->GetPointData()->GetScalars());
   }
 
   void show_lod(bool on) {
@@ -215,12 +211,12 @@ Viewer::Viewer(const ViewerOptions& options) : impl_(std::make_unique<Impl>()) {
 
   const float guide[3] = {0.35f, 0.85f, 0.35f};
   m.add_mapper(m.guides, m.guides_actor, false);
-  set_flat(m.guides_actor, guide, 1.5f);
+  set_flat(m.guides_actor, guide, 2.0f);
   m.guides_actor->VisibilityOff();
   m.renderer->AddActor(m.guides_actor);
 
   m.add_mapper(m.selection, m.selection_actor, true);
-  set_flat(m.selection_actor, Palette::kSelectedCurve, 3.0f);
+  set_flat(m.selection_actor, Palette::kSelectedCurve, 4.0f);
   m.overlay->AddActor(m.selection_actor);
 
   vtkNew<vtkLabeledDataMapper> label_mapper;
@@ -263,9 +259,15 @@ void Viewer::update_groom(const CurveSet& deformed, std::span<const float> curve
   Impl& m = *impl_;
   m.groom->SetPoints(make_points(deformed.positions()));
   if (m.groom->GetNumberOfLines() != deformed.curves_num()) m.groom->SetLines(make_lines(deformed));
+  // Per point colours: each curve's colour shaded so that the groom's shape reads in a still.
+  // A root-to-tip ramp (roots darker, as hair shadows itself near the scalp) times a diffuse
+  // term of the strand's tangent under a fixed light (Kajiya-Kay: sqrt(1 - (T.L)^2), brightest
+  // where the strand runs across the light).
+  const Vec3f light = Vec3f(0.35f, 0.85f, 0.4f).normalized();
+  const std::span<const Vec3f> positions = deformed.positions();
   vtkNew<vtkUnsignedCharArray> colors;
   colors->SetNumberOfComponents(3);
-  colors->SetNumberOfTuples(deformed.curves_num());
+  colors->SetNumberOfTuples(deformed.points_num());
   float lo = 0.0f, hi = 1.0f;
   if (!curve_values.empty()) {
     lo = *std::min_element(curve_values.begin(), curve_values.end());
@@ -281,16 +283,35 @@ void Viewer::update_groom(const CurveSet& deformed, std::span<const float> curve
       rgb[1] = 0.45f + 0.5f * t;
       rgb[2] = 0.15f;
     }
-    if (!uncaptured.empty() && uncaptured[c]) {
+    const bool flat = !uncaptured.empty() && uncaptured[c];
+    if (flat) {
+      // Uncaptured curves stay pure magenta, unshaded, so that they stand out.
       rgb[0] = 1.0f;
       rgb[1] = 0.0f;
       rgb[2] = 1.0f;
     }
-    colors->SetTypedTuple(
-        c, std::array<unsigned char, 3>{to_byte(rgb[0]), to_byte(rgb[1]), to_byte(rgb[2])}.data());
+    const IndexRange pts = deformed.points(c);
+    for (int j = 0; j < pts.size; ++j) {
+      float shade = 1.0f;
+      if (!flat && pts.size > 1) {
+        const int a = std::max(j - 1, 0);
+        const int b = std::min(j + 1, pts.size - 1);
+        const Vec3f tangent = positions[pts.start + b] - positions[pts.start + a];
+        const float length = tangent.norm();
+        const float along = length > 0.0f ? tangent.dot(light) / length : 0.0f;
+        const float diffuse = std::sqrt(std::max(0.0f, 1.0f - along * along));
+        const float ramp = 0.45f + 0.55f * float(j) / float(pts.size - 1);
+        shade = ramp * (0.4f + 0.75f * diffuse);
+      }
+      colors->SetTypedTuple(pts.start + j, std::array<unsigned char, 3>{to_byte(rgb[0] * shade),
+                                                                        to_byte(rgb[1] * shade),
+                                                                        to_byte(rgb[2] * shade)}
+                                               .data());
+    }
   }
   colors->SetName("colors");
-  m.groom->GetCellData()->SetScalars(colors);
+  m.groom->GetCellData()->SetScalars(nullptr);
+  m.groom->GetPointData()->SetScalars(colors);
   m.groom->Modified();
   m.rebuild_lod();
   if (!m.camera_set) reset_camera();
